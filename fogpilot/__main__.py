@@ -1,0 +1,3 @@
+from fogpilot.cli import main
+
+raise SystemExit(main())
