@@ -16,10 +16,22 @@ from types import ModuleType
 COMMANDS: dict[str, tuple[str, str]] = {
     "up": ("fogpilot.tools.up", "start every process on one machine and fly (embedded defaults)"),
     "router": ("fogpilot.services.router.main", "Zenoh router for one host"),
-    "camera": ("fogpilot.services.camera.main", "publish frames from a webcam, file or synthetic scene"),
-    "gesture": ("fogpilot.services.gesture.cli", "glove detection -> gesture commands (and offline tools)"),
-    "stabilizer": ("fogpilot.services.stabilizer.main", "fog stabilization and flight logic -> setpoints"),
-    "radio": ("fogpilot.services.radio.main", "cflib bridge to a Crazyflie: setpoints in, telemetry out"),
+    "camera": (
+        "fogpilot.services.camera.main",
+        "publish frames from a webcam, file or synthetic scene",
+    ),
+    "gesture": (
+        "fogpilot.services.gesture.cli",
+        "glove detection -> gesture commands (and offline tools)",
+    ),
+    "stabilizer": (
+        "fogpilot.services.stabilizer.main",
+        "fog stabilization and flight logic -> setpoints",
+    ),
+    "radio": (
+        "fogpilot.services.radio.main",
+        "cflib bridge to a Crazyflie: setpoints in, telemetry out",
+    ),
     "sim": ("fogpilot.sim.cli", "virtual Crazyflie speaking CRTP over UDP"),
     "watch": ("fogpilot.tools.watch", "live decoded view of any key expression"),
     "synth": ("fogpilot.synth.cli", "generate labelled gesture clips (video + CSV)"),
@@ -44,7 +56,10 @@ GROUPS: dict[str, tuple[str, dict[str, tuple[str, str]]]] = {
     "eval": (
         "offline evaluations",
         {
-            "gestures": ("fogpilot.services.gesture.evaluate", "score predictions on labelled clips"),
+            "gestures": (
+                "fogpilot.services.gesture.evaluate",
+                "score predictions on labelled clips",
+            ),
             "stabilization": (
                 "fogpilot.services.stabilizer.evaluate",
                 "paired Monte-Carlo: onboard-only vs fog correction",
@@ -64,8 +79,12 @@ def _load(module_name: str) -> ModuleType | None:
         raise
 
 
-def _add(sub: argparse._SubParsersAction[argparse.ArgumentParser], name: str, module_name: str,
-         help_text: str) -> None:
+def _add(
+    sub: argparse._SubParsersAction[argparse.ArgumentParser],
+    name: str,
+    module_name: str,
+    help_text: str,
+) -> None:
     module = _load(module_name)
     if module is None:
         return

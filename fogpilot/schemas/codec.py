@@ -60,7 +60,6 @@ def _unpack(payload: bytes, schema: str, limit: int) -> dict[str, Any]:
             raw=False,
             strict_map_key=True,
             use_list=True,
-            max_buffer_size=limit,
         )
     except Exception as exc:  # msgpack raises many unrelated types on garbage
         raise DecodeError(schema, f"not msgpack: {type(exc).__name__}") from None

@@ -106,10 +106,14 @@ class Keys:
         return self.uav(uav, "state")
 
     def alive(self, service: str, instance: str) -> str:
-        return f"{self.prefix}/alive/{_check_id('service', service)}/{_check_id('instance', instance)}"
+        return (
+            f"{self.prefix}/alive/{_check_id('service', service)}/{_check_id('instance', instance)}"
+        )
 
     def stats(self, service: str, instance: str) -> str:
-        return f"{self.prefix}/stats/{_check_id('service', service)}/{_check_id('instance', instance)}"
+        return (
+            f"{self.prefix}/stats/{_check_id('service', service)}/{_check_id('instance', instance)}"
+        )
 
 
 @dataclass(frozen=True)

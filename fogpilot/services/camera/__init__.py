@@ -1,1 +1,1 @@
-"""camera"""
+"""``fogpilot camera``: frames from a webcam, a video file or a synthetic scene."""

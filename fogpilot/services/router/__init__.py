@@ -1,1 +1,1 @@
-"""router"""
+"""``fogpilot router``: the Zenoh router of one host."""

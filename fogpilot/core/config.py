@@ -1,0 +1,143 @@
+"""The flags every process accepts and the Zenoh configuration built from them.
+
+``--connect/--listen/--mode/--config`` follow the zenoh-python examples. Defaults come
+from the environment (``FOGPILOT_CONNECT``, ``FOGPILOT_PREFIX`` ...) so one systemd
+environment file per host role configures every service on it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+from dataclasses import dataclass
+from pathlib import Path
+
+import zenoh
+
+from fogpilot.schemas.keys import DEFAULT_PREFIX
+
+DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
+
+
+def _env_list(name: str) -> list[str]:
+    return [item for item in os.environ.get(name, "").split(",") if item]
+
+
+@dataclass(frozen=True)
+class BusOptions:
+    """How one process joins the Zenoh network."""
+
+    mode: str = "client"  # client | peer | router
+    connect: tuple[str, ...] = ()
+    listen: tuple[str, ...] = ()
+    config_file: Path | None = None
+    prefix: str = DEFAULT_PREFIX
+    multicast_scouting: bool = False
+    instance: str = ""
+    log_level: str = "INFO"
+
+
+def add_bus_arguments(parser: argparse.ArgumentParser, *, mode: str = "client") -> None:
+    """Add the shared ``--connect/--listen/--mode/--config`` flags (and a few more)."""
+    group = parser.add_argument_group("zenoh network (shared by every fogpilot process)")
+    group.add_argument(
+        "--connect",
+        "-e",
+        action="append",
+        metavar="ENDPOINT",
+        default=None,
+        help="endpoint to connect to, repeatable (default: $FOGPILOT_CONNECT or "
+        f"{DEFAULT_ROUTER} for clients)",
+    )
+    group.add_argument(
+        "--listen",
+        "-l",
+        action="append",
+        metavar="ENDPOINT",
+        default=None,
+        help="endpoint to listen on, repeatable (default: $FOGPILOT_LISTEN)",
+    )
+    group.add_argument(
+        "--mode",
+        "-m",
+        choices=("client", "peer", "router"),
+        default=os.environ.get("FOGPILOT_MODE", mode),
+        help=f"zenoh session mode (default: {mode})",
+    )
+    group.add_argument(
+        "--config",
+        "-c",
+        type=Path,
+        default=os.environ.get("FOGPILOT_ZENOH_CONFIG") or None,
+        metavar="FILE",
+        help="zenoh JSON5 configuration file; flags override it",
+    )
+    group.add_argument(
+        "--prefix",
+        default=os.environ.get("FOGPILOT_PREFIX", DEFAULT_PREFIX),
+        help=f"root of the key space (default: {DEFAULT_PREFIX})",
+    )
+    group.add_argument(
+        "--multicast-scouting",
+        action="store_true",
+        default=os.environ.get("FOGPILOT_SCOUTING") == "1",
+        help="enable multicast scouting (off by default: endpoints are explicit)",
+    )
+    group.add_argument(
+        "--instance",
+        default=os.environ.get("FOGPILOT_INSTANCE", ""),
+        help="instance name in alive/ and stats/ keys (default: derived from ids and host)",
+    )
+    group.add_argument(
+        "--log-level",
+        default=os.environ.get("FOGPILOT_LOG_LEVEL", "INFO"),
+        choices=("DEBUG", "INFO", "WARNING", "ERROR"),
+        type=str.upper,
+    )
+
+
+def bus_options(args: argparse.Namespace) -> BusOptions:
+    """Read the shared flags back from parsed arguments."""
+    connect = args.connect if args.connect is not None else _env_list("FOGPILOT_CONNECT")
+    listen = args.listen if args.listen is not None else _env_list("FOGPILOT_LISTEN")
+    return BusOptions(
+        mode=args.mode,
+        connect=tuple(connect),
+        listen=tuple(listen),
+        config_file=args.config,
+        prefix=args.prefix,
+        multicast_scouting=args.multicast_scouting,
+        instance=args.instance,
+        log_level=args.log_level,
+    )
+
+
+def default_instance(*parts: str) -> str:
+    """``cam0-myhost``: ids first so two services on one host stay distinct."""
+    host = "".join(c if c.isalnum() or c in "-_" else "-" for c in socket.gethostname())
+    name = "-".join(p for p in (*parts, host) if p)
+    return name[:32] or "main"
+
+
+def zenoh_config(opts: BusOptions) -> zenoh.Config:
+    """Build the session configuration: file first, then the flags on top."""
+    if opts.config_file is not None:
+        config = zenoh.Config.from_file(str(opts.config_file))
+    else:
+        config = zenoh.Config()
+    config.insert_json5("mode", json.dumps(opts.mode))
+    connect = list(opts.connect)
+    if not connect and opts.config_file is None and opts.mode == "client":
+        connect = [DEFAULT_ROUTER]
+    if connect:
+        config.insert_json5("connect/endpoints", json.dumps(connect))
+    if opts.listen:
+        config.insert_json5("listen/endpoints", json.dumps(list(opts.listen)))
+    if opts.config_file is None or opts.multicast_scouting:
+        config.insert_json5("scouting/multicast/enabled", json.dumps(opts.multicast_scouting))
+    if opts.mode == "router" and opts.config_file is None:
+        # Routers here connect explicitly; gossip would announce loopback peers to others.
+        config.insert_json5("scouting/gossip/enabled", "false")
+    return config

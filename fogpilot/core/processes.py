@@ -1,0 +1,145 @@
+"""Child processes of fogpilot itself, for ``fogpilot up``, benchmarks and the test harness.
+
+Every child is a real OS process (``python -m fogpilot ...``) with its output in a log
+file, stopped with SIGTERM (then SIGKILL after a grace period) by its own PID only.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+
+def free_port(kind: int = socket.SOCK_STREAM) -> int:
+    """A port on 127.0.0.1 that is free right now (TCP by default, UDP with SOCK_DGRAM)."""
+    with socket.socket(socket.AF_INET, kind) as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+def fogpilot_argv(*args: str) -> list[str]:
+    """Command line that runs ``fogpilot ARGS`` with this interpreter."""
+    return [sys.executable, "-m", "fogpilot", *args]
+
+
+@dataclass
+class ManagedProcess:
+    """One child process with its log file."""
+
+    name: str
+    argv: list[str]
+    log_path: Path
+    popen: subprocess.Popen[bytes] | None = None
+    _log: IO[bytes] | None = field(default=None, repr=False)
+
+    def start(self, env: dict[str, str] | None = None) -> ManagedProcess:
+        self.log_path.parent.mkdir(parents=True, exist_ok=True)
+        self._log = open(self.log_path, "ab")  # closed in stop()
+        self.popen = subprocess.Popen(
+            self.argv,
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            env={**os.environ, **(env or {})},
+        )
+        return self
+
+    @property
+    def pid(self) -> int:
+        assert self.popen is not None, "not started"
+        return self.popen.pid
+
+    @property
+    def returncode(self) -> int | None:
+        return None if self.popen is None else self.popen.poll()
+
+    def alive(self) -> bool:
+        return self.popen is not None and self.popen.poll() is None
+
+    def signal(self, signum: int) -> None:
+        if self.alive():
+            assert self.popen is not None
+            self.popen.send_signal(signum)
+
+    def wait(self, timeout: float) -> int | None:
+        if self.popen is None:
+            return None
+        try:
+            return self.popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def stop(self, timeout: float = 5.0) -> int | None:
+        """SIGTERM, wait up to ``timeout`` s, then SIGKILL. Returns the exit code."""
+        if self.popen is None:
+            return None
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGTERM)
+            try:
+                self.popen.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.popen.kill()
+                self.popen.wait(5.0)
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+        return self.popen.returncode
+
+    def log_text(self) -> str:
+        try:
+            return self.log_path.read_text(errors="replace")
+        except OSError:
+            return ""
+
+    def wait_for_log(self, needle: str, timeout: float) -> bool:
+        """Poll the log for ``needle`` (for children that have no liveliness token)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if needle in self.log_text():
+                return True
+            if not self.alive():
+                return needle in self.log_text()
+            time.sleep(0.05)
+        return False
+
+
+@dataclass
+class ProcessGroup:
+    """A set of children started together and stopped in reverse order."""
+
+    log_dir: Path
+    processes: dict[str, ManagedProcess] = field(default_factory=dict)
+
+    def start(
+        self,
+        name: str,
+        args: Sequence[str],
+        *,
+        env: dict[str, str] | None = None,
+        argv: Sequence[str] | None = None,
+    ) -> ManagedProcess:
+        if name in self.processes and self.processes[name].alive():
+            raise ValueError(f"{name} is already running")
+        command = list(argv) if argv is not None else fogpilot_argv(*args)
+        process = ManagedProcess(name, command, self.log_dir / f"{name}.log")
+        self.processes[name] = process.start(env)
+        return process
+
+    def stop_all(self, timeout: float = 5.0) -> dict[str, int | None]:
+        codes = {}
+        for name in reversed(list(self.processes)):
+            codes[name] = self.processes[name].stop(timeout)
+        return codes
+
+    def dead(self) -> list[str]:
+        """Names of children that have exited."""
+        return [name for name, p in self.processes.items() if not p.alive()]
