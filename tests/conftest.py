@@ -7,73 +7,17 @@ test killed it on purpose (``harness.expect_exit(name, code)``).
 
 from __future__ import annotations
 
-import json
 import os
 import threading
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
-import zenoh
+from fogtest.harness import READY_TIMEOUT_S, Harness
 
 from fogpilot.core.bus import AliveWatcher, open_session
 from fogpilot.core.config import BusOptions
 from fogpilot.core.processes import ManagedProcess, ProcessGroup, free_port
-
-READY_TIMEOUT_S = 20.0
-
-
-def client_config(endpoint: str) -> zenoh.Config:
-    """A plain zenoh client of the test router: loopback only, no multicast scouting."""
-    config = zenoh.Config()
-    config.insert_json5("mode", '"client"')
-    config.insert_json5("connect/endpoints", json.dumps([endpoint]))
-    config.insert_json5("scouting/multicast/enabled", "false")
-    return config
-
-
-@dataclass
-class Harness:
-    """Processes of one test and a zenoh session to watch them."""
-
-    group: ProcessGroup
-    endpoint: str
-    session: zenoh.Session
-    alive: AliveWatcher
-    expected: dict[str, set[int]] = field(default_factory=dict)
-
-    def start(
-        self,
-        name: str,
-        *args: str,
-        service: str | None = None,
-        instance: str | None = None,
-        wait: bool = True,
-        env: dict[str, str] | None = None,
-    ) -> ManagedProcess:
-        """Start ``fogpilot ARGS --connect <router> --instance <name>`` and wait until alive."""
-        instance = instance or name
-        argv = [*args, "--connect", self.endpoint, "--instance", instance]
-        process = self.group.start(name, argv, env=env)
-        if wait:
-            self.wait_alive(service or args[0], instance, process)
-        return process
-
-    def wait_alive(
-        self,
-        service: str,
-        instance: str,
-        process: ManagedProcess | None = None,
-        timeout: float = READY_TIMEOUT_S,
-    ) -> None:
-        key = f"fogpilot/alive/{service}/{instance}"
-        if not self.alive.wait_for([key], timeout):
-            log = process.log_text() if process else ""
-            raise AssertionError(f"{key} not alive within {timeout} s\n--- log ---\n{log}")
-
-    def expect_exit(self, name: str, *codes: int) -> None:
-        self.expected[name] = set(codes)
 
 
 def _start_router(group: ProcessGroup, name: str = "router") -> tuple[ManagedProcess, str]:

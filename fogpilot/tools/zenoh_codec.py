@@ -22,14 +22,19 @@ from fogpilot.tools.render import to_json
 _PREFIX = os.environ.get("FOGPILOT_PREFIX", "fogpilot")
 
 
-def decode_to_json(key: str, value: bytes) -> str:
-    """zenoh-cli decoder: sample -> JSON text (frame bytes summarised)."""
+def decode_to_json(key: object, value: bytes) -> str:
+    """zenoh-cli decoder: sample -> JSON text (frame bytes summarised).
+
+    zenoh-cli passes the key as a ``zenoh.KeyExpr`` for samples and as ``str`` elsewhere.
+    """
+    key = str(key)
     full = os.environ.get("FOGPILOT_CODEC_FULL_BYTES") == "1"
     return to_json(key, value, full_bytes=full, prefix=_PREFIX)
 
 
-def encode_from_json(key: str, value: str) -> bytes:
+def encode_from_json(key: object, value: str) -> bytes:
     """zenoh-cli encoder: JSON text -> validated msgpack message for ``key``."""
+    key = str(key)
     schema = schema_for_key(key, _PREFIX)
     if schema is None:
         raise ValueError(f"{key} is not a fogpilot data key (fogpilot/cam|uav/<id>/<topic>)")

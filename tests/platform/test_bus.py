@@ -1,0 +1,108 @@
+"""The bus against a real router: QoS publishers, the trust boundary, newest-wins, liveliness."""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from collections.abc import Iterator
+
+import msgpack
+import pytest
+import zenoh
+
+from fogpilot.core.bus import AliveWatcher, Bus, LatestSlot, open_session
+from fogpilot.core.config import BusOptions
+from fogpilot.core.stats import StatsRecorder
+from fogpilot.schemas import Keys, Setpoint, encode
+from fogtest.clients import client_config, matched_publisher
+from fogtest.harness import Harness
+
+NOW = time.time_ns()
+
+
+def setpoint(seq: int, uav: str = "cf1", roll: float = 1.0) -> Setpoint:
+    return Setpoint(uav=uav, seq=seq, stamp_ns=NOW, roll=roll, pitch=0.0, yawrate=0.0, thrust=30000)
+
+
+@pytest.fixture
+def bus(harness: Harness) -> Iterator[Bus]:
+    stop = threading.Event()
+    session = open_session(BusOptions(connect=(harness.endpoint,)), stop)
+    assert session is not None
+    stats = StatsRecorder("test", "t1")
+    bus = Bus(session, Keys(), stats)
+    yield bus
+    bus.close()
+    session.close()
+
+
+def wait_until(predicate: object, timeout: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():  # type: ignore[operator]
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def test_garbage_is_counted_and_never_reaches_the_handler(harness: Harness, bus: Bus) -> None:
+    received: queue.Queue[Setpoint] = queue.Queue()
+    bus.subscribe("fogpilot/uav/cf1/setpoint", Setpoint, received.put)
+    bus.subscribe("fogpilot/uav/*/setpoint", Setpoint, received.put)
+    raw = harness.session
+    publisher = matched_publisher(raw, "fogpilot/uav/cf1/setpoint")
+    bad_payloads = [
+        b"",
+        b"\x00\x01garbage",
+        msgpack.packb({"v": 1, "uav": "cf1"}),
+        msgpack.packb({**setpoint(1).model_dump(), "v": 1, "roll": math.nan}),
+        msgpack.packb({**setpoint(1).model_dump(), "v": 1, "thrust": "max"}),
+        msgpack.packb({**setpoint(1).model_dump(), "v": 7}),
+        encode(setpoint(1, uav="cf2")),  # names another drone than its key
+    ]
+    for payload in bad_payloads:
+        publisher.put(payload)
+    raw.put("fogpilot/uav/*/setpoint", encode(setpoint(2)))  # wildcard put: ACL bypass
+    publisher.put(encode(setpoint(3)))
+    first = received.get(timeout=10)
+    second = received.get(timeout=10)
+    assert (first.seq, second.seq) == (3, 3)  # the one valid sample, seen by both subscribers
+    assert wait_until(lambda: bus.stats.count("rejected", "setpoint") == 2 * 8)
+    assert received.empty()
+
+
+def test_publisher_delivers_typed_messages(harness: Harness, bus: Bus) -> None:
+    got: queue.Queue[bytes] = queue.Queue()
+    harness.session.declare_subscriber(
+        "fogpilot/uav/cf1/setpoint", lambda s: got.put(s.payload.to_bytes())
+    )
+    publisher = bus.publisher(bus.keys.setpoint("cf1"), Setpoint)
+    matched_publisher(bus.session, "fogpilot/uav/cf1/setpoint").undeclare()
+    publisher.put(setpoint(5))
+    fields = msgpack.unpackb(got.get(timeout=10), raw=False)
+    assert fields["seq"] == 5 and fields["v"] == 1
+    assert bus.stats.count("published", "setpoint") == 1
+
+
+def test_latest_slot_keeps_only_the_newest() -> None:
+    stats = StatsRecorder("test", "t1")
+    slot: LatestSlot[Setpoint] = LatestSlot(stats, "setpoint")
+    for seq in range(5):
+        slot.offer(setpoint(seq))
+    taken = slot.take(0.1)
+    assert taken is not None and taken.seq == 4
+    assert slot.take(0.01) is None
+    assert stats.count("dropped", "setpoint") == 4
+
+
+def test_alive_watcher_sees_tokens_come_and_go(harness: Harness) -> None:
+    watcher = AliveWatcher(harness.session, "fogpilot")
+    other = zenoh.open(client_config(harness.endpoint))
+    token = other.liveliness().declare_token("fogpilot/alive/test/x1")
+    assert watcher.wait_for(["fogpilot/alive/test/x1"], 10)
+    token.undeclare()
+    assert watcher.wait_for(["fogpilot/alive/test/x1"], 10, gone=True)
+    other.close()
+    watcher.close()
