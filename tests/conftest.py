@@ -13,11 +13,11 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from fogtest.harness import READY_TIMEOUT_S, Harness
 
 from fogpilot.core.bus import AliveWatcher, open_session
 from fogpilot.core.config import BusOptions
 from fogpilot.core.processes import ManagedProcess, ProcessGroup, free_port
+from fogtest.harness import READY_TIMEOUT_S, Harness
 
 
 def _start_router(group: ProcessGroup, name: str = "router") -> tuple[ManagedProcess, str]:

@@ -12,10 +12,10 @@ import msgpack
 import numpy as np
 import pytest
 import zenoh
-from fogtest.clients import client_config
-from fogtest.harness import Harness
 
 from fogpilot.core.processes import ProcessGroup, free_port
+from fogtest.clients import client_config
+from fogtest.harness import Harness
 
 
 class FrameCollector:

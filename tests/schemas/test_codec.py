@@ -8,7 +8,6 @@ from typing import Any
 
 import msgpack
 import pytest
-from fogtest.strategies import any_message
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -27,6 +26,7 @@ from fogpilot.schemas import (
     encoding_for,
 )
 from fogpilot.schemas.codec import MAX_MESSAGE_PAYLOAD
+from fogtest.strategies import any_message
 
 NOW = time.time_ns()
 
