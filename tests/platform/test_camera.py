@@ -128,3 +128,38 @@ def test_sigterm_exits_zero_within_two_seconds(harness: Harness) -> None:
     camera.signal(signal.SIGTERM)
     code = camera.wait(5)
     assert code == 0 and time.monotonic() - started < 2.0, camera.log_text()
+
+
+@pytest.mark.slow
+def test_camera_publishes_service_stats(harness: Harness) -> None:
+    from fogpilot.schemas import ServiceStats, decode
+
+    got: list[ServiceStats] = []
+    two = threading.Event()
+
+    def on_stats(sample: zenoh.Sample) -> None:
+        got.append(decode(sample.payload.to_bytes(), ServiceStats))
+        if len(got) >= 2:
+            two.set()
+
+    harness.session.declare_subscriber("fogpilot/stats/camera/cam-s", on_stats)
+    harness.start("camera", "camera", "--source", "synthetic:2", instance="cam-s")
+    assert two.wait(15)
+    latest = got[-1]
+    assert latest.service == "camera" and latest.instance == "cam-s"
+    assert latest.published.get("frame", 0) > 0
+    assert "encode_publish" in latest.latency_ms and latest.rss_mb is not None
+
+
+@pytest.mark.hardware
+def test_webcam_source_reads_frames() -> None:
+    import os
+
+    from fogpilot.services.camera.sources import open_source
+
+    source = open_source(f"webcam:{os.environ.get('FOGPILOT_WEBCAM', '0')}")
+    try:
+        image = source.read()
+        assert image is not None and image.ndim == 3
+    finally:
+        source.close()
