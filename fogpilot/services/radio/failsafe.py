@@ -88,6 +88,11 @@ class Failsafe:
         """Seconds since the last fresh setpoint, None before the first."""
         return None if self._last is None else max(0.0, now - self._last_at)
 
+    def update(self, now: float) -> FailsafeState:
+        """Advance the timed transitions to ``now`` and return the state."""
+        self._advance(now)
+        return self.state
+
     def command(self, now: float) -> Command | None:
         """The command to send at ``now`` (None: nothing to send yet)."""
         self._advance(now)

@@ -168,8 +168,8 @@ class SenderLoop:
     def snapshot(self) -> tuple[FailsafeState, float | None, str]:
         """Failsafe state, setpoint age in s and the reason of the last transition."""
         with self._cond:
-            failsafe = self.sender.failsafe
-            return failsafe.state, failsafe.age(self._clock()), failsafe.reason
+            failsafe, now = self.sender.failsafe, self._clock()
+            return failsafe.update(now), failsafe.age(now), failsafe.reason
 
     def step(self, timeout_s: float) -> None:
         """Wait until something is due (at most ``timeout_s``), then send it."""

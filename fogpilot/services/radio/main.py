@@ -1,0 +1,213 @@
+"""Bridge one Crazyflie to the bus: setpoints in, telemetry, link status and params out.
+
+The only process that talks to the drone, and the last line of defence: every setpoint
+is clamped to the envelope, the stream is resent at a steady rate, and when it goes
+quiet the radio levels the drone, descends and stops on its own.
+
+keys (uav = --uav):
+  in   fogpilot/uav/<uav>/setpoint   Setpoint (newest wins)
+  in   fogpilot/uav/<uav>/control    Control: stop/disarm latch a stop, arm releases it
+  in   fogpilot/uav/<uav>/param      ParamUpdate (allow-listed gains only)
+  out  fogpilot/uav/<uav>/telemetry  Telemetry, one per log period (100 Hz)
+  out  fogpilot/uav/<uav>/link       LinkStatus, on change and at 1 Hz
+  out  fogpilot/uav/<uav>/param_result  ParamResult per ParamUpdate
+
+examples:
+  fogpilot radio --uri udp://127.0.0.1:19850 --uav cf1
+  fogpilot radio --uri radio://0/80/2M/E7E7E7E7E7 --uav cf1 --max-tilt 20
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from fogpilot.core.config import add_bus_arguments, bus_options, default_instance
+from fogpilot.core.runtime import Service, run_service
+from fogpilot.services.radio.envelope import Envelope
+from fogpilot.services.radio.failsafe import FailsafeConfig
+from fogpilot.services.radio.params import DEFAULT_ALLOWED, ParamPolicy, parse_allow
+from fogpilot.services.radio.service import Radio, RadioConfig
+
+DEFAULT_URI = "udp://127.0.0.1:19850"
+
+
+def default_toc_cache() -> Path:
+    """``$XDG_CACHE_HOME/fogpilot/toc`` (``~/.cache/fogpilot/toc`` without XDG)."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "fogpilot" / "toc"
+
+
+def _link_arguments(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("link")
+    group.add_argument(
+        "--uri",
+        default=os.environ.get("FOGPILOT_URI", DEFAULT_URI),
+        help=f"Crazyflie URI (default: $FOGPILOT_URI or {DEFAULT_URI})",
+    )
+    group.add_argument("--uav", default="cf1", help="drone id in the keys (default: cf1)")
+    group.add_argument(
+        "--toc-cache",
+        default=None,
+        metavar="DIR",
+        help="TOC cache directory ('' disables; default: $XDG_CACHE_HOME/fogpilot/toc)",
+    )
+    group.add_argument(
+        "--connect-timeout",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="give up a connection attempt after this long (default: 5)",
+    )
+    group.add_argument(
+        "--link-timeout",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="declare the link lost after this long without a packet",
+    )
+    group.add_argument(
+        "--backoff-max",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="longest wait between reconnection attempts (default: 5)",
+    )
+    group.add_argument(
+        "--log-period",
+        type=int,
+        default=10,
+        metavar="MS",
+        help="telemetry log period, 10 ms = 100 Hz (default: 10)",
+    )
+    group.add_argument(
+        "--rate",
+        type=float,
+        default=100.0,
+        metavar="HZ",
+        help="setpoint resend rate, >= 50 (default: 100)",
+    )
+
+
+def _safety_arguments(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("envelope and failsafe")
+    group.add_argument("--max-tilt", type=float, default=30.0, metavar="DEG")
+    group.add_argument("--max-yawrate", type=float, default=200.0, metavar="DEG/S")
+    group.add_argument("--max-thrust", type=int, default=60000, metavar="0-65535")
+    group.add_argument(
+        "--max-speed",
+        type=float,
+        default=1.0,
+        metavar="M/S",
+        help="hover setpoints: |vx|, |vy| (default: 1)",
+    )
+    group.add_argument(
+        "--max-z",
+        type=float,
+        default=2.5,
+        metavar="M",
+        help="hover setpoints: height (default: 2.5)",
+    )
+    group.add_argument(
+        "--stale",
+        type=float,
+        default=0.2,
+        metavar="S",
+        help="level after this long without a setpoint (default: 0.2)",
+    )
+    group.add_argument(
+        "--level-time",
+        type=float,
+        default=1.5,
+        metavar="S",
+        help="level hold before descending (default: 1.5)",
+    )
+    group.add_argument(
+        "--descent-time",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="thrust ramp to zero (default: 2)",
+    )
+    group.add_argument(
+        "--descent-rate",
+        type=float,
+        default=0.3,
+        metavar="M/S",
+        help="hover descent speed (default: 0.3)",
+    )
+    group.add_argument(
+        "--failsafe-height",
+        choices=("auto", "attitude", "hover"),
+        default="auto",
+        help="auto: hover at the reported height if any",
+    )
+    group.add_argument(
+        "--param-allow",
+        action="append",
+        default=[],
+        metavar="G.N=LO:HI",
+        help="allow another parameter (or change bounds), repeatable",
+    )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    _link_arguments(parser)
+    _safety_arguments(parser)
+    add_bus_arguments(parser)
+
+
+def build_config(args: argparse.Namespace) -> RadioConfig:
+    """RadioConfig from parsed arguments; ValueError for inconsistent values."""
+    if args.rate < 50:
+        raise ValueError("--rate must be at least 50 Hz (the firmware levels after 500 ms)")
+    if not 10 <= args.log_period <= 2550:
+        raise ValueError("--log-period must be 10..2550 ms")
+    allowed = dict(DEFAULT_ALLOWED)
+    allowed.update(parse_allow(spec) for spec in args.param_allow)
+    cache = (
+        default_toc_cache()
+        if args.toc_cache is None
+        else (Path(args.toc_cache) if args.toc_cache else None)
+    )
+    return RadioConfig(
+        uri=args.uri,
+        uav=args.uav,
+        toc_cache=cache,
+        connect_timeout_s=args.connect_timeout,
+        link_timeout_s=args.link_timeout,
+        backoff_max_s=args.backoff_max,
+        log_period_ms=args.log_period,
+        setpoint_rate_hz=args.rate,
+        envelope=Envelope(
+            args.max_tilt, args.max_yawrate, args.max_thrust, args.max_speed, args.max_z
+        ),
+        failsafe=FailsafeConfig(
+            stale_s=args.stale,
+            level_s=args.level_time,
+            descent_s=args.descent_time,
+            descent_rate_mps=args.descent_rate,
+            height_mode=args.failsafe_height,
+        ),
+        params=ParamPolicy(allowed),
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    opts = bus_options(args)
+    try:
+        config = build_config(args)
+    except ValueError as exc:
+        import sys
+
+        sys.stderr.write(f"fogpilot radio: {exc}\n")
+        return 2
+    if config.toc_cache is not None:
+        config.toc_cache.mkdir(parents=True, exist_ok=True)
+
+    def body(service: Service) -> None:
+        service.log.info("radio for %s on %s", config.uav, config.uri)
+        Radio(service, config).run()
+
+    return run_service("radio", opts, body, instance=opts.instance or default_instance(args.uav))
