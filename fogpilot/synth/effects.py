@@ -17,11 +17,24 @@ U8 = NDArray[Any]  # BGR or grey uint8 image (cv2 typing is loose)
 F32 = NDArray[Any]  # float32 image
 
 
-def gaussian_noise(shape: tuple[int, ...], sigma: float) -> NDArray[Any]:
-    """int16 Gaussian noise (grey levels); cv2.randn is ~10x faster than numpy here."""
-    noise: NDArray[Any] = np.empty(shape, np.int16)
-    cv2.randn(noise, np.zeros(1), np.full(1, sigma))
-    return noise
+_NOISE_BANK: dict[tuple[int, ...], NDArray[Any]] = {}
+
+
+def gaussian_noise(shape: tuple[int, ...], sigma: float, t: int = 0) -> NDArray[Any]:
+    """int16 Gaussian noise (grey levels) for frame ``t``.
+
+    Drawing fresh noise per frame dominates rendering time, so a bank of unit noise 64 px
+    larger than the frame is drawn once and a ``t``-dependent shifted crop is used.
+    """
+    h, w = shape[:2]
+    bank = _NOISE_BANK.get(shape)
+    if bank is None:
+        rng = np.random.default_rng(12345)
+        bank = rng.standard_normal((h + 64, w + 64, *shape[2:])).astype(np.float32)
+        _NOISE_BANK[shape] = bank
+    dy, dx = (t * 37) % 64, (t * 53 + t // 64) % 64
+    crop: NDArray[Any] = (bank[dy:dy + h, dx:dx + w] * sigma).astype(np.int16)
+    return crop
 
 
 class Effect:
@@ -94,7 +107,7 @@ class Dim(Effect):
 
     def apply(self, frame: U8, t: int) -> U8:
         dark = frame.astype(np.int16) * self.gain
-        noise = gaussian_noise(frame.shape, self.sigma)
+        noise = gaussian_noise(frame.shape, self.sigma, t)
         out: U8 = np.clip(dark + noise, 0, 255).astype(np.uint8)
         return out
 
@@ -121,7 +134,7 @@ class Noise(Effect):
     sigma: float = 3.0
 
     def apply(self, frame: U8, t: int) -> U8:
-        noise = gaussian_noise(frame.shape, self.sigma)
+        noise = gaussian_noise(frame.shape, self.sigma, t)
         out: U8 = np.clip(frame.astype(np.int16) + noise, 0, 255).astype(np.uint8)
         return out
 

@@ -1,0 +1,107 @@
+"""Glove track (alpha-beta, constant velocity) and the direction classifier.
+
+Units: analysis-image px and frames. The direction is decided from the displacement of
+the measured centre over ``baseline`` frames, normalised by the hand's size (the square
+root of its blob area), so the same thresholds hold for a near and a far hand.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from fogpilot.schemas.messages import Gesture
+
+
+@dataclass(frozen=True)
+class TrackConfig:
+    """Tuning of the track and direction logic (tuned on synth seeds 0-99 only)."""
+
+    alpha: float = 0.8  # position gain of the alpha-beta filter
+    beta: float = 0.4  # velocity gain
+    max_missed: int = 8  # frames the track coasts without a measurement before it drops
+    baseline: int = 2  # frames between the two centres compared for direction
+    on: float = 0.07  # onset speed, hand sizes (sqrt area) per frame
+    off: float = 0.035  # release speed (hysteresis), hand sizes per frame
+    dominance: float = 1.4  # the major axis must beat the minor one by this factor
+    min_px: float = 0.25  # px/frame floor on the onset speed (analysis px)
+    warmup: int = 3  # measurements after (re)acquisition before a direction is trusted
+
+
+class Track:
+    """State of the tracked glove in analysis px."""
+
+    def __init__(self, x: float, y: float, area: float, cfg: TrackConfig) -> None:
+        self.cfg = cfg
+        self.x, self.y = x, y
+        self.vx = self.vy = 0.0
+        self.size = float(np.sqrt(max(area, 1.0)))
+        self.area = area
+        self.missed = 0
+        self.age = 0
+        self.history: deque[tuple[float, float]] = deque(maxlen=cfg.baseline + 1)
+        self.history.append((x, y))
+        self.direction: Gesture = "none"
+        self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
+        self.challenger = 0  # frames another blob has looked more like the hand
+
+    def predict(self) -> tuple[float, float]:
+        return self.x + self.vx, self.y + self.vy
+
+    def gate(self) -> float:
+        """Search radius around the prediction (px): hand size plus the current speed."""
+        return 1.6 * self.size + 1.5 * float(np.hypot(self.vx, self.vy)) + 3.0
+
+    def update(self, mx: float, my: float, area: float, size_ok: bool) -> None:
+        px, py = self.predict()
+        rx, ry = mx - px, my - py
+        self.x, self.y = px + self.cfg.alpha * rx, py + self.cfg.alpha * ry
+        self.vx += self.cfg.beta * rx
+        self.vy += self.cfg.beta * ry
+        if size_ok:  # a merged blob would inflate the hand size and loosen every threshold
+            self.area = 0.8 * self.area + 0.2 * area
+            self.size = float(np.sqrt(max(self.area, 1.0)))
+        self.missed = 0
+        self.age += 1
+        self.history.append((mx, my))
+        self.recent.append((mx, my))
+
+    def is_still(self) -> bool:
+        """True when the last ~1 s of centres stayed within a quarter of the hand size."""
+        if len(self.recent) < self.recent.maxlen:  # type: ignore[operator]
+            return False
+        pts = np.asarray(self.recent)
+        spread = float(np.max(np.abs(pts - pts.mean(axis=0))))
+        return spread < 0.25 * self.size
+
+    def coast(self) -> None:
+        self.x, self.y = self.predict()
+        self.vx *= 0.5
+        self.vy *= 0.5
+        self.missed += 1
+        self.history.clear()  # no direction across a gap in the measurements
+        self.direction = "none"
+
+    def classify(self, allow_onset: bool) -> Gesture:
+        """Direction of the recent motion with hysteresis; ``none`` when still or unsure."""
+        cfg = self.cfg
+        if self.age < cfg.warmup or len(self.history) <= cfg.baseline:
+            self.direction = "none"
+            return "none"
+        (x0, y0), (x1, y1) = self.history[0], self.history[-1]
+        vx, vy = (x1 - x0) / cfg.baseline, (y1 - y0) / cfg.baseline
+        along = {"left": -vx, "right": vx, "up": -vy, "down": vy}
+        if self.direction != "none" and along[self.direction] >= cfg.off * self.size:
+            return self.direction
+        self.direction = "none"
+        ax, ay = abs(vx), abs(vy)
+        major, minor = max(ax, ay), min(ax, ay)
+        thr = max(cfg.on * self.size, cfg.min_px)
+        if allow_onset and major >= thr and major >= cfg.dominance * minor:
+            if ax >= ay:
+                self.direction = "left" if vx < 0 else "right"
+            else:
+                self.direction = "up" if vy < 0 else "down"
+        return self.direction
