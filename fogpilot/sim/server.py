@@ -1,0 +1,198 @@
+"""The UDP CRTP server: the virtual Crazyflie in real time for an unmodified cflib.
+
+One thread, one socket. Each wake-up: advance the model to the wall clock, take in every
+waiting datagram (through the link fault model), answer, stream due log blocks, flush
+delayed packets, then sleep in ``select`` until the next packet or deadline. Simulated time
+is wall time since start, so log timestamps and outage schedules share one clock.
+"""
+
+from __future__ import annotations
+
+import heapq
+import logging
+import random
+import select
+import socket
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from fogpilot.sim.crtp import PROBE, MalformedPacket, Packet, Port, parse
+from fogpilot.sim.link import Direction, LinkFaults, LinkModel
+from fogpilot.sim.protocol import CrtpProtocol
+from fogpilot.sim.tables import LogVariable
+from fogpilot.sim.vehicle import VirtualCrazyflie
+
+logger = logging.getLogger(__name__)
+
+Address = tuple[str, int]
+IDLE_WAKE_S = 0.05  # keep the physics close to the clock even with no client
+STREAMING = {(Port.COMMANDER, 0), (Port.COMMANDER_GENERIC, 0), (Port.LOGGING, 2),
+             (Port.LINKCTRL, 0)}
+
+
+@dataclass
+class ServerStats:
+    received: int = 0
+    sent: int = 0
+    malformed: int = 0
+    clients: int = 0
+
+
+@dataclass(order=True)
+class _Queued:
+    due_s: float
+    seq: int
+    datagram: bytes = field(compare=False)
+    address: Address = field(compare=False)
+
+
+def parse_udp_uri(uri: str) -> Address:
+    """``udp://HOST:PORT`` -> (host, port)."""
+    if not uri.startswith("udp://"):
+        raise ValueError(f"{uri!r}: expected udp://HOST:PORT")
+    host, sep, port = uri[len("udp://"):].rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ValueError(f"{uri!r}: expected udp://HOST:PORT")
+    return host, int(port)
+
+
+class SimServer:
+    """Serves one vehicle on a UDP address; the latest client's address gets the stream."""
+
+    def __init__(self, vehicle: VirtualCrazyflie, address: Address,
+                 faults: LinkFaults | None = None, seed: int = 0,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.vehicle = vehicle
+        self.stats = ServerStats()
+        self.link = LinkModel(faults or LinkFaults(), random.Random(seed ^ 0x5EED))
+        self.protocol = CrtpProtocol(vehicle, self._stat_logs())
+        self._clock = clock
+        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._sock.bind(address)
+        self._sock.setblocking(False)
+        self._client: Address | None = None
+        self._uplink: list[_Queued] = []
+        self._downlink: list[_Queued] = []
+        self._seq = 0
+        self._start = clock()
+
+    @property
+    def uri(self) -> str:
+        host, port = self._sock.getsockname()[:2]
+        return f"udp://{host}:{port}"
+
+    def _stat_logs(self) -> dict[str, LogVariable]:
+        s = self.stats
+        return {
+            "fogsim.rxCount": LogVariable("uint32_t", lambda: float(s.received)),
+            "fogsim.malformed": LogVariable("uint32_t", lambda: float(s.malformed)),
+            "fogsim.clients": LogVariable("uint16_t", lambda: float(s.clients)),
+        }
+
+    def now_s(self) -> float:
+        return self._clock() - self._start
+
+    def serve(self, stop: threading.Event) -> None:
+        """Run until ``stop`` is set (checked at least every 50 ms)."""
+        self._start = self._clock()
+        try:
+            while not stop.is_set():
+                self.poll(self._next_wake_s() - self.now_s())
+        finally:
+            self._sock.close()
+
+    def poll(self, timeout_s: float) -> None:
+        """One iteration: wait up to ``timeout_s`` for input, then do everything due."""
+        readable, _, _ = select.select([self._sock], [], [], max(0.0, timeout_s))
+        now = self.now_s()
+        self.vehicle.advance(now)
+        while self._uplink and self._uplink[0].due_s <= now:
+            item = heapq.heappop(self._uplink)
+            self.vehicle.advance(item.due_s)
+            self._deliver(item.datagram, item.address, item.due_s)
+        if readable:
+            self._receive_all(now)
+        self.vehicle.advance(now)
+        if self._client is not None:
+            for packet in self.protocol.due_log_data():
+                self._send(packet, self._client, now)
+        self._flush(now)
+
+    def _next_wake_s(self) -> float:
+        now = self.now_s()
+        times = [now + IDLE_WAKE_S]
+        log_due = self.protocol.log_blocks.next_due_s()
+        if log_due is not None:
+            times.append(log_due)
+        for queue in (self._uplink, self._downlink):
+            if queue:
+                times.append(queue[0].due_s)
+        return min(times)
+
+    def _receive_all(self, now: float) -> None:
+        while True:
+            try:
+                datagram, address = self._sock.recvfrom(2048)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError as exc:  # e.g. ICMP port unreachable from a client gone away
+                logger.debug("recvfrom: %s", exc)
+                continue
+            self.stats.received += 1
+            self._route_up(datagram, address[:2], now)
+
+    def _route_up(self, datagram: bytes, address: Address, now: float) -> None:
+        streaming = len(datagram) > 0 and (datagram[0] >> 4, datagram[0] & 3) in STREAMING
+        due = self.link.delivery_time(Direction.UP, now, streaming)
+        if due is None:
+            return
+        if due <= now:
+            self._deliver(datagram, address, now)
+        else:
+            self._seq += 1
+            heapq.heappush(self._uplink, _Queued(due, self._seq, datagram, address))
+
+    def _deliver(self, datagram: bytes, address: Address, now: float) -> None:
+        if datagram == PROBE:  # scan probe: answer it, but it is not a client
+            self._send(Packet(Port.LINKCTRL, 3, b""), address, now)
+            return
+        try:
+            packet = parse(datagram)
+        except MalformedPacket:
+            self.stats.malformed += 1
+            return
+        if address != self._client:
+            self._client = address
+            self.stats.clients += 1
+            self.protocol.new_client()
+            logger.info("client %s:%d connected: per-client state reset", *address)
+        try:
+            replies = self.protocol.handle(packet)
+        except MalformedPacket as exc:
+            self.stats.malformed += 1
+            logger.debug("malformed packet %s: %s", datagram.hex(), exc)
+            return
+        for reply in replies:
+            self._send(reply, address, now)
+
+    def _send(self, packet: Packet, address: Address, now: float) -> None:
+        streaming = (packet.port, packet.channel) in STREAMING
+        due = self.link.delivery_time(Direction.DOWN, now, streaming)
+        if due is None:
+            return
+        self._seq += 1
+        heapq.heappush(self._downlink, _Queued(due, self._seq, packet.to_bytes(), address))
+
+    def _flush(self, now: float) -> None:
+        while self._downlink and self._downlink[0].due_s <= now:
+            item = heapq.heappop(self._downlink)
+            try:
+                self._sock.sendto(item.datagram, item.address)
+                self.stats.sent += 1
+            except OSError as exc:
+                logger.debug("sendto %s: %s", item.address, exc)
+
+    def close(self) -> None:
+        self._sock.close()
