@@ -37,6 +37,7 @@ class BusOptions:
     multicast_scouting: bool = False
     instance: str = ""
     log_level: str = "INFO"
+    auth_file: Path | None = None
 
 
 def add_bus_arguments(parser: argparse.ArgumentParser, *, mode: str = "client") -> None:
@@ -91,6 +92,14 @@ def add_bus_arguments(parser: argparse.ArgumentParser, *, mode: str = "client") 
         help="instance name in alive/ and stats/ keys (default: derived from ids and host)",
     )
     group.add_argument(
+        "--auth-file",
+        type=Path,
+        default=os.environ.get("FOGPILOT_AUTH_FILE") or None,
+        metavar="FILE",
+        help="file holding this process's zenoh credentials as one line USER:PASSWORD "
+        "(default: $FOGPILOT_AUTH_FILE); kept out of argv and the config file",
+    )
+    group.add_argument(
         "--log-level",
         default=os.environ.get("FOGPILOT_LOG_LEVEL", "INFO"),
         choices=("DEBUG", "INFO", "WARNING", "ERROR"),
@@ -111,6 +120,7 @@ def bus_options(args: argparse.Namespace) -> BusOptions:
         multicast_scouting=args.multicast_scouting,
         instance=args.instance,
         log_level=args.log_level,
+        auth_file=args.auth_file,
     )
 
 
@@ -119,6 +129,17 @@ def default_instance(*parts: str) -> str:
     host = "".join(c if c.isalnum() or c in "-_" else "-" for c in socket.gethostname())
     name = "-".join(p for p in (*parts, host) if p)
     return name[:32] or "main"
+
+
+def read_auth_file(path: Path) -> tuple[str, str]:
+    """``USER:PASSWORD`` from the first non-empty line of ``path`` (the zenoh dictionary format)."""
+    for line in path.read_text().splitlines():
+        user, sep, password = line.strip().partition(":")
+        if user:
+            if not sep or not password:
+                raise ValueError(f"{path}: expected USER:PASSWORD")
+            return user, password
+    raise ValueError(f"{path}: no USER:PASSWORD line")
 
 
 def zenoh_config(opts: BusOptions) -> zenoh.Config:
@@ -140,4 +161,8 @@ def zenoh_config(opts: BusOptions) -> zenoh.Config:
     if opts.mode == "router" and opts.config_file is None:
         # Routers here connect explicitly; gossip would announce loopback peers to others.
         config.insert_json5("scouting/gossip/enabled", "false")
+    if opts.auth_file is not None:
+        user, password = read_auth_file(opts.auth_file)
+        config.insert_json5("transport/auth/usrpwd/user", json.dumps(user))
+        config.insert_json5("transport/auth/usrpwd/password", json.dumps(password))
     return config

@@ -114,7 +114,8 @@ def run_service(
     stop = install_stop_signals()
     try:
         session = open_session(opts, stop, retry=retry)
-    except zenoh.ZError as exc:
+    except (zenoh.ZError, OSError, ValueError) as exc:
+        # OSError/ValueError: an unreadable or malformed --config or --auth-file.
         log.error("cannot open the zenoh session: %s", exc)
         return 1
     if session is None:
