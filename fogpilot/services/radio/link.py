@@ -52,6 +52,7 @@ class CflibLink:
         cache = str(cache_dir) if cache_dir is not None else None
         self._cf: Any = Crazyflie(ro_cache=None, rw_cache=cache)
         self._connected = threading.Event()
+        self._answered = threading.Event()
         self._fully_connected = threading.Event()
         self._lost = threading.Event()
         self.reason = ""
@@ -60,6 +61,7 @@ class CflibLink:
         self._blocks: list[Any] = []
         cf = self._cf
         cf.connected.add_callback(lambda _uri: self._connected.set())
+        cf.link_established.add_callback(lambda _uri: self._answered.set())
         cf.fully_connected.add_callback(lambda _uri: self._fully_connected.set())
         cf.connection_failed.add_callback(self._on_failure)
         cf.connection_lost.add_callback(self._on_failure)
@@ -76,19 +78,27 @@ class CflibLink:
     def _on_quality(self, quality: float) -> None:
         self.quality = max(0.0, min(100.0, float(quality)))
 
-    def connect(self, timeout_s: float, stop: threading.Event) -> None:
-        """Open the link and download the TOCs (cached on disk) within ``timeout_s``."""
+    def connect(self, timeout_s: float, stop: threading.Event, answer_s: float = 1.0) -> None:
+        """Open the link and download the TOCs (cached on disk) within ``timeout_s``.
+
+        A drone that has not answered at all after ``answer_s`` is given up early: cflib
+        never resends over UDP, so the attempt would only wait out the full timeout.
+        """
         opener = threading.Thread(
             target=self._open, name="cflib-connect", daemon=True
         )  # the radio driver's open can block in USB calls
         opener.start()
-        deadline = time.monotonic() + timeout_s
+        started = time.monotonic()
+        deadline = started + timeout_s
         while not self._connected.is_set():
             if self._lost.is_set():
                 raise LinkError(self.reason or "connection failed")
-            remaining = deadline - time.monotonic()
+            now = time.monotonic()
+            if not self._answered.is_set() and now - started > answer_s:
+                raise LinkError(f"no answer within {answer_s:.1f} s")
+            remaining = deadline - now
             if remaining <= 0:
-                raise LinkError(f"no answer within {timeout_s:.1f} s")
+                raise LinkError(f"TOC download not done within {timeout_s:.1f} s")
             if stop.wait(min(remaining, 0.02)):
                 raise LinkError("stopping")
         self.last_rx = time.monotonic()

@@ -20,6 +20,7 @@ examples:
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 from pathlib import Path
 
@@ -176,6 +177,7 @@ def build_config(args: argparse.Namespace) -> RadioConfig:
         uav=args.uav,
         toc_cache=cache,
         connect_timeout_s=args.connect_timeout,
+        answer_timeout_s=args.answer_timeout,
         link_timeout_s=args.link_timeout,
         backoff_max_s=args.backoff_max,
         log_period_ms=args.log_period,
@@ -207,6 +209,9 @@ def run(args: argparse.Namespace) -> int:
         config.toc_cache.mkdir(parents=True, exist_ok=True)
 
     def body(service: Service) -> None:
+        # cflib narrates every block start at INFO; keep its warnings, or all of it on DEBUG.
+        if opts.log_level != "DEBUG":
+            logging.getLogger("cflib").setLevel(logging.WARNING)
         service.log.info("radio for %s on %s", config.uav, config.uri)
         Radio(service, config).run()
 

@@ -34,7 +34,8 @@ class RadioConfig:
     uri: str
     uav: str
     toc_cache: Path | None
-    connect_timeout_s: float = 5.0
+    connect_timeout_s: float = 10.0  # whole connect incl. an uncached TOC download
+    answer_timeout_s: float = 1.0  # the drone must answer at all within this
     link_timeout_s: float = 0.5  # no packet from the drone for this long -> lost
     backoff_min_s: float = 0.2
     backoff_max_s: float = 5.0
@@ -145,7 +146,7 @@ class Radio:
         self._publish_status("connecting", self._reason, force=True)
         link = CflibLink(cfg.uri, cfg.toc_cache)
         try:
-            link.connect(cfg.connect_timeout_s, stop)
+            link.connect(cfg.connect_timeout_s, stop, cfg.answer_timeout_s)
             self._start_telemetry(link)
         except (LinkError, TelemetryPlanError, KeyError, AttributeError) as exc:
             self._reason = f"connect: {exc}"
