@@ -57,9 +57,16 @@ def _link_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--connect-timeout",
         type=float,
-        default=5.0,
+        default=10.0,
         metavar="S",
-        help="give up a connection attempt after this long (default: 5)",
+        help="give up a connection attempt after this long (default: 10)",
+    )
+    group.add_argument(
+        "--answer-timeout",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="give up early when the drone does not answer at all (default: 1)",
     )
     group.add_argument(
         "--link-timeout",
