@@ -1,0 +1,94 @@
+"""Tunables of the stabilizer, in one frozen dataclass (units in every name or comment).
+
+Firmware constants come from ``shared/reference/crtp.md`` (cf2 defaults): the fog needs
+them to read integrator telemetry as a fraction of its range.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+CorrectionMode = Literal["off", "paper", "trim"]
+CORRECTION_MODES: tuple[CorrectionMode, ...] = ("off", "paper", "trim")
+
+# Firmware (crazyflie-firmware, platform cf2 defaults); limits are compile-time.
+RATE_KP = 250.0  # motor units per deg/s, pid_rate.roll_kp / pitch_kp
+RATE_KI_DEFAULT = 500.0  # motor units per deg, pid_rate.roll_ki / pitch_ki
+RATE_I_LIMIT = 33.3  # deg, clamp of the stored rate integral
+ATT_KP = 6.0  # deg/s per deg, pid_attitude.roll_kp
+ATT_KI = 3.0  # deg/s per deg s
+ATT_I_LIMIT = 20.0  # deg s
+THRUST_CAP = 60000  # firmware caps commanded thrust here
+
+
+@dataclass(frozen=True)
+class FlightConfig:
+    """Flight logic: targets, their rate limits and the hold loops."""
+
+    hover_height_m: float = 0.5
+    altitude_step_m: float = 0.2  # per up/down gesture
+    heading_step_deg: float = 30.0  # per left/right gesture (left = counter-clockwise)
+    mirror: bool = False  # swap left/right (camera facing the user)
+    min_height_m: float = 0.2
+    max_height_m: float = 2.0
+    z_rate_ms: float = 0.5  # altitude target slew, m/s
+    yaw_target_rate_dps: float = 90.0  # heading target slew, deg/s
+    land_rate_ms: float = 0.3  # descent of the target while landing, m/s
+    landed_height_m: float = 0.06  # below this (while landing) the motors stop
+    hover_thrust: float = 40000.0  # initial hover-thrust estimate, units; learnt in flight
+    z_kp: float = 60000.0  # units per m
+    z_kd: float = 28000.0  # units per m/s
+    z_ki: float = 30000.0  # units per m s, adapts the hover-thrust estimate
+    yaw_kp: float = 3.0  # deg/s per deg
+    velocity_kp_deg: float = 6.0  # deg of tilt per m/s of horizontal speed (damping)
+    velocity_tilt_max_deg: float = 8.0
+    min_flying_thrust: float = 15000.0
+    takeoff_climb_ms: float = 0.4  # target slew during take-off
+    liftoff_height_m: float = 0.05  # below this during take-off, thrust at least ...
+    liftoff_boost: float = 1.15  # ... this many times the hover-thrust estimate
+    liftoff_ramp_per_s: float = 10000.0  # hover estimate climb while stuck on the floor
+
+
+@dataclass(frozen=True)
+class EnvelopeConfig:
+    """Safety envelope applied to every outgoing setpoint."""
+
+    max_tilt_deg: float = 20.0  # commanded roll/pitch
+    max_yawrate_dps: float = 120.0
+    max_thrust: int = THRUST_CAP
+    thrust_slew_per_s: float = 150000.0  # units/s (0 -> full in ~0.4 s)
+    tilt_slew_dps: float = 300.0  # commanded roll/pitch slew
+    stop_tilt_deg: float = 60.0  # measured tilt beyond this -> stop the motors
+    gesture_stale_s: float = 1.0  # heartbeat is >= 3 Hz
+    telemetry_stale_s: float = 0.3
+    failsafe_descent_thrust: float = 2500.0  # below the hover estimate while blind, units
+    failsafe_cut_s: float = 5.0  # blind for this long after going stale -> motors off
+
+
+@dataclass(frozen=True)
+class TrimConfig:
+    """Outer trim estimator and rate-gain adaptation (mode ``trim``)."""
+
+    saturation_fraction: float = 0.7  # |integral| / limit that counts as "near the limit"
+    saturation_hold_s: float = 0.15  # near the limit this long before raising ki
+    ki_step: float = 1.4  # multiply ki by this per raise
+    ki_max: float = 1200.0  # 1200 x 33.3 = 40,000 > the +-32,767 rate output range
+    ki_raise_interval_s: float = 0.4
+    trim_gain_per_s: float = 1.5  # deg of trim per deg s of attitude error
+    trim_max_deg: float = 12.0  # anti-windup clamp
+    trim_leak_s: float = 3.0  # decay time constant while the onboard has room
+    error_deadband_deg: float = 2.0  # without integrator telemetry: "saturated" beyond this
+    takeoff_ff_decay_s: float = 0.6  # learnt trim fed forward after take-off, decays
+    torque_lpf_s: float = 1.0  # low-pass of the onboard output used to learn the trim
+
+
+@dataclass(frozen=True)
+class StabilizerConfig:
+    """Everything the stabilizer logic needs."""
+
+    correction: CorrectionMode = "trim"
+    flight: FlightConfig = FlightConfig()
+    envelope: EnvelopeConfig = EnvelopeConfig()
+    trim: TrimConfig = TrimConfig()
+    paper_min_estimate_deg: float = 1.0  # |E| below this: delta undefined, taken as 0

@@ -1,0 +1,247 @@
+"""Fog correction modes: ``off``, ``paper`` and ``trim`` (the default).
+
+All three take the flight logic's attitude command and the filtered estimate and return
+the command to send (deg, firmware frame), plus firmware parameter requests.
+
+* ``off``: onboard stabilization only; the command passes through untouched.
+* ``paper``: section V.A / Fig. 2 stage 3-5 of the paper. The error estimate is
+  ``delta = (E - F) / E`` with E the fog's Kalman estimate and F the telemetry value of the
+  same angle; it is added to the gesture-generated command (stage 5). The formula is
+  undefined at E = 0, so ``|E| <`` ``paper_min_estimate_deg`` gives ``delta = 0``; delta is a
+  ratio, added to degrees as the paper writes it, clamped to +-1.
+* ``trim``: why a bias is not enough. At steady state the onboard PID (integral action in
+  both loops) brings the attitude to *whatever* setpoint it gets, so a constant fog bias
+  only tilts the drone. Authority runs out only when the onboard integrators clamp: the
+  rate integral outputs at most ki x 33.3 units (16,650 at stock ki = 500) and the
+  attitude integral at most 3 x 20 = 60 deg/s. So the fog (1) raises ``pid_rate.*_ki``
+  within bounds while the rate integral sits near its limit (the paper's "new PID
+  values": the integral range grows with ki, up to the +-32,767 output range), restored
+  on the ground; (2) integrates the remaining attitude error into a setpoint trim only
+  while the onboard is near its limit, clamped (anti-windup) and leaking back to zero
+  when the onboard has room; (3) learns the trim torque and feeds it forward right after
+  take-off, when the onboard integrators restart from zero.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from fogpilot.services.stabilizer.config import (
+    ATT_KP,
+    RATE_I_LIMIT,
+    RATE_KI_DEFAULT,
+    RATE_KP,
+    StabilizerConfig,
+    TrimConfig,
+)
+from fogpilot.services.stabilizer.estimate import Estimate
+
+
+@dataclass(frozen=True, slots=True)
+class ParamRequest:
+    """One firmware parameter write the fog asks for."""
+
+    name: str  # group.name
+    value: float
+    reason: str = ""
+
+
+@dataclass(slots=True)
+class Attitude:
+    """Attitude command: roll, pitch in deg (firmware frame), yaw target in deg unwrapped."""
+
+    roll: float
+    pitch: float
+    yaw_target: float
+
+
+class Correction:
+    """``off``: the base class passes the command through."""
+
+    mode = "off"
+
+    def __init__(self, config: StabilizerConfig) -> None:
+        self.config = config
+        self.requests: list[ParamRequest] = []
+
+    @property
+    def trim(self) -> tuple[float, float]:
+        """Current (roll, pitch) trim added to the command, deg."""
+        return (0.0, 0.0)
+
+    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+        return command
+
+    def on_takeoff(self, t: float) -> None:
+        """Motors about to spin up: the onboard integrators restart from zero."""
+
+    def on_ground(self, t: float) -> None:
+        """Landed, stopped or disarmed: undo anything flight-specific."""
+
+    def on_param_result(self, name: str, ok: bool, applied: float | None) -> None:
+        """The radio's answer to one of our requests."""
+
+    def take_requests(self) -> list[ParamRequest]:
+        requests, self.requests = self.requests, []
+        return requests
+
+
+def paper_delta(estimate: float, feedback: float, min_estimate: float) -> float:
+    """The paper's delta = (E - F) / E, 0 where |E| is too small for the ratio to mean
+    anything, clamped to +-1."""
+    if abs(estimate) < min_estimate:
+        return 0.0
+    return max(-1.0, min(1.0, (estimate - feedback) / estimate))
+
+
+class PaperCorrection(Correction):
+    """Section V.A of the paper, as written (see the module docstring)."""
+
+    mode = "paper"
+
+    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+        floor = self.config.paper_min_estimate_deg
+        return Attitude(
+            roll=command.roll + paper_delta(est.roll, est.roll_raw, floor),
+            pitch=command.pitch + paper_delta(est.pitch, est.pitch_raw, floor),
+            yaw_target=command.yaw_target + paper_delta(est.yaw, est.yaw_raw, floor),
+        )
+
+
+@dataclass
+class AxisTrim:
+    """Trim state of one axis (roll or pitch)."""
+
+    param: str  # pid_rate.roll_ki
+    ki: float = RATE_KI_DEFAULT  # what the drone runs now, units per deg
+    integral_deg: float = 0.0  # saturation trim, deg
+    feedforward_deg: float = 0.0  # learnt trim right after take-off, deg
+    torque_units: float = 0.0  # low-passed onboard output at hover, motor units
+    near_since: float | None = None
+    last_raise_t: float = -math.inf
+    error_lpf_deg: float = 0.0
+    history: list[float] = field(default_factory=list)
+
+    @property
+    def total_deg(self) -> float:
+        return self.integral_deg + self.feedforward_deg
+
+
+class TrimCorrection(Correction):
+    """Outer trim with anti-windup, gain adaptation and take-off feed-forward."""
+
+    mode = "trim"
+
+    def __init__(self, config: StabilizerConfig) -> None:
+        super().__init__(config)
+        self.axes = {"roll": AxisTrim("pid_rate.roll_ki"), "pitch": AxisTrim("pid_rate.pitch_ki")}
+        self._last_t: float | None = None
+
+    @property
+    def trim(self) -> tuple[float, float]:
+        return (self.axes["roll"].total_deg, self.axes["pitch"].total_deg)
+
+    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+        dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
+        self._last_t = t
+        roll, pitch = self.axes["roll"], self.axes["pitch"]
+        if airborne and dt > 0.0:
+            self._step_axis(
+                roll, command.roll, est.roll, est.rate_roll_outi, est.att_roll_outi, est, t, dt
+            )
+            self._step_axis(
+                pitch, command.pitch, est.pitch, est.rate_pitch_outi, est.att_pitch_outi, est, t, dt
+            )
+        return Attitude(
+            command.roll + roll.total_deg, command.pitch + pitch.total_deg, command.yaw_target
+        )
+
+    def _step_axis(
+        self,
+        axis: AxisTrim,
+        cmd: float,
+        angle: float,
+        rate_outi: float | None,
+        att_outi: float | None,
+        est: Estimate,
+        t: float,
+        dt: float,
+    ) -> None:
+        cfg: TrimConfig = self.config.trim
+        sent = cmd + axis.total_deg
+        error = cmd - angle
+        axis.error_lpf_deg += (error - axis.error_lpf_deg) * min(1.0, dt / 0.3)
+        axis.feedforward_deg *= math.exp(-dt / cfg.takeoff_ff_decay_s)
+        if rate_outi is not None:
+            torque = rate_outi + RATE_KP * (ATT_KP * (sent - angle) + (att_outi or 0.0))
+            axis.torque_units += (torque - axis.torque_units) * min(1.0, dt / cfg.torque_lpf_s)
+            fraction = abs(rate_outi) / (axis.ki * RATE_I_LIMIT)
+            near = fraction > cfg.saturation_fraction
+            roomy = fraction < cfg.saturation_fraction - 0.2
+        else:
+            near = abs(axis.error_lpf_deg) > cfg.error_deadband_deg
+            roomy = not near
+        thrust_saturated = est.thrust >= 0.98 * self.config.envelope.max_thrust
+        if near and not thrust_saturated:
+            axis.integral_deg += cfg.trim_gain_per_s * error * dt
+        elif roomy:
+            axis.integral_deg *= math.exp(-dt / cfg.trim_leak_s)
+        limit = cfg.trim_max_deg
+        axis.integral_deg = max(-limit, min(limit, axis.integral_deg))
+        self._adapt_gain(axis, near and rate_outi is not None, t)
+
+    def _adapt_gain(self, axis: AxisTrim, near: bool, t: float) -> None:
+        cfg = self.config.trim
+        if not near:
+            axis.near_since = None
+            return
+        if axis.near_since is None:
+            axis.near_since = t
+        held = t - axis.near_since >= cfg.saturation_hold_s
+        if held and axis.ki < cfg.ki_max and t - axis.last_raise_t >= cfg.ki_raise_interval_s:
+            self._set_ki(axis, min(cfg.ki_max, axis.ki * cfg.ki_step), "rate integral near limit")
+            axis.last_raise_t = t
+
+    def _set_ki(self, axis: AxisTrim, value: float, reason: str) -> None:
+        axis.ki = value
+        axis.history.append(value)
+        self.requests.append(ParamRequest(axis.param, round(value, 1), reason))
+
+    def on_takeoff(self, t: float) -> None:
+        cfg = self.config.trim
+        for axis in self.axes.values():
+            axis.integral_deg = 0.0
+            axis.near_since = None
+            axis.last_raise_t = -math.inf
+            axis.feedforward_deg = max(
+                -cfg.trim_max_deg, min(cfg.trim_max_deg, axis.torque_units / (RATE_KP * ATT_KP))
+            )
+            # A trim learnt beyond the stock integral range: raise ki before it is needed.
+            needed = abs(axis.torque_units) / (cfg.saturation_fraction * RATE_I_LIMIT)
+            if needed > RATE_KI_DEFAULT:
+                self._set_ki(axis, min(cfg.ki_max, needed), "learnt trim beyond stock range")
+        self._last_t = t
+
+    def on_ground(self, t: float) -> None:
+        for axis in self.axes.values():
+            axis.integral_deg = 0.0
+            axis.feedforward_deg = 0.0
+            axis.near_since = None
+            if axis.ki != RATE_KI_DEFAULT:
+                self._set_ki(axis, RATE_KI_DEFAULT, "restore stock gain on the ground")
+        self._last_t = None
+
+    def on_param_result(self, name: str, ok: bool, applied: float | None) -> None:
+        for axis in self.axes.values():
+            if axis.param == name and ok and applied is not None:
+                axis.ki = applied
+
+
+def make_correction(config: StabilizerConfig) -> Correction:
+    """The correction object of ``config.correction``."""
+    if config.correction == "paper":
+        return PaperCorrection(config)
+    if config.correction == "trim":
+        return TrimCorrection(config)
+    return Correction(config)

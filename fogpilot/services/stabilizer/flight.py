@@ -1,0 +1,196 @@
+"""Flight logic: arm/take-off/land/stop/disarm, altitude and heading hold, gesture targets.
+
+Frames and signs: angles in deg as cflib's ``send_setpoint`` takes them; yaw positive
+counter-clockwise seen from above (firmware); z in m, up. The firmware negates the
+yaw rate it receives from ``send_setpoint`` (``crtp.md``), so a counter-clockwise turn is
+sent as a *negative* yaw rate (``YAWRATE_SIGN``). Time is an argument in s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from fogpilot.schemas.messages import Action, Gesture
+from fogpilot.services.stabilizer.config import FlightConfig
+from fogpilot.services.stabilizer.estimate import Estimate
+
+FlightState = Literal["idle", "armed", "takeoff", "flying", "landing", "stopped"]
+Kind = Literal["attitude", "stop"]
+AIRBORNE: frozenset[str] = frozenset({"takeoff", "flying", "landing"})
+YAWRATE_SIGN = -1.0  # firmware yaw rate = -(send_setpoint yawrate)
+# Tilt that accelerates the drone along +x / +y of its body (cflib convention): pitch
+# positive is nose down (forward), roll positive is right side down (toward -y).
+PITCH_FORWARD = 1.0
+ROLL_LEFT = -1.0
+
+
+@dataclass(frozen=True, slots=True)
+class Command:
+    """One setpoint before the envelope: deg, deg/s (cflib sign), thrust units."""
+
+    kind: Kind
+    roll: float = 0.0
+    pitch: float = 0.0
+    yawrate: float = 0.0
+    thrust: float = 0.0
+
+
+def slew(current: float, goal: float, max_step: float) -> float:
+    """Move ``current`` toward ``goal`` by at most ``max_step``."""
+    return current + max(-max_step, min(max_step, goal - current))
+
+
+class FlightLogic:
+    """State machine and hold loops. Call ``control``/``gesture`` on events and
+    ``targets``/``command`` every tick."""
+
+    def __init__(self, config: FlightConfig) -> None:
+        self.config = config
+        self.state: FlightState = "idle"
+        self.reason = ""
+        self.hover_thrust = config.hover_thrust  # learnt, kept across flights
+        self.z_goal: float | None = None  # m, where gestures want to be
+        self.z_target: float | None = None  # m, slewed toward the goal
+        self.yaw_goal: float | None = None  # deg unwrapped
+        self.yaw_target: float | None = None
+        self.zero_thrust_sent = 0  # thrust-lock handshake
+        self._takeoff_pending: float | None = None
+        self._last_t: float | None = None
+        self._target_z_rate = 0.0  # m/s, feed-forward of the slew
+        self._target_yaw_rate = 0.0  # deg/s
+
+    @property
+    def airborne(self) -> bool:
+        return self.state in AIRBORNE
+
+    def _go(self, state: FlightState, reason: str) -> None:
+        self.state, self.reason = state, reason
+
+    def control(self, action: Action, est: Estimate | None, height: float | None) -> bool:
+        """Apply an operator action; False (with ``reason``) when refused."""
+        if action == "stop":
+            self._go("stopped", "stop requested")
+        elif action == "arm" and self.state == "idle":
+            self.zero_thrust_sent = 0
+            self._go("armed", "armed")
+        elif action == "disarm" and not self.airborne:
+            self._go("idle", "disarmed")
+        elif action == "takeoff" and self.state == "armed":
+            if est is None or est.z is None:
+                self.reason = "take-off refused: no altitude telemetry (flow deck)"
+                return False
+            self._takeoff_pending = height or self.config.hover_height_m
+        elif action == "land" and self.state in ("takeoff", "flying"):
+            self._go("landing", "landing")
+        else:
+            self.reason = f"{action} ignored while {self.state}"
+            return False
+        return True
+
+    def gesture(self, gesture: Gesture) -> None:
+        """One new gesture stroke: move the goal by one step (``none`` holds)."""
+        cfg = self.config
+        if self.state != "flying" or self.z_goal is None or self.yaw_goal is None:
+            return
+        if gesture in ("up", "down"):
+            step = cfg.altitude_step_m if gesture == "up" else -cfg.altitude_step_m
+            self.z_goal = max(cfg.min_height_m, min(cfg.max_height_m, self.z_goal + step))
+        elif gesture in ("left", "right"):
+            left = (gesture == "left") != cfg.mirror
+            step = cfg.heading_step_deg if left else -cfg.heading_step_deg
+            self.yaw_goal += step
+
+    def hold(self) -> None:
+        """Freeze the goals where the targets are (stale gesture input)."""
+        self.z_goal = self.z_target if self.state == "flying" else self.z_goal
+        self.yaw_goal = self.yaw_target
+
+    def begin_takeoff_if_ready(self, est: Estimate) -> bool:
+        """Start a pending take-off once the thrust lock is released; True when started."""
+        if self._takeoff_pending is None or self.state != "armed" or self.zero_thrust_sent < 1:
+            return False
+        height, self._takeoff_pending = self._takeoff_pending, None
+        self.z_target = est.z if est.z is not None else 0.0
+        self.z_goal = height
+        self.yaw_goal = self.yaw_target = est.yaw
+        self._go("takeoff", f"take-off to {height:.2f} m")
+        return True
+
+    def update_targets(self, est: Estimate, dt: float) -> None:
+        """Slew the targets toward their goals; advance take-off and landing."""
+        cfg = self.config
+        if self.z_target is None or self.z_goal is None:
+            return
+        if self.state == "landing":
+            self.z_goal = 0.0
+        z_rate = cfg.takeoff_climb_ms if self.state == "takeoff" else cfg.z_rate_ms
+        z_rate = cfg.land_rate_ms if self.state == "landing" else z_rate
+        previous = self.z_target
+        self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
+        self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0
+        if self.yaw_target is not None and self.yaw_goal is not None:
+            previous = self.yaw_target
+            self.yaw_target = slew(self.yaw_target, self.yaw_goal, cfg.yaw_target_rate_dps * dt)
+            self._target_yaw_rate = (self.yaw_target - previous) / dt if dt > 0 else 0.0
+        z = est.z if est.z is not None else self.z_target
+        if self.state == "takeoff" and self.z_target == self.z_goal and abs(z - self.z_goal) < 0.1:
+            self._go("flying", "hovering")
+        elif self.state == "landing" and z < cfg.landed_height_m:
+            self._go("armed", "landed")
+
+    def command(self, est: Estimate | None, t: float) -> Command:
+        """The setpoint this tick wants before correction and envelope."""
+        dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
+        self._last_t = t
+        if self.state in ("idle", "stopped"):
+            return Command("stop")
+        if self.state == "armed" or est is None:
+            return Command("attitude")
+        self.update_targets(est, dt)
+        if not self.airborne:  # just landed
+            return Command("attitude")
+        roll, pitch = self._velocity_damping(est)
+        return Command("attitude", roll, pitch, self._yawrate(est), self._thrust(est, dt))
+
+    def _thrust(self, est: Estimate, dt: float) -> float:
+        cfg = self.config
+        z_target = self.z_target if self.z_target is not None else 0.0
+        z = est.z if est.z is not None else z_target
+        error = z_target - z
+        rate_error = self._target_z_rate - (est.vz or 0.0)
+        if z > 0.03:  # on the floor the error says nothing about the hover thrust
+            self.hover_thrust += cfg.z_ki * error * dt
+            self.hover_thrust = max(
+                0.5 * cfg.hover_thrust, min(1.6 * cfg.hover_thrust, self.hover_thrust)
+            )
+        tilt = math.cos(math.radians(est.roll)) * math.cos(math.radians(est.pitch))
+        raw = self.hover_thrust + cfg.z_kp * error + cfg.z_kd * rate_error
+        if self.state == "takeoff" and z < cfg.liftoff_height_m:
+            # Leave the floor decisively: hovering on the legs lets an off-centre load tip
+            # the drone onto one leg while the onboard integrators wind up.
+            # Still on the floor: the estimate is too low for this load, raise it.
+            self.hover_thrust = min(
+                1.6 * cfg.hover_thrust, self.hover_thrust + cfg.liftoff_ramp_per_s * dt
+            )
+            raw = max(raw, cfg.liftoff_boost * self.hover_thrust)
+        return max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
+
+    def _yawrate(self, est: Estimate) -> float:
+        target = self.yaw_target if self.yaw_target is not None else est.yaw
+        rate = self._target_yaw_rate + self.config.yaw_kp * (target - est.yaw)
+        return YAWRATE_SIGN * rate
+
+    def _velocity_damping(self, est: Estimate) -> tuple[float, float]:
+        """Tilt against horizontal speed (flow deck); level without it."""
+        if est.vx is None or est.vy is None or self.config.velocity_kp_deg <= 0.0:
+            return 0.0, 0.0
+        yaw = math.radians(est.yaw)
+        v_forward = math.cos(yaw) * est.vx + math.sin(yaw) * est.vy
+        v_left = -math.sin(yaw) * est.vx + math.cos(yaw) * est.vy
+        limit = self.config.velocity_tilt_max_deg
+        kp = self.config.velocity_kp_deg
+        pitch = max(-limit, min(limit, -kp * v_forward * PITCH_FORWARD))
+        roll = max(-limit, min(limit, -kp * v_left * ROLL_LEFT))
+        return roll, pitch

@@ -1,0 +1,187 @@
+"""The stabilizer as one object: messages and time (s) in, commands out.
+
+``Stabilizer`` wires the estimator, the flight logic, a correction mode and the envelope.
+The live service calls ``on_*`` from its subscriptions and ``tick`` from a 50 Hz timer;
+the evaluation calls the same methods with simulated time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from fogpilot.schemas import Control, GestureCommand, ParamResult, Telemetry
+from fogpilot.schemas.messages import Gesture
+from fogpilot.services.stabilizer.config import StabilizerConfig
+from fogpilot.services.stabilizer.correction import Attitude, ParamRequest, make_correction
+from fogpilot.services.stabilizer.envelope import Envelope
+from fogpilot.services.stabilizer.estimate import Estimate, Estimator
+from fogpilot.services.stabilizer.filters import wrap_deg
+from fogpilot.services.stabilizer.flight import YAWRATE_SIGN, Command, FlightLogic
+
+
+@dataclass(frozen=True, slots=True)
+class TickOutput:
+    """What one tick sends: the setpoint and any parameter writes."""
+
+    command: Command
+    params: list[ParamRequest]
+
+
+@dataclass(frozen=True, slots=True)
+class Snapshot:
+    """The fields of StabilizerState (deg, m, ms), without the message envelope. Attitude
+    in the telemetry convention (pitch nose up positive); trims as added to the setpoint
+    (cflib convention, pitch nose down positive)."""
+
+    flight: str
+    correction: str
+    roll: float
+    pitch: float
+    yaw: float  # wrapped
+    trim_roll: float
+    trim_pitch: float
+    z: float | None
+    z_target: float | None
+    yaw_target: float | None  # wrapped
+    gesture: Gesture
+    envelope_hits: int
+    telemetry_age_ms: float | None
+    gesture_age_ms: float | None
+    reason: str
+
+
+class Stabilizer:
+    """One drone's fog stabilizer."""
+
+    def __init__(self, config: StabilizerConfig | None = None) -> None:
+        self.config = config or StabilizerConfig()
+        self.estimator = Estimator()
+        self.flight = FlightLogic(self.config.flight)
+        self.correction = make_correction(self.config)
+        self.envelope = Envelope(self.config.envelope)
+        self.gesture: Gesture = "none"
+        self.gesture_t: float | None = None  # s, arrival of the last gesture message
+        self.gesture_alive = True
+        self._gesture_seq: int | None = None
+        self._holding = False
+        self._stale_since: float | None = None
+        self._last_tick: float | None = None
+        self._was_airborne = False
+
+    @property
+    def estimate(self) -> Estimate | None:
+        return self.estimator.estimate
+
+    def on_telemetry(self, tel: Telemetry, t: float) -> None:
+        self.estimator.update(tel, t)
+
+    def on_gesture(self, msg: GestureCommand, t: float) -> None:
+        """A gesture stroke steps a target once; heartbeats only keep it fresh."""
+        fresh = not msg.heartbeat or msg.gesture != self.gesture
+        self.gesture, self.gesture_t = msg.gesture, t
+        if fresh and msg.seq != self._gesture_seq and not self._gesture_stale(t):
+            self.flight.gesture(msg.gesture)
+        self._gesture_seq = msg.seq
+
+    def on_control(self, msg: Control, t: float) -> bool:
+        accepted = self.flight.control(msg.action, self.estimate, msg.height)
+        self._after_transition(t)
+        return accepted
+
+    def on_param_result(self, msg: ParamResult) -> None:
+        self.correction.on_param_result(msg.name, msg.ok, msg.applied)
+
+    def set_gesture_alive(self, alive: bool) -> None:
+        """The gesture service's liveliness token (gone -> hold)."""
+        self.gesture_alive = alive
+
+    def _gesture_stale(self, t: float) -> bool:
+        if not self.gesture_alive or self.gesture_t is None:
+            return True
+        return t - self.gesture_t > self.config.envelope.gesture_stale_s
+
+    def telemetry_age(self, t: float) -> float | None:
+        """s since the last telemetry arrived, None before the first."""
+        received = self.estimator.received_t
+        return None if received is None else max(0.0, t - received)
+
+    def _after_transition(self, t: float) -> None:
+        airborne = self.flight.airborne
+        if self._was_airborne and not airborne:
+            self.correction.on_ground(t)
+            self._stale_since = None
+        self._was_airborne = airborne
+
+    def _supervise(self, est: Estimate | None, t: float) -> None:
+        """Tumble, stale telemetry and stale gestures, before the flight logic runs."""
+        flight = self.flight
+        if est is not None and flight.airborne and self.envelope.tumbled(est):
+            flight.control("stop", est, None)
+            flight.reason = "tilt beyond the stop angle"
+        age = self.telemetry_age(t)
+        stale = age is None or age > self.config.envelope.telemetry_stale_s
+        if flight.airborne and stale:
+            if self._stale_since is None:
+                self._stale_since = t
+                flight.state, flight.reason = "landing", "telemetry stale: level and descend"
+            elif t - self._stale_since > self.config.envelope.failsafe_cut_s:
+                flight.control("stop", est, None)
+                flight.reason = "telemetry stale too long: motors stopped"
+        elif not stale:
+            self._stale_since = None
+        holding = self._gesture_stale(t)
+        if holding and not self._holding:
+            flight.hold()
+        self._holding = holding
+
+    def tick(self, t: float) -> TickOutput:
+        """Compute the setpoint due at ``t`` (s)."""
+        dt = 0.0 if self._last_tick is None else max(0.0, min(0.1, t - self._last_tick))
+        self._last_tick = t
+        est = self.estimate
+        self._supervise(est, t)
+        if est is not None and self.flight.begin_takeoff_if_ready(est):
+            self.correction.on_takeoff(t)
+        if self._stale_since is not None and self.flight.airborne:
+            cmd = Command(
+                "attitude",
+                thrust=self.flight.hover_thrust - self.config.envelope.failsafe_descent_thrust,
+            )
+        else:
+            cmd = self._flight_command(est, t)
+        self._after_transition(t)
+        out = self.envelope.apply(cmd, dt)
+        if out.kind == "attitude" and out.thrust == 0.0:
+            self.flight.zero_thrust_sent += 1
+        return TickOutput(out, self.correction.take_requests())
+
+    def _flight_command(self, est: Estimate | None, t: float) -> Command:
+        cmd = self.flight.command(est, t)
+        if est is None or not self.flight.airborne or cmd.kind != "attitude":
+            return cmd
+        target = self.flight.yaw_target if self.flight.yaw_target is not None else est.yaw
+        att = self.correction.correct(Attitude(cmd.roll, cmd.pitch, target), est, t, True)
+        yaw_extra = YAWRATE_SIGN * self.config.flight.yaw_kp * (att.yaw_target - target)
+        return Command("attitude", att.roll, att.pitch, cmd.yawrate + yaw_extra, cmd.thrust)
+
+    def snapshot(self, t: float) -> Snapshot:
+        est, flight = self.estimate, self.flight
+        trim_roll, trim_pitch = self.correction.trim
+        tel_age = self.telemetry_age(t)
+        return Snapshot(
+            flight=flight.state,
+            correction=self.correction.mode,
+            roll=wrap_deg(est.roll) if est else 0.0,
+            pitch=-wrap_deg(est.pitch) if est else 0.0,  # telemetry (legacy) convention
+            yaw=wrap_deg(est.yaw) if est else 0.0,
+            trim_roll=max(-90.0, min(90.0, trim_roll)),
+            trim_pitch=max(-90.0, min(90.0, trim_pitch)),
+            z=est.z if est else None,
+            z_target=flight.z_target,
+            yaw_target=wrap_deg(flight.yaw_target) if flight.yaw_target is not None else None,
+            gesture="none" if self._gesture_stale(t) else self.gesture,
+            envelope_hits=self.envelope.hits,
+            telemetry_age_ms=None if tel_age is None else tel_age * 1e3,
+            gesture_age_ms=None if self.gesture_t is None else max(0.0, t - self.gesture_t) * 1e3,
+            reason=flight.reason,
+        )

@@ -1,0 +1,257 @@
+"""Fog stabilizer for one drone: telemetry, gestures and control in; setpoints out.
+
+Subscribes to ``<prefix>/uav/<uav>/{telemetry,gesture,control,param_result}``, filters
+the telemetry (Kalman: roll, pitch, unwrapped yaw with rates and gyro bias; altitude and
+vertical speed with a flow deck), runs the flight logic (arm, take-off, land, stop,
+disarm; altitude and heading hold; gestures step the targets) and the safety envelope,
+and publishes a Setpoint every 20 ms on absolute deadlines, StabilizerState at 10 Hz and
+ParamUpdate when the correction adapts the onboard gains.
+
+correction modes:
+  off     onboard stabilization only: the flight logic's attitude passes through
+  paper   the paper's delta = (E - F) / E (E: Kalman estimate, F: telemetry), guarded
+  trim    (default) outer trim with anti-windup; raises pid_rate.roll_ki/pitch_ki within
+          bounds while the onboard rate integral sits near its limit; stock gains are
+          restored on the ground
+
+safety: commanded tilt, yaw rate, thrust and slew are clamped; a measured tilt beyond
+60 deg stops the motors; a stale gesture stream (or the gesture service's liveliness
+token gone) holds the targets; stale telemetry levels and descends, then stops.
+
+gestures (image directions): up/down change the altitude target by --altitude-step,
+left/right the heading by --heading-step (left = counter-clockwise, --mirror swaps).
+
+examples:
+  fogpilot stabilizer --uav cf1
+  fogpilot stabilizer --uav cf1 --correction off --hover-height 0.8
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import threading
+import time
+
+from fogpilot.core.bus import AliveWatcher
+from fogpilot.core.config import add_bus_arguments, bus_options, default_instance
+from fogpilot.core.runtime import Service, run_service
+from fogpilot.schemas import (
+    Control,
+    GestureCommand,
+    ParamResult,
+    ParamUpdate,
+    Setpoint,
+    StabilizerState,
+    Telemetry,
+)
+from fogpilot.services.stabilizer.config import CORRECTION_MODES, StabilizerConfig
+from fogpilot.services.stabilizer.flight import Command
+from fogpilot.services.stabilizer.logic import Stabilizer
+
+SETPOINT_PERIOD_S = 0.02  # 50 Hz
+STATE_EVERY = 5  # StabilizerState every 5th setpoint: 10 Hz
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--uav", default="cf1", help="drone id in the keys (default: cf1)")
+    parser.add_argument(
+        "--correction",
+        choices=CORRECTION_MODES,
+        default="trim",
+        help="fog correction mode (default: trim)",
+    )
+    parser.add_argument(
+        "--hover-height",
+        type=float,
+        default=0.5,
+        metavar="M",
+        help="take-off height when Control gives none (default: 0.5 m)",
+    )
+    parser.add_argument(
+        "--altitude-step",
+        type=float,
+        default=0.2,
+        metavar="M",
+        help="altitude change per up/down gesture (default: 0.2 m)",
+    )
+    parser.add_argument(
+        "--heading-step",
+        type=float,
+        default=30.0,
+        metavar="DEG",
+        help="heading change per left/right gesture (default: 30 deg)",
+    )
+    parser.add_argument(
+        "--mirror", action="store_true", help="swap left/right (camera facing the user)"
+    )
+    parser.add_argument(
+        "--gesture-service",
+        default="gesture",
+        help="service name whose liveliness tokens gate gestures",
+    )
+    add_bus_arguments(parser)
+
+
+def config_from_args(args: argparse.Namespace) -> StabilizerConfig:
+    base = StabilizerConfig()
+    flight = dataclasses.replace(
+        base.flight,
+        hover_height_m=args.hover_height,
+        altitude_step_m=args.altitude_step,
+        heading_step_deg=args.heading_step,
+        mirror=args.mirror,
+    )
+    return dataclasses.replace(base, correction=args.correction, flight=flight)
+
+
+def to_setpoint(uav: str, cmd: Command, seq: int, stamp_ns: int) -> Setpoint:
+    """The wire message of one command (roll/pitch clamped into the schema's range)."""
+    return Setpoint(
+        uav=uav,
+        seq=seq,
+        stamp_ns=stamp_ns,
+        kind=cmd.kind,
+        roll=max(-90.0, min(90.0, cmd.roll)),
+        pitch=max(-90.0, min(90.0, cmd.pitch)),
+        yawrate=max(-720.0, min(720.0, cmd.yawrate)),
+        thrust=int(round(max(0.0, min(65535.0, cmd.thrust)))),
+    )
+
+
+class StabilizerNode:
+    """Bus wiring around one ``Stabilizer``; every call into the logic holds one lock."""
+
+    def __init__(
+        self, service: Service, uav: str, config: StabilizerConfig, gesture_service: str
+    ) -> None:
+        self.service, self.uav = service, uav
+        self.logic = Stabilizer(config)
+        self.lock = threading.Lock()
+        keys, bus = service.keys, service.bus
+        self.setpoints = bus.publisher(keys.setpoint(uav), Setpoint)
+        self.states = bus.publisher(keys.state(uav), StabilizerState)
+        self.params = bus.publisher(keys.param(uav), ParamUpdate)
+        self.alive = AliveWatcher(bus.session, keys.prefix)
+        self._gesture_alive_prefix = f"{keys.prefix}/alive/{gesture_service}/"
+        self.seq = 0
+        bus.subscribe(keys.telemetry(uav), Telemetry, self._on_telemetry)
+        bus.subscribe(keys.gesture(uav), GestureCommand, self._on_gesture)
+        bus.subscribe(keys.control(uav), Control, self._on_control)
+        bus.subscribe(keys.param_result(uav), ParamResult, self._on_param_result)
+
+    @staticmethod
+    def now() -> float:
+        return time.monotonic()
+
+    def _on_telemetry(self, msg: Telemetry) -> None:
+        started = time.perf_counter()
+        with self.lock:
+            self.logic.on_telemetry(msg, self.now())
+        self.service.bus.stats.latency("filter", (time.perf_counter() - started) * 1e3)
+
+    def _on_gesture(self, msg: GestureCommand) -> None:
+        with self.lock:
+            self.logic.on_gesture(msg, self.now())
+
+    def _on_control(self, msg: Control) -> None:
+        with self.lock:
+            accepted = self.logic.on_control(msg, self.now())
+            reason = self.logic.flight.reason
+        self.service.log.info(
+            "control %s from %r: %s", msg.action, msg.source, reason if not accepted else "accepted"
+        )
+
+    def _on_param_result(self, msg: ParamResult) -> None:
+        with self.lock:
+            self.logic.on_param_result(msg)
+        if not msg.ok:
+            self.service.log.warning("param %s=%s refused: %s", msg.name, msg.requested, msg.error)
+
+    def gesture_alive(self) -> bool:
+        return any(k.startswith(self._gesture_alive_prefix) for k in self.alive.alive())
+
+    def step(self) -> None:
+        """One 50 Hz tick: compute, publish the setpoint, parameters and (10 Hz) state."""
+        alive = self.gesture_alive()
+        started = time.perf_counter()
+        with self.lock:
+            now = self.now()
+            self.logic.set_gesture_alive(alive)
+            out = self.logic.tick(now)
+            snapshot = self.logic.snapshot(now) if self.seq % STATE_EVERY == 0 else None
+        self.service.bus.stats.latency("tick", (time.perf_counter() - started) * 1e3)
+        self.seq += 1
+        stamp = time.time_ns()
+        self.setpoints.put(to_setpoint(self.uav, out.command, self.seq, stamp))
+        for request in out.params:
+            self.params.put(
+                ParamUpdate(
+                    uav=self.uav,
+                    seq=self.seq,
+                    stamp_ns=stamp,
+                    name=request.name,
+                    value=request.value,
+                    reason=request.reason,
+                )
+            )
+        if snapshot is not None:
+            fields = dataclasses.asdict(snapshot)
+            self.states.put(StabilizerState(uav=self.uav, seq=self.seq, stamp_ns=stamp, **fields))
+
+    def restore(self) -> None:
+        """On the way out: stock gains back if we changed them."""
+        with self.lock:
+            self.logic.correction.on_ground(self.now())
+            requests = self.logic.correction.take_requests()
+        for request in requests:
+            self.params.put(
+                ParamUpdate(
+                    uav=self.uav,
+                    seq=self.seq,
+                    stamp_ns=time.time_ns(),
+                    name=request.name,
+                    value=request.value,
+                    reason="stabilizer stopping",
+                )
+            )
+
+
+def serve(service: Service, node: StabilizerNode) -> None:
+    """The 50 Hz loop on absolute deadlines (a late tick never shifts later ones)."""
+    service.ready()
+    deadline = time.monotonic()
+    last_start: float | None = None
+    while not service.stop.is_set():
+        deadline += SETPOINT_PERIOD_S
+        start = time.monotonic()
+        if last_start is not None:
+            jitter_ms = abs(start - last_start - SETPOINT_PERIOD_S) * 1e3
+            service.bus.stats.latency("setpoint_jitter", jitter_ms)
+        last_start = start
+        node.step()
+        service.heartbeat()
+        wait = deadline - time.monotonic()
+        if wait < -SETPOINT_PERIOD_S:  # fell behind by more than a tick: skip, don't burst
+            missed = int(-wait // SETPOINT_PERIOD_S)
+            deadline += missed * SETPOINT_PERIOD_S
+            service.bus.stats.dropped("setpoint", missed)
+        elif wait > 0 and service.stop.wait(wait):
+            break
+
+
+def run(args: argparse.Namespace) -> int:
+    opts = bus_options(args)
+    config = config_from_args(args)
+
+    def body(service: Service) -> None:
+        node = StabilizerNode(service, args.uav, config, args.gesture_service)
+        service.log.info("stabilizing %s, correction %s", args.uav, config.correction)
+        try:
+            serve(service, node)
+        finally:
+            node.restore()
+            node.alive.close()
+
+    instance = opts.instance or default_instance(args.uav)
+    return run_service("stabilizer", opts, body, instance=instance)

@@ -1,0 +1,232 @@
+"""Closed loop in-process: the stabilizer logic flying the virtual Crazyflie.
+
+No Zenoh and no clock: simulated time drives both sides. Telemetry is sampled at 100 Hz
+from the sim's log variables (what the radio would log), the stabilizer ticks at 50 Hz,
+and each setpoint and parameter write reaches the drone one link delay later.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from fogpilot.schemas import Control, GestureCommand, Telemetry
+from fogpilot.schemas.messages import Action, Gesture
+from fogpilot.services.stabilizer.config import StabilizerConfig
+from fogpilot.services.stabilizer.flight import Command
+from fogpilot.services.stabilizer.logic import Stabilizer
+from fogpilot.sim.params import Payload
+from fogpilot.sim.vehicle import VirtualCrazyflie
+from fogpilot.sim.wind import WindConfig
+
+TELEMETRY_PERIOD_S = 0.01
+SETPOINT_PERIOD_S = 0.02
+UAV = "cf1"
+_LOGS = {
+    "roll": "stabilizer.roll",
+    "pitch": "stabilizer.pitch",
+    "yaw": "stabilizer.yaw",
+    "thrust": "stabilizer.thrust",
+    "x": "stateEstimate.x",
+    "y": "stateEstimate.y",
+    "z": "stateEstimate.z",
+    "vx": "stateEstimate.vx",
+    "vy": "stateEstimate.vy",
+    "vz": "stateEstimate.vz",
+    "gyro_x": "gyro.x",
+    "gyro_y": "gyro.y",
+    "gyro_z": "gyro.z",
+    "rate_roll_outi": "pid_rate.roll_outI",
+    "rate_pitch_outi": "pid_rate.pitch_outI",
+    "att_roll_outi": "pid_attitude.roll_outI",
+    "att_pitch_outi": "pid_attitude.pitch_outI",
+}
+
+
+@dataclass(frozen=True)
+class Event:
+    """A scripted input at ``t`` (s): an operator action or a gesture stroke."""
+
+    t: float
+    action: Action | None = None
+    gesture: Gesture | None = None
+    height: float | None = None
+
+
+@dataclass
+class Sample:
+    """One 100 Hz row of a run (truth from the sim, belief and intent from the fog)."""
+
+    t: float
+    roll: float  # deg, true, cflib convention (right down +)
+    pitch: float  # deg, true, nose down +
+    yaw: float  # deg, true, wrapped
+    tilt: float  # deg, true
+    x: float  # m, true
+    y: float
+    z: float
+    z_target: float | None
+    yaw_target: float | None  # deg, unwrapped
+    rate_roll_outi: float
+    rate_pitch_outi: float
+    ki_roll: float
+    flight: str
+    locked: bool
+
+
+@dataclass
+class Run:
+    """Everything a run produced."""
+
+    samples: list[Sample] = field(default_factory=list)
+    commands: list[Command] = field(default_factory=list)
+    params: list[tuple[float, str, float]] = field(default_factory=list)
+    lock_reason: str = ""
+
+
+def read_telemetry(vehicle: VirtualCrazyflie, seq: int, stamp_ns: int) -> Telemetry:
+    """The Telemetry message the radio would publish for the sim's current log values."""
+    values = {field_: vehicle.log(name) for field_, name in _LOGS.items()}
+    values["yaw"] = max(-180.0, min(180.0, values["yaw"]))
+    values["roll"] = max(-180.0, min(180.0, values["roll"]))
+    values["pitch"] = max(-180.0, min(180.0, values["pitch"]))
+    return Telemetry(
+        uav=UAV, seq=seq, stamp_ns=stamp_ns, drone_ms=int(round(vehicle.time_s * 1000)), **values
+    )
+
+
+def send(vehicle: VirtualCrazyflie, cmd: Command) -> None:
+    """Deliver one setpoint as the radio would (cflib semantics)."""
+    if cmd.kind == "stop":
+        vehicle.send_stop_setpoint()
+    else:
+        vehicle.send_setpoint(cmd.roll, cmd.pitch, cmd.yawrate, int(round(cmd.thrust)))
+
+
+def _event_message(event: Event, seq: int, stamp_ns: int) -> Control | GestureCommand:
+    if event.action is not None:
+        return Control(
+            uav=UAV, seq=seq, stamp_ns=stamp_ns, action=event.action, height=event.height
+        )
+    return GestureCommand(
+        uav=UAV, cam="cam0", seq=seq, stamp_ns=stamp_ns, gesture=event.gesture or "none"
+    )
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop run: the drone's load and weather, the script, the fog's config."""
+
+    config: StabilizerConfig
+    events: tuple[Event, ...]
+    duration_s: float
+    payload: Payload | None = None
+    wind: WindConfig | None = None
+    seed: int = 0
+    link_delay_s: float = 0.01  # fog -> drone, one telemetry period
+    gesture_heartbeat_s: float = 0.3  # the gesture service repeats its command (>= 3 Hz)
+    start_z_m: float = 0.0  # > 0: released in the air (hand launch, integrators at zero)
+
+
+class _Link:
+    """Setpoints and parameter writes in flight to the drone, delivered when due."""
+
+    def __init__(self, vehicle: VirtualCrazyflie, delay_s: float, run: Run) -> None:
+        self.vehicle, self.delay_s, self.run = vehicle, delay_s, run
+        self.queue: deque[tuple[float, Callable[[], None]]] = deque()
+
+    def post(self, t: float, action: Callable[[], None]) -> None:
+        self.queue.append((t + self.delay_s, action))
+
+    def deliver(self, t: float) -> None:
+        while self.queue and self.queue[0][0] <= t + 1e-9:
+            self.queue.popleft()[1]()
+
+
+def simulate(
+    scenario: Scenario, observer: Callable[[float, Stabilizer], None] | None = None
+) -> Run:
+    """Fly ``scenario``; returns the 100 Hz trace. Deterministic for a given seed."""
+    vehicle = VirtualCrazyflie(
+        payload=scenario.payload,
+        wind=scenario.wind,
+        seed=scenario.seed,
+        start_z_m=scenario.start_z_m,
+    )
+    stab = Stabilizer(scenario.config)
+    run = Run()
+    link = _Link(vehicle, scenario.link_delay_s, run)
+    events = sorted(scenario.events, key=lambda e: e.t)
+    next_event, seq, next_beat = 0, 0, 0.0
+    last_gesture: Gesture = "none"
+    steps = int(round(scenario.duration_s / TELEMETRY_PERIOD_S))
+    for k in range(steps + 1):
+        t = k * TELEMETRY_PERIOD_S
+        vehicle.advance(t)
+        link.deliver(t)
+        seq += 1
+        stamp = int(t * 1e9)
+        stab.on_telemetry(read_telemetry(vehicle, seq, stamp), t)
+        while next_event < len(events) and events[next_event].t <= t:
+            message = _event_message(events[next_event], seq, stamp)
+            if isinstance(message, Control):
+                stab.on_control(message, t)
+            else:
+                stab.on_gesture(message, t)
+                last_gesture = message.gesture
+            next_event += 1
+            seq += 1
+        if t >= next_beat:
+            stab.on_gesture(
+                GestureCommand(
+                    uav=UAV,
+                    cam="cam0",
+                    seq=seq,
+                    stamp_ns=stamp,
+                    gesture=last_gesture,
+                    heartbeat=True,
+                ),
+                t,
+            )
+            next_beat = t + scenario.gesture_heartbeat_s
+        if k % 2 == 0:
+            _tick(stab, vehicle, link, run, t)
+        if observer is not None:
+            observer(t, stab)
+        run.samples.append(_sample(vehicle, stab, t))
+    run.lock_reason = vehicle.firmware.lock_reason
+    return run
+
+
+def _tick(stab: Stabilizer, vehicle: VirtualCrazyflie, link: _Link, run: Run, t: float) -> None:
+    out = stab.tick(t)
+    run.commands.append(out.command)
+    command = out.command
+    link.post(t, functools.partial(send, vehicle, command))
+    for request in out.params:
+        run.params.append((t, request.name, request.value))
+        link.post(t, functools.partial(vehicle.set_param, request.name, request.value))
+
+
+def _sample(vehicle: VirtualCrazyflie, stab: Stabilizer, t: float) -> Sample:
+    s = vehicle.physics.state
+    roll, pitch_legacy, yaw = vehicle.true_attitude_deg
+    return Sample(
+        t=t,
+        roll=roll,
+        pitch=-pitch_legacy,
+        yaw=yaw,
+        tilt=vehicle.tilt_deg,
+        x=s.x,
+        y=s.y,
+        z=s.z,
+        z_target=stab.flight.z_target,
+        yaw_target=stab.flight.yaw_target,
+        rate_roll_outi=vehicle.log("pid_rate.roll_outI"),
+        rate_pitch_outi=vehicle.log("pid_rate.pitch_outI"),
+        ki_roll=vehicle.param("pid_rate.roll_ki"),
+        flight=stab.flight.state,
+        locked=vehicle.locked,
+    )
