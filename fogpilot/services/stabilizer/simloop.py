@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from fogpilot.schemas import Control, GestureCommand, Telemetry
 from fogpilot.schemas.messages import Action, Gesture
 from fogpilot.services.stabilizer.config import StabilizerConfig
+from fogpilot.services.stabilizer.filters import unwrap_near
 from fogpilot.services.stabilizer.flight import Command
 from fogpilot.services.stabilizer.logic import Stabilizer
 from fogpilot.sim.params import Payload
@@ -74,6 +75,7 @@ class Sample:
     ki_roll: float
     flight: str
     locked: bool
+    yaw_unwrapped: float = 0.0  # deg, true, continuous across +-180
 
 
 @dataclass
@@ -195,7 +197,10 @@ def simulate(
             _tick(stab, vehicle, link, run, t)
         if observer is not None:
             observer(t, stab)
-        run.samples.append(_sample(vehicle, stab, t))
+        sample = _sample(vehicle, stab, t)
+        previous = run.samples[-1].yaw_unwrapped if run.samples else sample.yaw
+        sample.yaw_unwrapped = unwrap_near(sample.yaw, previous)
+        run.samples.append(sample)
     run.lock_reason = vehicle.firmware.lock_reason
     return run
 

@@ -1,0 +1,75 @@
+"""Plots of ``eval stabilization`` (matplotlib, Agg backend: no display needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from fogpilot.services.stabilizer.config import CorrectionMode  # noqa: E402
+from fogpilot.services.stabilizer.evalsuite import LEFT_AT_S, Draw, fly  # noqa: E402
+
+_TRACE_DRAW = dict(
+    index=0,
+    condition="trace",
+    grams=5.0,
+    x_mm=21.2,
+    y_mm=-21.2,
+    wind_dir_deg=90.0,
+    feasible=True,
+    busiest_motor_fraction=0.0,
+)
+
+
+def plot_peak_tilt(summary: dict[str, Any], modes: tuple[str, ...], path: Path) -> None:
+    """Mean peak tilt per condition, one bar per mode."""
+    names = list(summary)
+    fig, ax = plt.subplots(figsize=(11, 4.5))
+    width = 0.8 / max(1, len(modes))
+    for k, mode in enumerate(modes):
+        values = [summary[n][mode]["peak_tilt_deg"] or 0.0 for n in names]
+        ax.bar([i + k * width for i in range(len(names))], values, width, label=mode)
+    ax.set_xticks([i + 0.4 - width / 2 for i in range(len(names))])
+    ax.set_xticklabels(names, rotation=25, ha="right", fontsize=8)
+    ax.set_ylabel("mean peak tilt (deg)")
+    ax.set_title("Peak tilt in flight per condition (paired runs)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_traces(path: Path, seed: int) -> None:
+    """Fig. 5/6 of the paper: roll, pitch, yaw around a left gesture, 5 g at 30 mm front
+    right; indoor (still air) and outdoor (1.5 m/s wind, turbulence, gusts); onboard-only
+    vs fog (trim)."""
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    for row, (label, wind, sigma) in enumerate(
+        (("indoor, still air", 0.0, 0.0), ("outdoor, 1.5 m/s wind", 1.5, 0.6))
+    ):
+        d = Draw(seed=seed, wind_ms=wind, sigma_ms=sigma, **_TRACE_DRAW)  # type: ignore[arg-type]
+        modes: tuple[CorrectionMode, ...] = ("off", "trim")
+        for col, mode in enumerate(modes):
+            run = fly(d, mode)
+            ax = axes[row][col]
+            window = [s for s in run.samples if LEFT_AT_S - 3.0 <= s.t <= LEFT_AT_S + 3.0]
+            t = [s.t - LEFT_AT_S for s in window]
+            ax.plot(t, [s.roll for s in window], label="roll")
+            ax.plot(t, [s.pitch for s in window], label="pitch")
+            ax.plot(t, [s.yaw for s in window], label="yaw")
+            ax.axvline(0.0, color="k", lw=0.6, ls="--")
+            name = "onboard only" if mode == "off" else "fog (trim)"
+            ax.set_title(f"{label}: {name}", fontsize=10)
+            ax.set_ylabel("deg")
+            ax.grid(alpha=0.3)
+    axes[1][0].set_xlabel("s from the left gesture")
+    axes[1][1].set_xlabel("s from the left gesture")
+    axes[0][0].legend(loc="upper left", fontsize=8)
+    fig.suptitle("Left gesture, 5 g at 30 mm front right (cf. the paper's Fig. 5 and 6)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,212 @@
+"""Monte-Carlo conditions, gesture script and per-run metrics for ``eval stabilization``.
+
+A run draws its payload (front-right quadrant), wind and seed from its condition and is
+flown once per correction mode with the *same* seed (paired comparison). Physical
+feasibility of a payload is decided by statics, not by any controller: can four motors
+of at most ``max_thrust_n`` each hold the weight with zero roll, pitch and yaw torque
+about the shifted centre of mass (a small linear programme)?
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import random
+from dataclasses import dataclass
+
+from scipy.optimize import linprog
+
+from fogpilot.services.stabilizer.config import RATE_I_LIMIT, CorrectionMode, StabilizerConfig
+from fogpilot.services.stabilizer.simloop import Event, Run, Sample, Scenario, simulate
+from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload, mass_properties
+from fogpilot.sim.wind import WindConfig
+
+HOVER_M = 0.5
+UP_AT_S, LEFT_AT_S, LAND_AT_S, END_S = 4.0, 7.0, 10.5, 12.5
+ALT_STEP_M, YAW_STEP_DEG = 0.2, 30.0
+FEASIBLE_FRACTION = 0.9  # the busiest motor may use this much of its thrust at hover
+
+
+@dataclass(frozen=True)
+class Condition:
+    """A band of payloads and winds; each run draws one point in it."""
+
+    name: str
+    grams: float
+    mm: tuple[float, float]  # distance from the centre, min..max
+    wind_ms: tuple[float, float] = (0.0, 0.0)  # mean wind, min..max
+
+
+CONDITIONS: tuple[Condition, ...] = (
+    Condition("no payload, still air", 0.0, (0.0, 0.0)),
+    Condition("no payload, wind 0.5-2 m/s", 0.0, (0.0, 0.0), (0.5, 2.0)),
+    Condition("5 g @ 20-30 mm, still air", 5.0, (20.0, 30.0)),
+    Condition("5 g @ 30 mm, wind 0.5-2 m/s", 5.0, (30.0, 30.0), (0.5, 2.0)),
+    Condition("5 g @ 40-45 mm, still air", 5.0, (40.0, 45.0)),
+    Condition("10 g @ 20-30 mm, still air", 10.0, (20.0, 30.0)),
+    Condition("10 g @ 40 mm, wind 0-2 m/s", 10.0, (40.0, 40.0), (0.0, 2.0)),
+    Condition("15 g @ 45 mm, still air", 15.0, (45.0, 45.0)),
+    Condition("20 g @ 20-45 mm, still air", 20.0, (20.0, 45.0)),
+)
+
+
+@dataclass(frozen=True)
+class Draw:
+    """The random point of one run."""
+
+    index: int
+    condition: str
+    seed: int
+    grams: float
+    x_mm: float
+    y_mm: float
+    wind_ms: float
+    wind_dir_deg: float
+    sigma_ms: float
+    feasible: bool
+    busiest_motor_fraction: float  # of max thrust, at hover with zero torque
+
+
+def motor_fraction(payload: Payload, params: CrazyflieParams | None = None) -> float:
+    """Smallest possible busiest-motor thrust / max thrust holding ``payload`` in a
+    torque-free hover (inf when even the best split cannot)."""
+    p = params or CrazyflieParams()
+    mp = mass_properties(p, payload)
+    a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
+    weight = mp.mass_kg * GRAVITY_MS2
+    # Variables f1..f4 (N) and s (the busiest motor); minimise s. Same torque model as
+    # the sim's physics (motors at (+-a, +-a) about the frame centre).
+    a_eq = [
+        [1.0, 1.0, 1.0, 1.0, 0.0],
+        [-a - cy, -a - cy, a - cy, a - cy, 0.0],
+        [-a + cx, a + cx, a + cx, -a + cx, 0.0],
+        [c, -c, c, -c, 0.0],
+    ]
+    a_ub = [[1.0 if j == i else 0.0 for j in range(4)] + [-1.0] for i in range(4)]
+    result = linprog(
+        [0, 0, 0, 0, 1.0],
+        A_ub=a_ub,
+        b_ub=[0.0] * 4,
+        A_eq=a_eq,
+        b_eq=[weight, 0.0, 0.0, 0.0],
+        bounds=[(0.0, None)] * 5,
+    )
+    if not result.success:
+        return math.inf
+    return float(result.x[4]) / p.max_thrust_n
+
+
+def draw(index: int, seed: int) -> Draw:
+    """Run ``index``: its condition (round robin) and its random point (from the seed)."""
+    cond = CONDITIONS[index % len(CONDITIONS)]
+    rng = random.Random(seed * 1_000_003 + index)
+    mm = rng.uniform(*cond.mm)
+    angle = math.radians(rng.uniform(-90.0, 0.0))  # front-right quadrant: +x, -y
+    wind = rng.uniform(*cond.wind_ms)
+    payload = Payload.from_grams_mm(cond.grams, mm * math.cos(angle), mm * math.sin(angle))
+    fraction = motor_fraction(payload) if cond.grams > 0 else motor_fraction(Payload())
+    return Draw(
+        index=index,
+        condition=cond.name,
+        seed=rng.getrandbits(31),
+        grams=cond.grams,
+        x_mm=mm * math.cos(angle),
+        y_mm=mm * math.sin(angle),
+        wind_ms=wind,
+        wind_dir_deg=rng.uniform(0.0, 360.0),
+        sigma_ms=rng.uniform(0.3, 1.0) if wind > 0 else 0.0,
+        feasible=fraction <= FEASIBLE_FRACTION,
+        busiest_motor_fraction=fraction,
+    )
+
+
+def script() -> tuple[Event, ...]:
+    """Arm, take off, one altitude step (up), one heading step (left), land."""
+    return (
+        Event(0.0, action="arm"),
+        Event(0.1, action="takeoff", height=HOVER_M),
+        Event(UP_AT_S, gesture="up"),
+        Event(LEFT_AT_S, gesture="left"),
+        Event(LAND_AT_S, action="land"),
+    )
+
+
+def scenario(d: Draw, mode: CorrectionMode) -> Scenario:
+    payload = Payload.from_grams_mm(d.grams, d.x_mm, d.y_mm) if d.grams > 0 else None
+    wind = None
+    if d.wind_ms > 0:
+        wind = WindConfig(
+            mean_ms=d.wind_ms,
+            direction_deg=d.wind_dir_deg,
+            sigma_ms=d.sigma_ms,
+            random_gusts=True,
+            altitude_m=HOVER_M,
+        )
+    config = dataclasses.replace(StabilizerConfig(), correction=mode)
+    return Scenario(config, script(), END_S, payload=payload, wind=wind, seed=d.seed)
+
+
+def _settle_time(
+    samples: list[Sample], start: float, value: str, goal: float, tolerance: float
+) -> float | None:
+    """s from ``start`` until ``value`` enters goal +- tolerance and stays 0.5 s."""
+    entered: float | None = None
+    for s in samples:
+        if s.t < start:
+            continue
+        inside = abs(getattr(s, value) - goal) <= tolerance
+        if inside and entered is None:
+            entered = s.t
+        elif not inside:
+            entered = None
+        if entered is not None and s.t - entered >= 0.5:
+            return entered - start
+    return None
+
+
+def metrics(run: Run) -> dict[str, float | bool | None]:
+    """Per-run figures of merit (deg, m, s)."""
+    samples = run.samples
+    lifted = [s for s in samples if s.z > 0.1]
+    liftoff = lifted[0].t if lifted else None
+    air = [s for s in samples if liftoff is not None and liftoff <= s.t < LAND_AT_S]
+    tilts = [s.tilt for s in air] or [0.0]
+    flipped = run.lock_reason == "tumble" or max(s.tilt for s in samples) > 60.0
+    origin = air[0] if air else samples[0]
+    before_up = [s for s in air if s.t < UP_AT_S - 0.5 and s.t > (liftoff or 0) + 1.5]
+    z_goal = HOVER_M + ALT_STEP_M
+    yaw_start = next((s.yaw for s in samples if s.t >= LEFT_AT_S), 0.0)
+    recovery = None
+    if liftoff is not None:
+        recovery = _settle_time(samples, liftoff, "tilt", 0.0, 5.0)
+    saturated = sum(
+        0.01
+        for s in air
+        if max(abs(s.rate_roll_outi), abs(s.rate_pitch_outi)) >= 0.95 * s.ki_roll * RATE_I_LIMIT
+    )
+    return {
+        "lifted": liftoff is not None and len(air) > 100,
+        "flipped": flipped,
+        "peak_tilt_deg": max(tilts),
+        "rms_tilt_deg": math.sqrt(sum(t * t for t in tilts) / len(tilts)),
+        "recovery_s": recovery,
+        "alt_rms_m": _rms([s.z - HOVER_M for s in before_up]) if before_up else None,
+        "alt_step_s": _settle_time(samples, UP_AT_S, "z", z_goal, 0.1 * ALT_STEP_M)
+        if air
+        else None,
+        "yaw_step_s": _settle_time(
+            samples, LEFT_AT_S, "yaw_unwrapped", yaw_start + YAW_STEP_DEG, 0.1 * YAW_STEP_DEG
+        )
+        if air
+        else None,
+        "drift_m": max(math.hypot(s.x - origin.x, s.y - origin.y) for s in air) if air else 0.0,
+        "saturation_s": saturated,
+    }
+
+
+def _rms(values: list[float]) -> float:
+    return math.sqrt(sum(v * v for v in values) / len(values))
+
+
+def fly(d: Draw, mode: CorrectionMode) -> Run:
+    return simulate(scenario(d, mode))

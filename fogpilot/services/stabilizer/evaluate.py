@@ -1,0 +1,224 @@
+"""Paired Monte-Carlo of the fog stabilizer against onboard-only, faster than real time.
+
+Every run draws a payload (front-right quadrant, 0-20 g at 20-45 mm) and a wind (mean
+0-2 m/s, Dryden turbulence, random 1-cosine gusts) from its condition and flies the same
+script -- arm, take off to 0.5 m, an ``up`` gesture, a ``left`` gesture, land -- once per
+correction mode with the same seed. The drone is the virtual Crazyflie (6-DOF physics,
+stock firmware PID, mixer, tumble rule); the fog is the live service's own logic, driven
+by simulated time. Runs are spread over the CPU cores.
+
+Each payload is also checked by statics: "feasible" means four motors can hold it in a
+torque-free hover with the busiest one at <= 90 % of its maximum thrust. Targets on
+flips and tilt apply to feasible runs only.
+
+writes to DIR: results.json (every run, per-condition summary, target checks),
+peak_tilt.png, traces_indoor_outdoor.png (the paper's Fig. 5/6: left gesture,
+unbalanced drone, still air vs wind, onboard-only vs fog).
+
+example:
+  fogpilot eval stabilization --runs 100 --seed 1 --out eval/stab
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import statistics
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from fogpilot.services.stabilizer.config import CORRECTION_MODES, CorrectionMode
+from fogpilot.services.stabilizer.evalsuite import CONDITIONS, Draw, draw, fly, metrics
+
+Metrics = dict[str, float | bool | None]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--runs", type=int, default=100, help="paired runs (default: 100)")
+    parser.add_argument("--seed", type=int, default=1, help="master seed (default: 1)")
+    parser.add_argument("--out", type=Path, required=True, help="output directory")
+    parser.add_argument(
+        "--modes",
+        nargs="+",
+        choices=CORRECTION_MODES,
+        default=list(CORRECTION_MODES),
+        help="modes to compare (default: all)",
+    )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="worker processes (default: one per core)",
+    )
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+
+
+def _one(job: tuple[int, int, tuple[CorrectionMode, ...]]) -> tuple[Draw, dict[str, Metrics]]:
+    index, seed, modes = job
+    d = draw(index, seed)
+    return d, {mode: metrics(fly(d, mode)) for mode in modes}
+
+
+def _mean(values: list[Any]) -> float | None:
+    present = [float(v) for v in values if v is not None]
+    return statistics.fmean(present) if present else None
+
+
+def _p95(values: list[Any]) -> float | None:
+    present = sorted(float(v) for v in values if v is not None)
+    return present[min(len(present) - 1, int(0.95 * len(present)))] if present else None
+
+
+def summarise(
+    rows: list[tuple[Draw, dict[str, Metrics]]], modes: tuple[str, ...]
+) -> dict[str, Any]:
+    """Per condition and mode: rates, means and paired peak-tilt reduction vs ``off``."""
+    out: dict[str, Any] = {}
+    for cond in CONDITIONS:
+        group = [(d, m) for d, m in rows if d.condition == cond.name]
+        if not group:
+            continue
+        entry: dict[str, Any] = {
+            "runs": len(group),
+            "feasible_runs": sum(d.feasible for d, _ in group),
+        }
+        for mode in modes:
+            ms = [m[mode] for _, m in group]
+            stats: dict[str, Any] = {
+                "lifted_rate": _mean([x["lifted"] for x in ms]),
+                "flip_rate": _mean([x["flipped"] for x in ms]),
+            }
+            for key in (
+                "peak_tilt_deg",
+                "rms_tilt_deg",
+                "recovery_s",
+                "alt_rms_m",
+                "alt_step_s",
+                "yaw_step_s",
+                "drift_m",
+                "saturation_s",
+            ):
+                stats[key] = _mean([x[key] for x in ms])
+            stats["peak_tilt_p95_deg"] = _p95([x["peak_tilt_deg"] for x in ms])
+            stats["alt_step_reached_rate"] = _mean([x["alt_step_s"] is not None for x in ms])
+            stats["yaw_step_reached_rate"] = _mean([x["yaw_step_s"] is not None for x in ms])
+            if mode != "off" and "off" in modes:
+                stats["peak_tilt_reduction_vs_off"] = _paired_reduction(group, mode)
+            entry[mode] = stats
+        out[cond.name] = entry
+    return out
+
+
+def _paired_reduction(group: list[tuple[Draw, dict[str, Metrics]]], mode: str) -> float | None:
+    """1 - mean(peak tilt of mode) / mean(peak tilt off), over runs that lifted in both."""
+    pairs = [
+        (m["off"]["peak_tilt_deg"], m[mode]["peak_tilt_deg"])
+        for _, m in group
+        if m["off"]["lifted"] and m[mode]["lifted"]
+    ]
+    base = sum(float(p[0] or 0.0) for p in pairs)
+    if not pairs or base <= 0:
+        return None
+    return 1.0 - sum(float(p[1] or 0.0) for p in pairs) / base
+
+
+def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
+    """The issue's targets, checked on these runs (None: not measurable here)."""
+    feasible = [m for d, m in rows if d.feasible]
+    heavy = [m for d, m in rows if d.grams >= 10.0]
+    steps = (
+        [m["trim"] for m in feasible if m["trim"]["lifted"]]
+        if rows and "trim" in rows[0][1]
+        else []
+    )
+    return {
+        "trim_no_flip_when_feasible": all(not m["trim"]["flipped"] for m in feasible)
+        if feasible and "trim" in feasible[0]
+        else None,
+        "off_flips_at_heavy_end": any(m["off"]["flipped"] for m in heavy) if heavy else None,
+        "alt_step_within_10pct_under_2s": all(
+            m["alt_step_s"] is not None and m["alt_step_s"] < 2.0 for m in steps
+        )
+        if steps
+        else None,
+        "yaw_step_within_10pct_under_2s": all(
+            m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0 for m in steps
+        )
+        if steps
+        else None,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    modes: tuple[CorrectionMode, ...] = tuple(args.modes)
+    args.out.mkdir(parents=True, exist_ok=True)
+    jobs = [(i, args.seed, modes) for i in range(args.runs)]
+    started = time.perf_counter()
+    rows: list[tuple[Draw, dict[str, Metrics]]] = []
+    workers = max(1, min(args.jobs, args.runs))
+    context = multiprocessing.get_context("spawn" if sys.platform == "darwin" else "fork")
+    with context.Pool(workers) as pool:
+        for row in tqdm(
+            pool.imap_unordered(_one, jobs),
+            total=len(jobs),
+            unit="run",
+            desc="paired runs",
+            file=sys.stderr,
+        ):
+            rows.append(row)
+    rows.sort(key=lambda row: row[0].index)
+    wall = time.perf_counter() - started
+    report = {
+        "runs": args.runs,
+        "seed": args.seed,
+        "modes": list(modes),
+        "wall_s": wall,
+        "workers": workers,
+        "summary": summarise(rows, modes),
+        "targets": targets(rows),
+        "per_run": [{"draw": asdict(d), "metrics": m} for d, m in rows],
+    }
+    (args.out / "results.json").write_text(json.dumps(report, indent=1))
+    if not args.no_plots:
+        from fogpilot.services.stabilizer.evalplots import plot_peak_tilt, plot_traces
+
+        plot_peak_tilt(report["summary"], modes, args.out / "peak_tilt.png")
+        plot_traces(args.out / "traces_indoor_outdoor.png", args.seed)
+    sys.stdout.write(format_table(report))
+    return 0
+
+
+def format_table(report: dict[str, Any]) -> str:
+    """A plain-text table of the summary, one line per condition and mode."""
+    lines = [
+        f"{report['runs']} paired runs, seed {report['seed']}, "
+        f"{report['wall_s']:.1f} s wall on {report['workers']} workers\n",
+        f"{'condition':32} {'mode':5} {'feas':>4} {'lift':>5} {'flip':>5} {'peak':>6} "
+        f"{'rms':>5} {'recov':>6} {'altS':>5} {'yawS':>5} {'drift':>6} {'sat':>5} "
+        f"{'dPeak':>6}",
+    ]
+
+    def f(value: Any, fmt: str) -> str:
+        return "-" if value is None else format(value, fmt)
+
+    for name, entry in report["summary"].items():
+        for mode in report["modes"]:
+            s = entry[mode]
+            lines.append(
+                f"{name[:32]:32} {mode:5} {entry['feasible_runs']:>2}/{entry['runs']:<2}"
+                f"{f(s['lifted_rate'], '5.2f')} {f(s['flip_rate'], '5.2f')} "
+                f"{f(s['peak_tilt_deg'], '6.1f')} {f(s['rms_tilt_deg'], '5.2f')} "
+                f"{f(s['recovery_s'], '6.2f')} {f(s['alt_step_s'], '5.2f')} "
+                f"{f(s['yaw_step_s'], '5.2f')} {f(s['drift_m'], '6.2f')} "
+                f"{f(s['saturation_s'], '5.2f')} "
+                f"{f(s.get('peak_tilt_reduction_vs_off'), '6.1%')}"
+            )
+    lines.append("targets: " + json.dumps(report["targets"]))
+    return "\n".join(lines) + "\n"
