@@ -42,17 +42,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=float, default=30.0, help="frames/s (default 30)")
 
 
+def _tick(bar: tqdm[object]) -> None:
+    bar.update(1)
+
+
 def run(args: argparse.Namespace) -> int:
     conditions = [c.strip() for c in str(args.conditions).split(",") if c.strip()]
     unknown = [c for c in conditions if c not in CONDITIONS]
     if unknown or not conditions:
         sys.stderr.write(f"unknown conditions {unknown}; choose from {', '.join(CONDITIONS)}\n")
         return 2
-    bar = tqdm(total=args.clips, unit="clip", desc="synth")
+    bar: tqdm[object] = tqdm(total=args.clips, unit="clip", desc="synth")
     try:
         infos = write_set(args.out, args.seed, args.clips, args.seconds, conditions,
                           args.width, args.height, args.fps,
-                          progress=lambda _info: bar.update(1))
+                          progress=lambda _info: _tick(bar))
     finally:
         bar.close()
     for info in infos:

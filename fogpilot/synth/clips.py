@@ -36,7 +36,7 @@ def clip_seed(base_seed: int, index: int) -> int:
 
 
 def write_clip(spec: SceneSpec, n_frames: int, video: Path) -> ClipInfo:
-    """Render ``n_frames`` of ``spec`` to ``video`` and its labels to ``video.with_suffix('.csv')``."""
+    """Render ``n_frames`` of ``spec`` to ``video``, its labels to the ``.csv`` beside it."""
     scene = Scene(spec)
     fourcc = cv2.VideoWriter.fourcc(*"mp4v")
     writer = cv2.VideoWriter(str(video), fourcc, spec.fps, (spec.width, spec.height))

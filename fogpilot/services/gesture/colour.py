@@ -57,7 +57,8 @@ def prior_hist(cfg: GloveConfig) -> NDArray[np.float32]:
         learned = np.asarray(cfg.learned, np.float32)
         if learned.shape == hist.shape:
             hist = np.maximum(hist * 0.7, learned)
-    return hist.astype(np.float32)
+    out: NDArray[np.float32] = hist.astype(np.float32)
+    return out
 
 
 class ColourModel:
@@ -77,7 +78,8 @@ class ColourModel:
         learned = self.learned / peak if peak > 0 else self.learned
         spread = cv2.GaussianBlur(learned, (3, 3), 0)
         table = np.maximum(self.prior * 160.0, np.minimum(spread * 1.6, 1.0) * 255.0)
-        return table.astype(np.float32)
+        out: NDArray[np.float32] = table.astype(np.float32)
+        return out
 
     def likelihood(self, hsv: Image) -> Image:
         """Back-projection of the model on an HSV uint8 image (uint8, 0..255)."""
@@ -90,11 +92,11 @@ class ColourModel:
         total = float(hist.sum())
         if total < 4:
             return
-        hist = hist / total
+        norm: NDArray[np.float32] = (hist / total).astype(np.float32)
         hc = (np.arange(H_BINS) + 0.5) * _H_STEP
         # Refuse colours far outside a plausible blue: a glove is never green or red.
-        hist[(hc < self.cfg.hue_lo - 12) | (hc > self.cfg.hue_hi + 12), :] = 0
-        self.learned = (1 - self.rate) * self.learned + self.rate * hist.astype(np.float32)
+        norm[(hc < self.cfg.hue_lo - 12) | (hc > self.cfg.hue_hi + 12), :] = 0
+        self.learned = (1 - self.rate) * self.learned + self.rate * norm
         self._table = self._compose()
 
     def learned_hist(self) -> list[list[float]]:

@@ -55,19 +55,20 @@ def half_disc_kernels(radius: int, theta_deg: float) -> tuple[NDArray[np.float32
     return a / max(float(a.sum()), 1.0), b / max(float(b.sum()), 1.0)
 
 
-def chi2_binary(p: NDArray[np.float32], q: NDArray[np.float32]) -> NDArray[np.float32]:
+def chi2_binary(p: Image, q: Image) -> Image:
     """Eq. 10 for two-bin histograms (fraction of 1s ``p`` and ``q`` in the half-discs)."""
     d2 = (p - q) ** 2
-    out = 0.5 * (d2 / (p + q + _EPS) + d2 / ((1 - p) + (1 - q) + _EPS))
-    return out.astype(np.float32)
+    out: Image = (0.5 * (d2 / (p + q + _EPS) + d2 / ((1 - p) + (1 - q) + _EPS))).astype(
+        np.float32)
+    return out
 
 
 def oriented_gradient(binary: Image, radius: int, thetas: tuple[float, ...]) -> Image:
     """max over theta of SG-smoothed ``G(x, y, theta)`` on a 0/1 float image."""
-    best = np.zeros(binary.shape, np.float32)
+    best: Image = np.zeros(binary.shape, np.float32)
     for th in thetas:
         ka, kb = half_disc_kernels(radius, th)
-        g = chi2_binary(cv2.filter2D(binary, -1, ka), cv2.filter2D(binary, -1, kb))
+        g: Image = chi2_binary(cv2.filter2D(binary, -1, ka), cv2.filter2D(binary, -1, kb))
         # smooth along the edge, i.e. orthogonal to the gradient direction theta
         along_x = abs(np.cos(np.deg2rad(th))) >= abs(np.sin(np.deg2rad(th)))
         ident = np.array([1.0], np.float32)

@@ -1,0 +1,23 @@
+"""Held-out accuracy: the default mode beats the paper mode and clears sane floors.
+
+The clips (seed 2000) were never used for tuning. Floors are deliberately below the
+issue's targets: this test guards against regressions, the eval report states figures.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fogpilot.services.gesture.evaluate import evaluate
+
+
+def test_default_mode_beats_paper_mode_on_held_out_clips(held_out_clips: Path) -> None:
+    robust = evaluate(held_out_clips, "robust", progress=False)["pooled"]
+    paper = evaluate(held_out_clips, "paper", progress=False)["pooled"]
+    assert robust["raw_accuracy"] > paper["raw_accuracy"]
+    assert robust["command_accuracy"] > paper["command_accuracy"]
+    assert robust["stroke_recall"] > paper["stroke_recall"]
+    assert robust["raw_accuracy"] >= 0.75
+    assert robust["command_accuracy"] >= 0.8
+    assert robust["stroke_recall"] >= 0.5
+    assert robust["latency_median_ms"] is not None and robust["latency_median_ms"] <= 300

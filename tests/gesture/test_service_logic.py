@@ -1,0 +1,70 @@
+"""Service logic without Zenoh: messages out, bad frames rejected and counted."""
+
+from __future__ import annotations
+
+import itertools
+
+import cv2
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from fogpilot.schemas.codec import DecodeError, decode, encode
+from fogpilot.schemas.messages import Frame
+from fogpilot.services.gesture.service import GestureLogic
+from fogpilot.synth.stream import synthetic_stream
+
+
+def _jpeg(img: np.ndarray, seq: int, width: int = 640, height: int = 480) -> Frame:
+    data = cv2.imencode(".jpg", img)[1].tobytes()
+    return Frame(seq=seq, stamp_ns=seq * 33_333_333, cam="cam0", width=width, height=height,
+                 encoding="jpeg", data=data)
+
+
+@pytest.fixture(scope="module")
+def images() -> list[np.ndarray]:
+    return [f for f, _ in itertools.islice(synthetic_stream(1003), 40)]
+
+
+def test_good_frames_give_detections_and_a_first_command(images: list[np.ndarray]) -> None:
+    logic = GestureLogic("cam0", "cf1", preview=True)
+    outs = [logic.handle(_jpeg(img, i + 1), (i + 1) * 33_333_333 + 5_000_000)
+            for i, img in enumerate(images)]
+    assert all(o is not None for o in outs)
+    first = outs[0]
+    assert first is not None and first.command is not None
+    assert first.command.uav == "cf1" and first.command.gesture == "none"
+    assert first.detection.frame_seq == 1 and first.detection.latency_ms == pytest.approx(5.0)
+    assert first.preview is not None and first.preview.encoding == "jpeg"
+    assert sum(o.preview is not None for o in outs if o) <= 40 * 10 / 30 + 1  # <= 10 Hz
+    for o in outs:
+        assert o is not None
+        decode(encode(o.detection), type(o.detection))  # every field within its schema
+
+
+def test_bad_frames_are_rejected_counted_and_the_logic_keeps_going(
+        images: list[np.ndarray]) -> None:
+    logic = GestureLogic("cam0", "cf1")
+    assert logic.handle(_jpeg(images[0], 1), 1) is not None
+    corrupt = Frame(seq=2, stamp_ns=2, cam="cam0", width=640, height=480, encoding="jpeg",
+                    data=b"\xff\xd8" + b"\x00garbage" * 20)
+    liar = _jpeg(images[1], 3).model_copy(update={"width": 320, "height": 240})
+    small = _jpeg(cv2.resize(images[2], (320, 240)), 4, 320, 240)
+    truncated = _jpeg(images[3], 5)
+    truncated = truncated.model_copy(update={"data": truncated.data[:200]})
+    for bad in (corrupt, liar, small, truncated):
+        assert logic.handle(bad, 10) is None
+    assert logic.rejected["corrupt_jpeg"] >= 1
+    assert logic.rejected["size_mismatch"] == 1 and logic.rejected["wrong_size"] == 1
+    assert sum(logic.rejected.values()) == 4
+    assert logic.handle(_jpeg(images[4], 6), 11) is not None
+
+
+def test_zero_bytes_and_lying_raw_frames_never_reach_the_logic() -> None:
+    with pytest.raises(ValidationError):
+        Frame(seq=1, stamp_ns=1, cam="cam0", width=640, height=480, encoding="bgr8", data=b"")
+    with pytest.raises(ValidationError):
+        Frame(seq=1, stamp_ns=1, cam="cam0", width=640, height=480, encoding="bgr8",
+              data=b"\x00" * 100)
+    with pytest.raises(DecodeError):
+        decode(b"", Frame)
