@@ -25,7 +25,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from fogpilot.synth.clips import write_set
+from fogpilot.synth.clips import ClipInfo, write_set
 from fogpilot.synth.scene import CONDITIONS
 
 
@@ -42,21 +42,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=float, default=30.0, help="frames/s (default 30)")
 
 
-def _tick(bar: tqdm[object]) -> None:
-    bar.update(1)
-
-
 def run(args: argparse.Namespace) -> int:
     conditions = [c.strip() for c in str(args.conditions).split(",") if c.strip()]
     unknown = [c for c in conditions if c not in CONDITIONS]
     if unknown or not conditions:
         sys.stderr.write(f"unknown conditions {unknown}; choose from {', '.join(CONDITIONS)}\n")
         return 2
-    bar: tqdm[object] = tqdm(total=args.clips, unit="clip", desc="synth")
+    bar = tqdm(total=args.clips, unit="clip", desc="synth")
+
+    def on_clip(_info: ClipInfo) -> None:
+        bar.update(1)
+
     try:
         infos = write_set(args.out, args.seed, args.clips, args.seconds, conditions,
                           args.width, args.height, args.fps,
-                          progress=lambda _info: _tick(bar))
+                          progress=on_clip)
     finally:
         bar.close()
     for info in infos:
