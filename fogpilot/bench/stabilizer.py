@@ -28,6 +28,7 @@ from fogpilot.core.config import BusOptions
 from fogpilot.core.processes import ProcessGroup, free_port
 from fogpilot.core.stats import StatsRecorder
 from fogpilot.schemas import Control, Keys, ServiceStats, Setpoint, Telemetry
+from fogpilot.schemas.messages import Action
 from fogpilot.services.stabilizer.logic import Stabilizer
 
 TARGETS_P99_MS = {"compute": 1.0, "jitter": 3.0}
@@ -68,7 +69,8 @@ def _telemetry(seq: int, t: float) -> Telemetry:
 
 def bench_compute(samples: int) -> dict[str, Any]:
     logic = Stabilizer()
-    for i, action in enumerate(("arm", "takeoff")):
+    actions: tuple[Action, ...] = ("arm", "takeoff")
+    for i, action in enumerate(actions):
         logic.on_telemetry(_telemetry(i, 0.01 * i), 0.01 * i)
         logic.on_control(Control(uav=UAV, seq=i, stamp_ns=1, action=action), 0.01 * i)
         logic.tick(0.01 * i)
@@ -80,7 +82,7 @@ def bench_compute(samples: int) -> dict[str, Any]:
         logic.on_telemetry(tel, t)
         logic.tick(t)
         times.append((time.perf_counter() - started) * 1e3)
-    result = summarize_ms(times)
+    result: dict[str, Any] = dict(summarize_ms(times))
     result["target_p99_ms"] = TARGETS_P99_MS["compute"]
     result["flight"] = logic.flight.state
     return result
@@ -134,7 +136,7 @@ def _feed(bus: Bus, keys: Keys, seconds: float) -> None:
         seq += 1
         telemetry.put(_telemetry(seq, deadline - start))
         if seq in (100, 110):
-            action = "arm" if seq == 100 else "takeoff"
+            action: Action = "arm" if seq == 100 else "takeoff"
             control.put(Control(uav=UAV, seq=seq, stamp_ns=time.time_ns(), action=action))
         deadline += 0.01
         time.sleep(max(0.0, deadline - time.monotonic()))
