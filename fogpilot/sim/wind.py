@@ -7,6 +7,7 @@ Time is an argument (seconds), never read from a clock.
 
 from __future__ import annotations
 
+import functools
 import math
 import random
 from dataclasses import dataclass, field
@@ -64,19 +65,9 @@ class _ShapingFilter:
         self._mix = math.sqrt(3.0)  # b / tau of the numerator
         self._y1 = self._y2 = 0.0
         self.value = 0.0
-        gain_sq = self._impulse_energy(tau_s, dt)
-        self._in_gain = sigma / math.sqrt(gain_sq) if sigma > 0.0 else 0.0
-
-    def _impulse_energy(self, tau_s: float, dt: float) -> float:
-        """Sum of squared impulse response: output variance per unit input variance."""
-        energy, steps = 0.0, int(20.0 * tau_s / dt) + 10
-        self.step(1.0)
-        energy += self.value * self.value
-        for _ in range(steps):
-            self.step(0.0)
-            energy += self.value * self.value
-        self._y1 = self._y2 = self.value = 0.0
-        return energy
+        self.sigma = sigma
+        gain_sq = _impulse_energy(tau_s, dt, second_order) if sigma > 0.0 else 1.0
+        self._in_gain = sigma / math.sqrt(gain_sq)
 
     def step(self, noise: float) -> float:
         a = self._a
@@ -90,11 +81,25 @@ class _ShapingFilter:
 
     def prime(self, rng: random.Random) -> None:
         """Start in the stationary distribution rather than at zero."""
+        if self.sigma <= 0.0:
+            return
         for _ in range(2000):
             self.step(self._in_gain * rng.gauss(0.0, 1.0))
 
     def draw(self, rng: random.Random) -> float:
         return self.step(self._in_gain * rng.gauss(0.0, 1.0))
+
+
+@functools.lru_cache(maxsize=64)
+def _impulse_energy(tau_s: float, dt: float, second_order: bool) -> float:
+    """Sum of the squared impulse response: output variance per unit input variance."""
+    probe = _ShapingFilter.__new__(_ShapingFilter)
+    probe._a, probe._second, probe._mix = math.exp(-dt / tau_s), second_order, math.sqrt(3.0)
+    probe._y1 = probe._y2 = probe.value = 0.0
+    energy = probe.step(1.0) ** 2
+    for _ in range(int(20.0 * tau_s / dt) + 10):
+        energy += probe.step(0.0) ** 2
+    return energy
 
 
 def dryden_scales(altitude_m: float, mean_ms: float, sigma_ms: float | None
