@@ -75,10 +75,19 @@ class RobustDetector:
 
     # -- stage 1-2: colour ---------------------------------------------------------
     def _balance(self, small: Image) -> Image:
-        mean = np.asarray(cv2.mean(small)[:3], np.float32) + 1.0
-        target = np.clip(float(mean.mean()) / mean, 0.6, 1.6)
-        rate = 0.3 if self.frames < 5 else 0.05  # settle fast, then follow slow drift
-        self.gains = (1 - rate) * self.gains + rate * target
+        """White-balance from the near-grey pixels (grey-world on neutrals only).
+
+        Plain grey-world turns a white wall blue behind an orange shirt; the mean of the
+        pixels that are already almost neutral measures only the colour cast.
+        """
+        px = small[::4, ::4].reshape(-1, 3).astype(np.float32)
+        hi, lo = px.max(axis=1), px.min(axis=1)
+        neutral = px[(hi - lo < 0.3 * hi + 8) & (hi > 30)]
+        if len(neutral) >= 50:
+            mean = neutral.mean(axis=0) + 1.0
+            target = np.clip(float(mean.mean()) / mean, 0.75, 1.33)
+            rate = 0.3 if self.frames < 5 else 0.05  # settle fast, then follow slow drift
+            self.gains = ((1 - rate) * self.gains + rate * target).astype(np.float32)
         return cv2.transform(small, np.diag(self.gains).astype(np.float32))
 
     def _segment(self, small: Image) -> tuple[Image, Image, Image]:
