@@ -37,6 +37,10 @@ from fogpilot.sim.server import SimServer, parse_udp_uri
 from fogpilot.sim.wind import Gust
 
 logger = logging.getLogger("fogpilot.sim")
+# Readiness and the final statistics are printed whatever --log-level says: harnesses wait
+# on the first, operators read the second.
+status = logging.getLogger("fogpilot.sim.status")
+status.setLevel(logging.INFO)
 
 
 def _pair(text: str) -> tuple[float, float]:
@@ -149,13 +153,13 @@ def run(args: argparse.Namespace) -> int:
     try:
         logger.info("uav %s: payload %s, wind %s, link %s", args.uav, scenario.payload,
                     scenario.wind, scenario.link)
-        logger.info("ready: listening on %s", server.uri)
+        status.info("ready: listening on %s", server.uri)
         server.serve(stop)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         s = server.stats
-        logger.info("stopped: received %d, sent %d, malformed %d, clients %d, lost %d, "
+        status.info("stopped: received %d, sent %d, malformed %d, clients %d, lost %d, "
                     "outage-dropped %d", s.received, s.sent, s.malformed, s.clients,
                     server.link.counters.lost, server.link.counters.outage_dropped)
     return 0
