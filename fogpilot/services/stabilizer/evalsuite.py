@@ -182,7 +182,8 @@ def metrics(run: Run) -> dict[str, float | bool | None]:
     saturated = sum(
         0.01
         for s in air
-        if max(abs(s.rate_roll_outi), abs(s.rate_pitch_outi)) >= 0.95 * s.ki_roll * RATE_I_LIMIT
+        if abs(s.rate_roll_outi) >= 0.95 * s.ki_roll * RATE_I_LIMIT
+        or abs(s.rate_pitch_outi) >= 0.95 * s.ki_pitch * RATE_I_LIMIT
     )
     return {
         "lifted": liftoff is not None and len(air) > 100,

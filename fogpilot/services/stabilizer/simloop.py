@@ -73,6 +73,7 @@ class Sample:
     rate_roll_outi: float
     rate_pitch_outi: float
     ki_roll: float
+    ki_pitch: float
     flight: str
     locked: bool
     yaw_unwrapped: float = 0.0  # deg, true, continuous across +-180
@@ -232,6 +233,7 @@ def _sample(vehicle: VirtualCrazyflie, stab: Stabilizer, t: float) -> Sample:
         rate_roll_outi=vehicle.log("pid_rate.roll_outI"),
         rate_pitch_outi=vehicle.log("pid_rate.pitch_outI"),
         ki_roll=vehicle.param("pid_rate.roll_ki"),
+        ki_pitch=vehicle.param("pid_rate.pitch_ki"),
         flight=stab.flight.state,
         locked=vehicle.locked,
     )

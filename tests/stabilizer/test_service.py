@@ -1,0 +1,84 @@
+"""Router + ``fogpilot stabilizer`` as real processes, driven over Zenoh by the test."""
+
+from __future__ import annotations
+
+import queue
+import time
+
+import pytest
+
+from fogpilot.schemas import Control, Setpoint, StabilizerState, Telemetry, decode, encode
+from fogpilot.schemas.keys import Keys
+from fogtest.clients import matched_publisher, wait_for_stats
+
+pytestmark = pytest.mark.slow
+KEYS = Keys()
+
+
+def _telemetry(seq: int) -> bytes:
+    return encode(
+        Telemetry(
+            uav="cf1",
+            seq=seq,
+            stamp_ns=time.time_ns(),
+            roll=0.0,
+            pitch=0.0,
+            yaw=179.5,
+            thrust=0.0,
+            z=0.0,
+            vz=0.0,
+            drone_ms=seq * 10,
+        )
+    )
+
+
+def test_setpoints_at_50hz_takeoff_and_garbage_counted(harness) -> None:  # type: ignore[no-untyped-def]
+    harness.start("stab", "stabilizer", "--uav", "cf1", service="stabilizer")
+    setpoints: queue.Queue[tuple[float, Setpoint]] = queue.Queue()
+    states: queue.Queue[StabilizerState] = queue.Queue()
+    session = harness.session
+    session.declare_subscriber(
+        KEYS.setpoint("cf1"),
+        lambda s: setpoints.put((time.monotonic(), decode(s.payload.to_bytes(), Setpoint))),
+    )
+    session.declare_subscriber(
+        KEYS.state("cf1"), lambda s: states.put(decode(s.payload.to_bytes(), StabilizerState))
+    )
+    telemetry = matched_publisher(session, KEYS.telemetry("cf1"))
+    control = matched_publisher(session, KEYS.control("cf1"))
+    # Before any telemetry: idle, stop setpoints at ~50 Hz.
+    first = [setpoints.get(timeout=5.0) for _ in range(26)]
+    period = (first[-1][0] - first[0][0]) / 25
+    assert 0.015 < period < 0.03
+    assert all(sp.kind == "stop" for _, sp in first)
+    telemetry.put(_telemetry(1))
+    control.put(encode(Control(uav="cf1", seq=1, stamp_ns=1, action="arm")))
+    control.put(encode(Control(uav="cf1", seq=2, stamp_ns=1, action="takeoff")))
+    garbage = [
+        b"\x00\x01",
+        b"not msgpack",
+        encode(Control(uav="cf2", seq=3, stamp_ns=1, action="stop")),
+    ]
+    for payload in garbage:
+        telemetry.put(payload)
+    thrust_seen, zero_first, seq = False, False, 1
+    deadline = time.monotonic() + 10.0
+    while time.monotonic() < deadline and not thrust_seen:
+        seq += 1
+        telemetry.put(_telemetry(seq))
+        try:
+            _, sp = setpoints.get(timeout=0.05)
+        except queue.Empty:
+            continue
+        zero_first = zero_first or (sp.kind == "attitude" and sp.thrust == 0)
+        thrust_seen = sp.thrust > 0
+    assert zero_first and thrust_seen  # thrust-lock handshake, then thrust
+    state = states.get(timeout=5.0)
+    while state.flight not in ("takeoff", "flying"):
+        state = states.get(timeout=5.0)
+    assert state.correction == "trim" and -180.0 <= state.yaw <= 180.0
+    stats = wait_for_stats(
+        session, "stabilizer", "stab", lambda s: s.rejected.get("telemetry", 0) >= len(garbage)
+    )
+    assert stats.rejected["telemetry"] >= len(garbage)
+    assert harness.group.processes["stab"].alive()
