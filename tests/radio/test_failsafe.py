@@ -64,8 +64,21 @@ def test_hover_failsafe_uses_fresh_telemetry_height() -> None:
     command = failsafe.command(descent_start + 1.0)
     assert isinstance(command, Hover)
     assert command.z == pytest.approx(0.6)
-    # 0.9 m at 0.3 m/s reaches the 5 cm ground threshold after ~2.83 s.
-    assert failsafe.command(descent_start + 2.9) == Stop()
+    # 0.9 m at 0.3 m/s reaches the 5 cm ground target after ~2.83 s; the motors stay on
+    # until telemetry confirms the drone got down (or settle_s passes).
+    assert failsafe.command(descent_start + 2.9) == Hover(0.0, 0.0, 0.0, 0.05)
+    failsafe.height(0.3, descent_start + 2.9)
+    assert failsafe.command(descent_start + 3.0) == Hover(0.0, 0.0, 0.0, 0.05)
+    failsafe.height(0.08, descent_start + 3.1)
+    assert failsafe.command(descent_start + 3.1) == Stop()
+
+
+def test_hover_descent_gives_up_waiting_after_settle_time() -> None:
+    failsafe = Failsafe(FailsafeConfig())
+    failsafe.setpoint(Hover(0.0, 0.0, 0.0, 0.35), T0)
+    descent_start = T0 + 1.7
+    assert failsafe.command(descent_start + 1.0 + 1.9) == Hover(0.0, 0.0, 0.0, 0.05)
+    assert failsafe.command(descent_start + 1.0 + 2.01) == Stop()
 
 
 def test_stale_height_or_attitude_mode_holds_thrust() -> None:

@@ -32,7 +32,9 @@ class FailsafeConfig:
     level_s: float = 1.5  # level hold before the descent starts
     descent_s: float = 2.0  # attitude mode: thrust ramps from held to 0 over this
     descent_rate_mps: float = 0.3  # hover mode: height target falls at this rate
-    ground_z_m: float = 0.05  # hover mode: stop once the target is this low
+    ground_z_m: float = 0.05  # hover mode: the height target ends here
+    landed_z_m: float = 0.1  # hover mode: stop once telemetry z is this low ...
+    settle_s: float = 2.0  # ... or this long after the target reached the ground
     height_fresh_s: float = 0.3  # telemetry z older than this is not trusted
     height_mode: HeightMode = "auto"  # auto: hover when telemetry has a fresh z
 
@@ -143,9 +145,27 @@ class Failsafe:
         """The descent command at ``now``; None once it has reached the ground."""
         elapsed = max(0.0, now - self._phase_at)
         if isinstance(hold, Hover):
-            z = hold.z - self.config.descent_rate_mps * elapsed
-            return None if z <= self.config.ground_z_m else Hover(0.0, 0.0, 0.0, z)
+            return self._hover_descent(hold, now, elapsed)
         if isinstance(hold, Attitude):
+            # Without a height the radio cannot know when it has landed: a fixed ramp.
             thrust = int(hold.thrust * (1.0 - elapsed / self.config.descent_s))
             return None if thrust <= 0 else Attitude(0.0, 0.0, 0.0, thrust)
         return None
+
+    def _hover_descent(self, hold: Hover, now: float, elapsed: float) -> Hover | None:
+        """Height target ramps to the ground, then waits for the drone to get there.
+
+        Cutting the motors when the *target* reaches the ground would drop a drone that
+        lags behind it; the radio waits for telemetry to confirm (or ``settle_s``).
+        """
+        cfg = self.config
+        z = hold.z - cfg.descent_rate_mps * elapsed
+        if z > cfg.ground_z_m:
+            return Hover(0.0, 0.0, 0.0, z)
+        reached_at = self._phase_at + (hold.z - cfg.ground_z_m) / cfg.descent_rate_mps
+        fresh = self._z is not None and now - self._z_at <= cfg.height_fresh_s
+        if (fresh and self._z is not None and self._z <= cfg.landed_z_m) or (
+            now - reached_at >= cfg.settle_s
+        ):
+            return None
+        return Hover(0.0, 0.0, 0.0, cfg.ground_z_m)
