@@ -16,7 +16,8 @@ What is written under ``--out DIR``::
                                        SAN = host name, localhost, 127.0.0.1 and --san values)
     DIR/<host>/tls/<svc>.pem, -key     a client certificate per service of the host (CN = svc)
     DIR/<host>/users.txt               the router's usrpwd dictionary (USER:PASSWORD lines)
-    DIR/<host>/credentials/<svc>.auth  one USER:PASSWORD line per service (--auth-file)
+    DIR/<host>/credentials/<svc>.auth  one USER:PASSWORD line per service (--auth-file),
+                                       plus operator.auth (the CLI) and router.auth
 
 ``DIR/<host>/`` is what gets copied to ``/etc/fogpilot/`` on that host. Private keys,
 dictionaries and credential files are created 0600. The command refuses to overwrite an
@@ -243,7 +244,7 @@ def plan(
             client = issue(ca, service, [service], days)
             files[base / "tls" / f"{service}.pem"] = (cert_pem(client), 0o644)
             files[base / "tls" / f"{service}-key.pem"] = (key_pem(client), 0o600)
-        for user in (*ROLES[host], router_user(host)):
+        for user in dict.fromkeys((*ROLES[host], "operator", router_user(host))):
             name = "router" if user == router_user(host) else user
             line = f"{user}:{passwords[user]}\n".encode()
             files[base / "credentials" / f"{name}.auth"] = (line, 0o600)
