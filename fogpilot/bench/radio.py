@@ -123,6 +123,7 @@ def _measure(session: zenoh.Session, radio: ManagedProcess, seconds: float) -> d
         "target_p99_ms": TARGET_P99_MS,
         "meets_target": bool(latency and latency.p99 < TARGET_P99_MS),
         "cpu_percent": round(100.0 * (cpu1 - cpu0) / (wall1 - wall0), 1),
+        "cpu_percent_self_reported": round(stats.cpu_percent or 0.0, 1) if stats else None,
         "rss_mb": round(stats.rss_mb, 1) if stats and stats.rss_mb else None,
         "rejected": dict(stats.rejected) if stats else {},
     }

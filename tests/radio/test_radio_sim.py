@@ -167,6 +167,8 @@ def test_bad_setpoints_params_and_wildcards_are_rejected(make_rig: Any) -> None:
     )
     assert after.rejected.get("setpoint", 0) - rejected_before == n_bad
     assert after.rejected.get("param_refused", 0) == 2
+    # Sanity bound only (loaded CI): an idle radio must not spin waiting for setpoints.
+    assert (after.cpu_percent or 0.0) < 60.0
     from fogpilot.schemas import decode
 
     deadline = time.monotonic() + 10

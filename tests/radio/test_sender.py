@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import threading
 
+import pytest
+
 from fogpilot.core.stats import StatsRecorder
 from fogpilot.schemas import Setpoint
 from fogpilot.services.radio.commands import UNLOCK, Attitude, Stop
@@ -47,6 +49,14 @@ def test_steady_rate_covers_a_silent_stream() -> None:
     sent = [t / 1000 for t in range(180) if sender.tick(t / 1000).commands]
     gaps = [b - a for a, b in zip(sent, sent[1:], strict=False)]
     assert len(sent) >= 9 and max(gaps) <= 0.021  # one 1 ms tick of slack
+
+
+def test_idle_sender_is_not_due_again_at_once() -> None:
+    sender = make_sender()
+    sender.attach()
+    sender.tick(0.0)
+    assert sender.tick(0.02).commands == []  # nothing to send: no setpoint yet
+    assert sender.next_due(0.02) == pytest.approx(0.03)
 
 
 def test_stop_control_is_urgent_and_latched_and_arm_reunlocks() -> None:

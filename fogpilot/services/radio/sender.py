@@ -111,9 +111,8 @@ class SetpointSender:
             out.commands.append(command)
             if self.failsafe.state == "none":
                 out.receipt, self._receipt = self._receipt, None
-        self._urgent = False
-        if out.commands:
-            self._last_sent = now
+        # Advance even when nothing went out, or an idle stream would be due forever (spin).
+        self._urgent, self._last_sent = False, now
         return out
 
 
