@@ -1,0 +1,85 @@
+"""Per-hop latencies of the live pipeline, observed from outside as another subscriber.
+
+capture -> detection   Detection.stamp_ns - Detection.frame_stamp_ns (gesture service)
+detection -> command   GestureCommand.stamp_ns - stamp of the Detection of its frame
+command -> setpoint    first Setpoint carrying the command's origin_stamp_ns - command stamp
+setpoint on the bus    arrival here - Setpoint.stamp_ns (the router hop the radio also pays)
+setpoint -> CRTP       the radio's own ``setpoint_to_crtp`` series (ServiceStats)
+
+All stamps are ``time.time_ns()`` of processes on this one machine.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import Counter, defaultdict
+
+from fogpilot.core.bus import Bus
+from fogpilot.schemas import Detection, GestureCommand, ServiceStats, Setpoint, Telemetry
+
+
+class HopProbe:
+    """Collects hop latencies (ms) and stream counts while ``recording`` is set."""
+
+    def __init__(self, bus: Bus) -> None:
+        self._lock = threading.Lock()
+        self.recording = threading.Event()
+        self.hops: dict[str, list[float]] = defaultdict(list)
+        self.lag_trend: list[tuple[float, float]] = []  # (arrival s, capture->detection ms)
+        self.counts: Counter[str] = Counter()
+        self.stats: dict[str, ServiceStats] = {}
+        self._detections: dict[tuple[str, int], int] = {}
+        self._commands: dict[tuple[str, int], int] = {}
+        bus.subscribe("fogpilot/cam/*/detection", Detection, self._on_detection)
+        bus.subscribe("fogpilot/uav/*/gesture", GestureCommand, self._on_gesture)
+        bus.subscribe("fogpilot/uav/*/setpoint", Setpoint, self._on_setpoint)
+        bus.subscribe("fogpilot/uav/*/telemetry", Telemetry, self._on_telemetry)
+        bus.subscribe("fogpilot/stats/**", ServiceStats, self._on_stats)
+        bus.session.declare_subscriber("fogpilot/cam/*/frame", self._on_frame)
+
+    def _on_frame(self, _sample: object) -> None:
+        if self.recording.is_set():
+            with self._lock:
+                self.counts["frame"] += 1
+
+    def _on_detection(self, d: Detection) -> None:
+        with self._lock:
+            self._detections[(d.cam, d.frame_stamp_ns)] = d.stamp_ns
+            if len(self._detections) > 5000:
+                self._detections.pop(next(iter(self._detections)))
+            if self.recording.is_set() and d.frame_stamp_ns:
+                lag = (d.stamp_ns - d.frame_stamp_ns) / 1e6
+                self.hops["capture_to_detection"].append(lag)
+                self.lag_trend.append((time.monotonic(), lag))
+                self.counts["detection"] += 1
+
+    def _on_gesture(self, g: GestureCommand) -> None:
+        with self._lock:
+            self.counts["gesture"] += self.recording.is_set()
+            if g.heartbeat or not g.origin_stamp_ns:
+                return
+            self._commands[(g.uav, g.origin_stamp_ns)] = g.stamp_ns
+            detected = self._detections.get((g.cam, g.origin_stamp_ns))
+            if self.recording.is_set() and detected is not None:
+                self.hops["detection_to_command"].append((g.stamp_ns - detected) / 1e6)
+
+    def _on_setpoint(self, s: Setpoint) -> None:
+        arrival = time.time_ns()
+        with self._lock:
+            if not self.recording.is_set():
+                return
+            self.counts["setpoint"] += 1
+            self.hops["setpoint_bus"].append((arrival - s.stamp_ns) / 1e6)
+            commanded = self._commands.pop((s.uav, s.origin_stamp_ns), None)
+            if commanded is not None:
+                self.hops["command_to_setpoint"].append((s.stamp_ns - commanded) / 1e6)
+
+    def _on_telemetry(self, _t: Telemetry) -> None:
+        if self.recording.is_set():
+            with self._lock:
+                self.counts["telemetry"] += 1
+
+    def _on_stats(self, s: ServiceStats) -> None:
+        with self._lock:
+            self.stats[f"{s.service}/{s.instance}"] = s
