@@ -218,3 +218,36 @@ def test_envelope_never_emits_out_of_range(cmds: list[Command], dt: float) -> No
         assert abs(out.yawrate) <= config.max_yawrate_dps
         assert 0.0 <= out.thrust <= config.max_thrust
         to_setpoint(UAV, out, 1, 1)  # always a valid wire message
+
+
+def test_new_gesture_origin_rides_on_the_immediate_and_next_scheduled_setpoint() -> None:
+    s, t = flying()
+    msg = GestureCommand(
+        uav=UAV, cam="cam0", seq=1000, stamp_ns=1, gesture="left", origin_stamp_ns=123456789
+    )
+    assert s.on_gesture(msg, t + 0.005)  # a target changed: publish now
+    now = s.tick(t + 0.005, immediate=True)
+    assert now.origin_stamp_ns == 123456789
+    assert now.command.yawrate < 0.0  # counter-clockwise already commanded (cflib sign)
+    assert s.tick(t + 0.02).origin_stamp_ns == 123456789  # the scheduled one, in case
+    assert s.tick(t + 0.04).origin_stamp_ns == 0
+    beat = GestureCommand(
+        uav=UAV,
+        cam="cam0",
+        seq=1001,
+        stamp_ns=1,
+        gesture="left",
+        heartbeat=True,
+        origin_stamp_ns=5,
+    )
+    assert not s.on_gesture(beat, t + 0.05)
+    assert s.tick(t + 0.06).origin_stamp_ns == 0  # heartbeats carry no new origin
+
+
+def test_gesture_that_changes_nothing_asks_for_no_immediate_setpoint() -> None:
+    s, t = flying()
+    assert not s.on_gesture(gesture("none", 1000), t)
+    for k in range(20):  # up to the altitude ceiling, then nothing moves
+        s.on_gesture(gesture("up" if k % 2 == 0 else "none", 1001 + k), t)
+    assert s.flight.z_goal == s.config.flight.max_height_m
+    assert not s.on_gesture(gesture("up", 2000), t)

@@ -89,18 +89,22 @@ class FlightLogic:
             return False
         return True
 
-    def gesture(self, gesture: Gesture) -> None:
-        """One new gesture stroke: move the goal by one step (``none`` holds)."""
+    def gesture(self, gesture: Gesture) -> bool:
+        """One new gesture stroke: move the goal by one step (``none`` holds). True when a
+        goal changed (False at an altitude limit, for ``none`` or when not flying)."""
         cfg = self.config
         if self.state != "flying" or self.z_goal is None or self.yaw_goal is None:
-            return
+            return False
         if gesture in ("up", "down"):
             step = cfg.altitude_step_m if gesture == "up" else -cfg.altitude_step_m
+            before = self.z_goal
             self.z_goal = max(cfg.min_height_m, min(cfg.max_height_m, self.z_goal + step))
-        elif gesture in ("left", "right"):
+            return self.z_goal != before
+        if gesture in ("left", "right"):
             left = (gesture == "left") != cfg.mirror
-            step = cfg.heading_step_deg if left else -cfg.heading_step_deg
-            self.yaw_goal += step
+            self.yaw_goal += cfg.heading_step_deg if left else -cfg.heading_step_deg
+            return cfg.heading_step_deg != 0.0
+        return False
 
     def hold(self) -> None:
         """Freeze the goals where the targets are (stale gesture input)."""

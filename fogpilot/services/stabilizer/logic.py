@@ -21,10 +21,12 @@ from fogpilot.services.stabilizer.flight import YAWRATE_SIGN, Command, FlightLog
 
 @dataclass(frozen=True, slots=True)
 class TickOutput:
-    """What one tick sends: the setpoint and any parameter writes."""
+    """What one tick sends: the setpoint, any parameter writes, and the capture time (ns,
+    0: none) of the gesture this setpoint is the first to reflect (latency tracing)."""
 
     command: Command
     params: list[ParamRequest]
+    origin_stamp_ns: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,6 +69,7 @@ class Stabilizer:
         self._stale_since: float | None = None
         self._last_tick: float | None = None
         self._was_airborne = False
+        self._origin_ns = 0  # gesture capture time not yet reflected by a scheduled tick
 
     @property
     def estimate(self) -> Estimate | None:
@@ -75,13 +78,18 @@ class Stabilizer:
     def on_telemetry(self, tel: Telemetry, t: float) -> None:
         self.estimator.update(tel, t)
 
-    def on_gesture(self, msg: GestureCommand, t: float) -> None:
-        """A gesture stroke steps a target once; heartbeats only keep it fresh."""
+    def on_gesture(self, msg: GestureCommand, t: float) -> bool:
+        """A gesture stroke steps a target once; heartbeats only keep it fresh. True when
+        a target changed: the caller should send a setpoint now, not at the next tick."""
         fresh = not msg.heartbeat or msg.gesture != self.gesture
         self.gesture, self.gesture_t = msg.gesture, t
+        changed = False
         if fresh and msg.seq != self._gesture_seq and not self._gesture_stale(t):
-            self.flight.gesture(msg.gesture)
+            changed = self.flight.gesture(msg.gesture)
+            if msg.origin_stamp_ns and not msg.heartbeat:
+                self._origin_ns = msg.origin_stamp_ns
         self._gesture_seq = msg.seq
+        return changed
 
     def on_control(self, msg: Control, t: float) -> bool:
         accepted = self.flight.control(msg.action, self.estimate, msg.height)
@@ -134,8 +142,10 @@ class Stabilizer:
             flight.hold()
         self._holding = holding
 
-    def tick(self, t: float) -> TickOutput:
-        """Compute the setpoint due at ``t`` (s)."""
+    def tick(self, t: float, *, immediate: bool = False) -> TickOutput:
+        """Compute the setpoint due at ``t`` (s). ``immediate``: an extra setpoint between
+        scheduled ticks (a gesture changed a target); the gesture's origin stamp then
+        also rides on the next scheduled setpoint, in case the extra one is dropped."""
         dt = 0.0 if self._last_tick is None else max(0.0, min(0.1, t - self._last_tick))
         self._last_tick = t
         est = self.estimate
@@ -153,7 +163,10 @@ class Stabilizer:
         out = self.envelope.apply(cmd, dt)
         if out.kind == "attitude" and out.thrust == 0.0:
             self.flight.zero_thrust_sent += 1
-        return TickOutput(out, self.correction.take_requests())
+        origin = self._origin_ns
+        if not immediate:
+            self._origin_ns = 0
+        return TickOutput(out, self.correction.take_requests(), origin)
 
     def _flight_command(self, est: Estimate | None, t: float) -> Command:
         cmd = self.flight.command(est, t)

@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import gc
+import sys
 import threading
 import time
 
@@ -46,11 +48,16 @@ from fogpilot.schemas import (
     Telemetry,
 )
 from fogpilot.services.stabilizer.config import CORRECTION_MODES, StabilizerConfig
+from fogpilot.services.stabilizer.correction import ParamRequest
 from fogpilot.services.stabilizer.flight import Command
-from fogpilot.services.stabilizer.logic import Stabilizer
+from fogpilot.services.stabilizer.logic import Stabilizer, TickOutput
 
 SETPOINT_PERIOD_S = 0.02  # 50 Hz
-STATE_EVERY = 5  # StabilizerState every 5th setpoint: 10 Hz
+STATE_EVERY = 5  # StabilizerState every 5th scheduled setpoint: 10 Hz
+HEARTBEAT_EVERY = 25  # systemd watchdog ping every 0.5 s, not a socket per tick
+# A thread waiting for the GIL waits this long before it asks the holder to let go (the
+# default is 5 ms, more than the 3 ms jitter budget of the setpoint timer).
+SWITCH_INTERVAL_S = 0.0005
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -105,8 +112,9 @@ def config_from_args(args: argparse.Namespace) -> StabilizerConfig:
     return dataclasses.replace(base, correction=args.correction, flight=flight)
 
 
-def to_setpoint(uav: str, cmd: Command, seq: int, stamp_ns: int) -> Setpoint:
-    """The wire message of one command (roll/pitch clamped into the schema's range)."""
+def to_setpoint(uav: str, cmd: Command, seq: int, stamp_ns: int, origin_ns: int = 0) -> Setpoint:
+    """The wire message of one command (roll/pitch clamped into the schema's range);
+    ``origin_ns``: capture time of the gesture it is the first to reflect (0: none)."""
     return Setpoint(
         uav=uav,
         seq=seq,
@@ -116,11 +124,14 @@ def to_setpoint(uav: str, cmd: Command, seq: int, stamp_ns: int) -> Setpoint:
         pitch=max(-90.0, min(90.0, cmd.pitch)),
         yawrate=max(-720.0, min(720.0, cmd.yawrate)),
         thrust=int(round(max(0.0, min(65535.0, cmd.thrust)))),
+        origin_stamp_ns=origin_ns,
     )
 
 
 class StabilizerNode:
-    """Bus wiring around one ``Stabilizer``; every call into the logic holds one lock."""
+    """Bus wiring around one ``Stabilizer``. Every call into the logic holds ``lock``, and
+    so does every setpoint put, so seq order is publish order across the timer thread
+    and the gesture callback (which publishes at once when a target changes)."""
 
     def __init__(
         self, service: Service, uav: str, config: StabilizerConfig, gesture_service: str
@@ -135,6 +146,7 @@ class StabilizerNode:
         self.alive = AliveWatcher(bus.session, keys.prefix)
         self._gesture_alive_prefix = f"{keys.prefix}/alive/{gesture_service}/"
         self.seq = 0
+        self.ticks = 0
         bus.subscribe(keys.telemetry(uav), Telemetry, self._on_telemetry)
         bus.subscribe(keys.gesture(uav), GestureCommand, self._on_gesture)
         bus.subscribe(keys.control(uav), Control, self._on_control)
@@ -151,8 +163,13 @@ class StabilizerNode:
         self.service.bus.stats.latency("filter", (time.perf_counter() - started) * 1e3)
 
     def _on_gesture(self, msg: GestureCommand) -> None:
+        alive = self.gesture_alive()
         with self.lock:
-            self.logic.on_gesture(msg, self.now())
+            if not self.logic.on_gesture(msg, self.now()):
+                return
+            # A target moved: send it now rather than up to 20 ms later (the e2e latency).
+            out = self._publish(alive, immediate=True)
+        self._after_publish(out)
 
     def _on_control(self, msg: Control) -> None:
         with self.lock:
@@ -171,33 +188,47 @@ class StabilizerNode:
     def gesture_alive(self) -> bool:
         return any(k.startswith(self._gesture_alive_prefix) for k in self.alive.alive())
 
-    def step(self) -> None:
-        """One 50 Hz tick: compute, publish the setpoint, parameters and (10 Hz) state."""
-        alive = self.gesture_alive()
+    def _publish(self, alive: bool, *, immediate: bool) -> TickOutput:
+        """Compute one setpoint and put it (caller holds ``lock``)."""
         started = time.perf_counter()
-        with self.lock:
-            now = self.now()
-            self.logic.set_gesture_alive(alive)
-            out = self.logic.tick(now)
-            snapshot = self.logic.snapshot(now) if self.seq % STATE_EVERY == 0 else None
-        self.service.bus.stats.latency("tick", (time.perf_counter() - started) * 1e3)
+        self.logic.set_gesture_alive(alive)
+        out = self.logic.tick(self.now(), immediate=immediate)
         self.seq += 1
         stamp = time.time_ns()
-        self.setpoints.put(to_setpoint(self.uav, out.command, self.seq, stamp))
-        for request in out.params:
-            self.params.put(
-                ParamUpdate(
-                    uav=self.uav,
-                    seq=self.seq,
-                    stamp_ns=stamp,
-                    name=request.name,
-                    value=request.value,
-                    reason=request.reason,
-                )
-            )
+        self.setpoints.put(to_setpoint(self.uav, out.command, self.seq, stamp, out.origin_stamp_ns))
+        self.service.bus.stats.latency("tick", (time.perf_counter() - started) * 1e3)
+        return out
+
+    def step(self) -> None:
+        """One scheduled 50 Hz tick: the setpoint first, then parameters and (10 Hz) state,
+        so the bookkeeping never delays the setpoint."""
+        alive = self.gesture_alive()
+        with self.lock:
+            out = self._publish(alive, immediate=False)
+            snapshot = self.logic.snapshot(self.now()) if self.ticks % STATE_EVERY == 0 else None
+        self.ticks += 1
+        self._after_publish(out)
         if snapshot is not None:
             fields = dataclasses.asdict(snapshot)
-            self.states.put(StabilizerState(uav=self.uav, seq=self.seq, stamp_ns=stamp, **fields))
+            self.states.put(
+                StabilizerState(uav=self.uav, seq=self.seq, stamp_ns=time.time_ns(), **fields)
+            )
+
+    def _after_publish(self, out: TickOutput) -> None:
+        for request in out.params:
+            self.put_param(request)
+
+    def put_param(self, request: ParamRequest, reason: str | None = None) -> None:
+        self.params.put(
+            ParamUpdate(
+                uav=self.uav,
+                seq=self.seq,
+                stamp_ns=time.time_ns(),
+                name=request.name,
+                value=request.value,
+                reason=request.reason if reason is None else reason,
+            )
+        )
 
     def restore(self) -> None:
         """On the way out: stock gains back if we changed them."""
@@ -205,37 +236,46 @@ class StabilizerNode:
             self.logic.correction.on_ground(self.now())
             requests = self.logic.correction.take_requests()
         for request in requests:
-            self.params.put(
-                ParamUpdate(
-                    uav=self.uav,
-                    seq=self.seq,
-                    stamp_ns=time.time_ns(),
-                    name=request.name,
-                    value=request.value,
-                    reason="stabilizer stopping",
-                )
-            )
+            self.put_param(request, "stabilizer stopping")
 
 
 def serve(service: Service, node: StabilizerNode) -> None:
-    """The 50 Hz loop on absolute deadlines (a late tick never shifts later ones)."""
+    """The 50 Hz loop on absolute deadlines (a late tick never shifts later ones), in its
+    own thread so signal handlers and start-up work never run on it."""
     service.ready()
+    # Start-up objects (zenoh, pydantic, numpy) are permanent: keep them out of the
+    # collector so a GC pass in the loop has little to walk.
+    gc.collect()
+    gc.freeze()
+    timer = threading.Thread(target=_timer_loop, args=(service, node), name="setpoint-timer")
+    timer.start()
+    try:
+        while timer.is_alive() and not service.stop.wait(0.5):
+            pass
+    finally:
+        service.stop.set()
+        timer.join()
+
+
+def _timer_loop(service: Service, node: StabilizerNode) -> None:
+    stats = service.bus.stats
     deadline = time.monotonic()
-    last_start: float | None = None
+    last: float | None = None
     while not service.stop.is_set():
-        deadline += SETPOINT_PERIOD_S
-        start = time.monotonic()
-        if last_start is not None:
-            jitter_ms = abs(start - last_start - SETPOINT_PERIOD_S) * 1e3
-            service.bus.stats.latency("setpoint_jitter", jitter_ms)
-        last_start = start
         node.step()
-        service.heartbeat()
+        now = time.monotonic()
+        if last is not None:
+            stats.latency("setpoint_jitter", abs(now - last - SETPOINT_PERIOD_S) * 1e3)
+        last = now
+        if node.ticks % HEARTBEAT_EVERY == 0:
+            service.heartbeat()
+        deadline += SETPOINT_PERIOD_S
         wait = deadline - time.monotonic()
         if wait < -SETPOINT_PERIOD_S:  # fell behind by more than a tick: skip, don't burst
             missed = int(-wait // SETPOINT_PERIOD_S)
             deadline += missed * SETPOINT_PERIOD_S
-            service.bus.stats.dropped("setpoint", missed)
+            stats.dropped("setpoint", missed)
+            last = None
         elif wait > 0 and service.stop.wait(wait):
             break
 
@@ -243,6 +283,7 @@ def serve(service: Service, node: StabilizerNode) -> None:
 def run(args: argparse.Namespace) -> int:
     opts = bus_options(args)
     config = config_from_args(args)
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
 
     def body(service: Service) -> None:
         node = StabilizerNode(service, args.uav, config, args.gesture_service)
