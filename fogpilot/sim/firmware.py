@@ -109,6 +109,23 @@ class Firmware:
         self.motors = self._control(setpoint, imu, n % 10 == 0)
         return self.motors
 
+    def start_in_hover(self, thrust: float, trim: tuple[float, float] | None,
+                       now_s: float) -> tuple[int, int, int, int]:
+        """Air start: the thrust lock released and a level attitude setpoint (yaw rate 0,
+        ``thrust`` 0..60000) stamped ``now_s``, as if a client had just sent it. The PID
+        state is reset (integrators 0, as at a hand launch) unless ``trim`` (roll, pitch
+        command units) preloads it. Returns the motor commands this tick would mix."""
+        self.commander.thrust_locked = False
+        self.commander.attitude(0.0, 0.0, 0.0, int(thrust), now_s)
+        self.attitude.reset(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        roll, pitch = trim if trim is not None else (0.0, 0.0)
+        if trim is not None:
+            self.attitude.preload(roll, pitch)
+        c = self.control
+        c.thrust, c.roll, c.pitch, c.yaw = thrust, roll, pitch, 0.0
+        self.motors = mix(thrust, roll, pitch, 0.0)
+        return self.motors
+
     def lock(self, reason: str) -> None:
         """Stop the motors until reboot (or crash recovery, for a tumble)."""
         if not self.locked:

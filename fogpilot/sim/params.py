@@ -5,7 +5,9 @@ the rotor plane's projection; world x, y horizontal, z up, origin on the floor. 
 the diagonals: M1 front right (+x, -y), M2 back right, M3 back left, M4 front left.
 
 The numbers are picked inside the ranges of ``shared/reference/crtp.md`` so that they are
-self-consistent: 30 g (battery included) hovers at 61 % of the 4 x 0.12 N maximum thrust.
+self-consistent: the stock 27 g (Bitcraze's Crazyflie 2.1 figure, battery included) hovers
+at 55 % of the 4 x 0.12 N maximum thrust, i.e. at command 36,200 (the firmware's hover
+thrust base is 36,000).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ MOTOR_CMD_MAX = 65535
 class CrazyflieParams:
     """Rigid body, rotor and battery constants (SI units unless the name says otherwise)."""
 
-    mass_kg: float = 0.030
+    mass_kg: float = 0.027  # stock Crazyflie 2.1; 27-32 g across simulators
     arm_m: float = 0.0325  # moment arm per axis: motor at 46 mm on the diagonal
     ixx_kgm2: float = 1.6e-5
     iyy_kgm2: float = 1.6e-5
@@ -45,6 +47,17 @@ class CrazyflieParams:
         """Per-motor command (0..65535) whose thrust carries ``mass_kg`` (default: own mass)."""
         mass = self.mass_kg if mass_kg is None else mass_kg
         return mass * GRAVITY_MS2 / (4.0 * self.max_thrust_n) * MOTOR_CMD_MAX
+
+    def trim_commands(self, mass: MassProperties) -> tuple[float, float]:
+        """Static (roll, pitch) mixer commands (command units, the rate loop's output) that
+        cancel the torque of the weight about the frame centre when the CoM is off centre.
+
+        A roll command r moves each motor by r/2 at the per-axis arm, so the four give a
+        moment of 2 a r (N/unit); roll > 0 lifts the left side, pitch > 0 the front.
+        """
+        weight = mass.mass_kg * GRAVITY_MS2
+        per_unit = 2.0 * self.arm_m * self.max_thrust_n / MOTOR_CMD_MAX
+        return mass.com_y_m * weight / per_unit, mass.com_x_m * weight / per_unit
 
 
 @dataclass(frozen=True, slots=True)

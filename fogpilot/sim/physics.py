@@ -89,6 +89,13 @@ class QuadrotorPhysics:
             s.y += dy
             s.z += dz
 
+    def spin_up(self, z_m: float, commands: tuple[int, int, int, int]) -> None:
+        """Put the CoM at height ``z_m`` (m), at rest and level, with the lagged motor thrusts
+        already settled at ``commands`` (0..65535, M1..M4)."""
+        s, k = self.state, self._cmd_to_n
+        s.z, s.on_ground = z_m, False
+        s.f1, s.f2, s.f3, s.f4 = (c * k for c in commands)
+
     def step(self, dt: float, commands: tuple[float, float, float, float],
              wind: tuple[float, float, float]) -> None:
         """Advance ``dt`` seconds with motor ``commands`` (0..65535, M1..M4) and ``wind``

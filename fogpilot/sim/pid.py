@@ -84,6 +84,10 @@ RATE_PITCH = PidDefaults(250.0, 500.0, 2.5, 33.3)
 RATE_YAW = PidDefaults(120.0, 16.7, 0.0, 166.7)
 
 
+def _clamp(value: float, limit: float) -> float:
+    return max(-limit, min(limit, value))
+
+
 def _make(d: PidDefaults, out_limit: float = 0.0, wrap: bool = False) -> Pid:
     return Pid(d.kp, d.ki, d.kd, d.i_limit, out_limit, wrap)
 
@@ -115,6 +119,21 @@ class AttitudeRateController:
         self.rate_roll.reset(roll_rate)
         self.rate_pitch.reset(pitch_rate)
         self.rate_yaw.reset(yaw_rate)
+
+    def preload(self, roll_cmd: float, pitch_cmd: float) -> None:
+        """Wind the integrators up to a steady trim (command units, the rate loops' outputs)
+        at zero attitude error and zero rate: the rate integrators first, up to their
+        limit, then the attitude integrators for what is left (the rate P term then sees a
+        steady rate error equal to the attitude integrator's output)."""
+        for rate, att, cmd in ((self.rate_roll, self.att_roll, roll_cmd),
+                               (self.rate_pitch, self.att_pitch, pitch_cmd)):
+            i_rate = _clamp(cmd / rate.ki, rate.i_limit) if rate.ki else 0.0
+            rate.integral = i_rate
+            rate.out_i = rate.ki * i_rate
+            left = cmd - rate.out_i
+            if rate.kp and att.ki:
+                att.integral = _clamp(left / rate.kp / att.ki, att.i_limit)
+                att.out_i = att.ki * att.integral
 
     def update(self, dt: float, roll: float, pitch: float, yaw: float,
                roll_des: float, pitch_des: float, yaw_des: float,

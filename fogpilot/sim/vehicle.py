@@ -24,6 +24,7 @@ import math
 import random
 from collections.abc import Iterable
 
+from fogpilot.sim.commander import MAX_THRUST
 from fogpilot.sim.firmware import TICK_S, Firmware
 from fogpilot.sim.params import CrazyflieParams, Payload
 from fogpilot.sim.physics import QuadrotorPhysics, euler_deg
@@ -45,14 +46,30 @@ class VirtualCrazyflie:
     """One simulated Crazyflie 2.1 with its stock firmware.
 
     ``seed`` fixes every random draw (IMU noise, turbulence, gusts, estimate noise), so a run
-    is reproducible. ``start_z_m`` > 0 starts in the air with the rotors at hover thrust
-    (motors still obey the firmware: send a setpoint at once).
+    is reproducible.
+
+    Starting in the air (``start_z_m`` > 0, the height of the centre of mass in metres):
+
+    - by default the rotors spin at the hover thrust of the loaded mass but the thrust
+      lock holds, as after a boot: the drone falls until a client sends thrust 0 and then
+      its thrust (a hand release);
+    - ``start_hovering=True``: the thrust lock is already released and a level attitude
+      setpoint (roll 0, pitch 0, yaw rate 0, thrust = hover command of the loaded mass,
+      capped at 60000) is in place, stamped t = 0, so the drone hovers from the first tick.
+      Keep streaming setpoints: the watchdog levels after 0.5 s and stops for good after
+      2 s. The PID integrators start at zero (reset, as at a hand launch: a payload then
+      has to be wound up, exactly as after take-off) and the motors at equal thrusts;
+    - ``start_hovering=True, start_trimmed=True``: the integrators are preloaded with the
+      static trim of the payload (rate integrators up to their limit, the attitude
+      integrators for the rest, see ``AttitudeRateController.preload``) and the motors
+      spin at the trimmed thrusts, so the drone starts in its steady hover.
     """
 
     def __init__(self, *, params: CrazyflieParams | None = None, payload: Payload | None = None,
                  wind: WindConfig | None = None, seed: int = 0, imu_noise: ImuNoise | None = None,
                  start_z_m: float = 0.0, position_noise_m: float = 0.002,
-                 velocity_noise_ms: float = 0.01) -> None:
+                 velocity_noise_ms: float = 0.01, start_hovering: bool = False,
+                 start_trimmed: bool = False) -> None:
         self.params = params or CrazyflieParams()
         master = random.Random(seed)
         self.physics = QuadrotorPhysics(self.params, payload)
@@ -65,12 +82,23 @@ class VirtualCrazyflie:
         self.payload = payload
         self._ticks = 0
         self._wind_now = self.wind.last
+        if (start_hovering or start_trimmed) and start_z_m <= 0.0:
+            raise ValueError("start_hovering needs start_z_m > 0")
+        if start_trimmed and not start_hovering:
+            raise ValueError("start_trimmed needs start_hovering")
         if start_z_m > 0.0:
-            s = self.physics.state
-            s.z, s.on_ground = start_z_m, False
-            s.f1 = s.f2 = s.f3 = s.f4 = self.physics.mass.mass_kg * 9.81 / 4.0
+            self._start_in_air(start_z_m, start_hovering, start_trimmed)
         self._logs = log_variables(self)
         self._params = param_variables(self)
+
+    def _start_in_air(self, z_m: float, hovering: bool, trimmed: bool) -> None:
+        phys = self.physics
+        thrust = min(MAX_THRUST, round(self.params.hover_command(phys.mass.mass_kg)))
+        trim = self.params.trim_commands(phys.mass) if trimmed else None
+        motors = (thrust, thrust, thrust, thrust)
+        if hovering:
+            motors = self.firmware.start_in_hover(float(thrust), trim, self.time_s)
+        phys.spin_up(z_m, motors)
 
     # --- time -----------------------------------------------------------------------------
     @property

@@ -107,8 +107,10 @@ def test_same_seed_same_flight_other_seed_differs() -> None:
 def test_payload_mass_properties() -> None:
     p = CrazyflieParams()
     mp = mass_properties(p, Payload(0.010, 0.03, -0.03, 0.0))
-    assert mp.mass_kg == pytest.approx(0.040)
-    assert mp.com_x_m == pytest.approx(0.0075) and mp.com_y_m == pytest.approx(-0.0075)
+    total = p.mass_kg + 0.010
+    assert mp.mass_kg == pytest.approx(total)
+    assert mp.com_x_m == pytest.approx(0.010 * 0.03 / total)
+    assert mp.com_y_m == pytest.approx(-0.010 * 0.03 / total)
     assert mp.inertia[0] > p.ixx_kgm2 and mp.inertia[1] != 0.0  # product of inertia
     identity = [sum(mp.inertia[r * 3 + k] * mp.inverse[k * 3 + c] for k in range(3))
                 for r in range(3) for c in range(3)]

@@ -73,7 +73,8 @@ def test_scenario_file_round_trip(tmp_path: Path) -> None:
     sc = load_scenario(path)
     assert sc.seed == 7 and sc.payload is not None and sc.payload.y_m == pytest.approx(-0.0212)
     assert sc.wind.gusts[0].amplitude_ms == 2 and sc.link.outages == (Outage(10, 1.5),)
-    assert sc.vehicle().physics.mass.mass_kg == pytest.approx(0.035)
+    v = sc.vehicle()
+    assert v.physics.mass.mass_kg == pytest.approx(v.params.mass_kg + 0.005)
     with pytest.raises(ValueError, match="unknown keys"):
         scenario_from_dict({"wnd": {}})
 
