@@ -122,8 +122,11 @@ class Script:
         s = _min_jerk(np.linspace(0.0, 1.0, n + 1))
         speed = np.diff(s)
         fast = speed >= LABEL_SPEED_FRACTION * speed.max()
-        wob = self.m.lateral * amp * np.sin(np.pi * np.linspace(0, 1, n + 1)) * self.rng.choice(
-            [-1.0, 1.0])
+        # The off-axis bow follows the stroke's own progress ``s``: a real hand does not
+        # slide sideways at full speed while its stroke has not started yet (a bow in
+        # linear time did exactly that, and the first frames of every stroke moved
+        # perpendicular to the labelled direction).
+        wob = self.m.lateral * amp * np.sin(np.pi * s) * self.rng.choice([-1.0, 1.0])
         x0, y0 = self.x, self.y
         for i in range(1, n + 1):
             self.x = x0 + ux * amp * s[i] + uy * wob[i]

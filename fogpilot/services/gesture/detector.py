@@ -3,17 +3,17 @@
 Per frame, at a reduced analysis resolution (``work_width`` px wide, coordinates mapped
 back to the full frame):
 
-1. grey-world white balance (slow EMA of per-channel gains, clipped) so a white-balance
-   drift does not push the background into the blue band or the glove out of it;
-2. HSV, back-projection of the adaptive hue/saturation model (:mod:`.colour`), a value
-   floor, a 3x3 opening, connected components;
-3. a motion cue (grey frame difference) per component;
-4. one track (alpha-beta, constant velocity) with a gate around its prediction: a blob is
-   accepted when it is near the prediction and of a similar size; a blob much larger than
-   the hand (a distractor merged with the glove) is measured only in a window around the
-   prediction and flagged ``ambiguous``; without a track the most hand-like blob (size
-   relative to the image, not box-shaped, moving) is acquired;
-5. direction from the measured displacement over two frames relative to the hand size,
+1. segmentation (:mod:`.segment`): exposure gain, white balance, adaptive colour model,
+   value and chroma floors, opening;
+2. a motion cue (grey frame difference) and connected components, used only to acquire
+   a track and to notice a still track that sits on a blue object while the hand moves;
+3. one track (alpha-beta, constant velocity). Its measurement is a mean shift of a
+   hand-sized window over the mask, started at the prediction, so the arm, a fragment of
+   noise or a blue object touching the glove pulls the centre only as far as it reaches
+   into that window. When much more mask surrounds the window than lies inside it (a
+   blue object merged with the glove) the frame is ``ambiguous``: the track holds its
+   position instead of following the merged mass, and reports no direction;
+4. direction from the measured displacement over two frames relative to the hand size,
    with onset/release hysteresis (:mod:`.track`).
 """
 
@@ -25,10 +25,9 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
+from fogpilot.services.gesture.segment import SegmentConfig, Segmenter
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
-
-_KERNEL3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
 
 
 @dataclass(frozen=True)
@@ -38,12 +37,51 @@ class RobustConfig:
     work_width: int = 320  # px of the analysis image
     min_area_frac: float = 0.00008  # smallest blob considered (~6 px at 320x240)
     max_area_frac: float = 0.12  # a blob bigger than this cannot be a hand alone
-    like_thr: int = 110  # back-projection level counted as glove (0..255)
-    merge_ratio: float = 2.2  # blob area / track area above which the blob is "merged"
-    chroma_min: float = 14.0  # grey levels of max(B,G,R) - min(B,G,R), lower bound
+    window: float = 0.8  # half-side of the measurement window, hand sizes (sqrt area)
+    context: float = 1.7  # half-side of the surrounding window, in measurement half-sides
+    merge_ratio: float = 1.8  # mask in the context window / in the window: "merged"
+    min_fill: float = 0.3  # window mask area / track area below which the glove is lost
     motion_thr: int = 14  # grey levels of frame difference counted as motion
     learn_every: int = 3  # frames between colour-model updates from the tracked glove
+    segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
+
+
+@dataclass(frozen=True)
+class _Window:
+    """Mask moments in a square window: centre (px), area (px^2), bounds (px)."""
+
+    x: float
+    y: float
+    area: float
+    x0: int
+    y0: int
+    x1: int
+    y1: int
+
+
+def _window(mask: Image, cx: float, cy: float, half: float) -> _Window:
+    hh, ww = mask.shape[:2]
+    x0, y0 = max(int(cx - half), 0), max(int(cy - half), 0)
+    x1, y1 = min(int(cx + half) + 1, ww), min(int(cy + half) + 1, hh)
+    if x1 <= x0 or y1 <= y0:
+        return _Window(cx, cy, 0.0, x0, y0, x0, y0)
+    m = cv2.moments(mask[y0:y1, x0:x1], binaryImage=True)
+    if m["m00"] < 1:
+        return _Window(cx, cy, 0.0, x0, y0, x1, y1)
+    return _Window(x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"], float(m["m00"]),
+                   x0, y0, x1, y1)
+
+
+def mean_shift(mask: Image, cx: float, cy: float, half: float, iters: int = 4) -> _Window:
+    """Centre of the mask mass a ``2 * half`` px square window settles on from (cx, cy)."""
+    win = _window(mask, cx, cy, half)
+    for _ in range(iters - 1):
+        if win.area < 1 or abs(win.x - cx) + abs(win.y - cy) < 0.25:
+            break
+        cx, cy = win.x, win.y
+        win = _window(mask, cx, cy, half)
+    return win
 
 
 @dataclass
@@ -67,163 +105,104 @@ class RobustDetector:
         self.reset()
 
     def reset(self) -> None:
-        self.colour = ColourModel(self.glove)
+        self.seg = Segmenter(self.glove, self.cfg.segment)
         self.track: Track | None = None
-        self.gains = np.ones(3, np.float32)
         self.prev_grey: Image | None = None
         self.frames = 0
 
-    # -- stage 1-2: colour ---------------------------------------------------------
-    def _balance(self, small: Image) -> Image:
-        """White-balance from the near-grey pixels (grey-world on neutrals only).
+    @property
+    def colour(self) -> ColourModel:
+        """The adaptive glove colour model (calibration reads what it learned)."""
+        return self.seg.colour
 
-        Plain grey-world turns a white wall blue behind an orange shirt; the mean of the
-        pixels that are already almost neutral measures only the colour cast.
-        """
-        px = small[::4, ::4].reshape(-1, 3).astype(np.float32)
-        hi, lo = px.max(axis=1), px.min(axis=1)
-        neutral = px[(hi - lo < 0.3 * hi + 8) & (hi > 30)]
-        if len(neutral) >= 50:
-            mean = neutral.mean(axis=0) + 1.0
-            target = np.clip(float(mean.mean()) / mean, 0.75, 1.33)
-            rate = 0.3 if self.frames < 5 else 0.05  # settle fast, then follow slow drift
-            self.gains = ((1 - rate) * self.gains + rate * target).astype(np.float32)
-        return cv2.transform(small, np.diag(self.gains).astype(np.float32))
-
-    def _segment(self, small: Image) -> tuple[Image, Image, Image]:
-        smooth = cv2.blur(self._balance(small), (3, 3))  # sensor noise scrambles hue
-        hsv = cv2.cvtColor(smooth, cv2.COLOR_BGR2HSV)
-        like = self.colour.likelihood(hsv)
-        _, mask = cv2.threshold(like, self.cfg.like_thr, 255, cv2.THRESH_BINARY)
-        # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
-        # in a dim, noisy scene grey pixels get a random hue and a high saturation.
-        chroma = cv2.multiply(hsv[:, :, 1], hsv[:, :, 2], scale=1.0 / 255.0)
-        floor = float(np.median(chroma[::4, ::4]))
-        c_min = float(np.clip(1.5 * floor, self.cfg.chroma_min, 3 * self.cfg.chroma_min))
-        chroma_ok = cv2.inRange(chroma, int(c_min), 255)
-        val_ok = cv2.inRange(hsv[:, :, 2], int(self.glove.val_min), 255)
-        mask = cv2.bitwise_and(cv2.bitwise_and(mask, val_ok), chroma_ok)
-        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL3)
-        return hsv, like, mask
-
-    def _blobs(self, mask: Image) -> tuple[list[_Blob], Image]:
-        n, labels, stats, cents = cv2.connectedComponentsWithStats(mask, connectivity=8)
-        total = mask.shape[0] * mask.shape[1]
-        lo = self.cfg.min_area_frac * total
-        blobs = [
+    def _blobs(self, mask: Image) -> list[_Blob]:
+        n, _, stats, cents = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        lo = self.cfg.min_area_frac * mask.shape[0] * mask.shape[1]
+        return [
             _Blob(i, float(cents[i, 0]), float(cents[i, 1]), float(stats[i, 4]),
                   int(stats[i, 0]), int(stats[i, 1]), int(stats[i, 2]), int(stats[i, 3]))
             for i in range(1, n) if stats[i, 4] >= lo
         ]
-        return blobs, labels
 
-    # -- stage 4: track ---------------------------------------------------------------
     def _acquire_score(self, b: _Blob, shape: tuple[int, int], motion: Image | None) -> float:
+        """How hand-like a blob is: hand-sized, not box-shaped, moving (0: never)."""
         hh, ww = shape
-        frac = b.area / (hh * ww)
-        if frac > self.cfg.max_area_frac:
+        if motion is None or b.area / (hh * ww) > self.cfg.max_area_frac:
             return 0.0
         fill = b.area / max(b.w * b.h, 1)
         boxy = 1.0 if fill < 0.8 else max(0.0, 1.0 - (fill - 0.8) * 4.0)  # books, flags
         border = 0.5 if (b.x0 == 0 or b.y0 == 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh) else 1.0
-        if motion is None:
-            return 0.0
         roi = motion[b.y0:b.y0 + b.h, b.x0:b.x0 + b.w]
         moving = float(np.count_nonzero(roi)) / max(b.area, 1.0)
         if moving < 0.08:  # never acquire something that does not move at all
             return 0.0
         return float(boxy * border * (0.05 + min(moving, 1.0)) * np.sqrt(b.area))
 
-    def _window_centre(self, labels: Image, b: _Blob, t: Track) -> tuple[float, float, float]:
-        """Centre and area of blob ``b`` inside a hand-sized window at the prediction."""
-        px, py = t.predict()
-        half = 1.1 * t.size + float(np.hypot(t.vx, t.vy))
-        x0, y0 = max(int(px - half), 0), max(int(py - half), 0)
-        x1, y1 = min(int(px + half) + 1, labels.shape[1]), min(int(py + half) + 1, labels.shape[0])
-        win = (labels[y0:y1, x0:x1] == b.label).astype(np.uint8)
-        m = cv2.moments(win, binaryImage=True)
-        if m["m00"] < 1:
-            return px, py, 0.0
-        return x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"], float(m["m00"])
-
-    def _match(self, blobs: list[_Blob], t: Track) -> _Blob | None:
-        px, py = t.predict()
-        gate = t.gate()
-        best, best_cost = None, 2.0
-        for b in blobs:
-            # distance from the prediction to the blob's box: a big merged blob whose
-            # centroid is far away still counts when it covers the prediction
-            dx = max(b.x0 - px, 0.0, px - (b.x0 + b.w))
-            dy = max(b.y0 - py, 0.0, py - (b.y0 + b.h))
-            dc = float(np.hypot(b.x - px, b.y - py))
-            d = min(dc, float(np.hypot(dx, dy)) + 0.5 * t.size)
-            if d > gate:
-                continue
-            cost = d / gate + 0.35 * abs(float(np.log(max(b.area, 1.0) / t.area)))
-            if cost < best_cost:
-                best, best_cost = b, cost
-        return best
-
-    def _challenged(self, blobs: list[_Blob], matched: _Blob, t: Track,
-                    shape: tuple[int, int], motion: Image | None) -> bool:
-        """Drop a track that sits still while another hand-sized blob keeps moving.
+    def _challenged(self, blobs: list[_Blob], t: Track, shape: tuple[int, int],
+                    motion: Image | None) -> bool:
+        """True when a still track should give way to another, moving hand-sized blob.
 
         A still blue book acquired while the hand rested would otherwise hold the track
         for ever; a hand that rests does not lose it, because the challenger must move
-        for several frames in a row and be of a similar size.
+        for several frames in a row, be of a similar size and lie outside the track.
         """
         if not t.is_still() or motion is None:
             t.challenger = 0
             return False
         best = 0.0
         for b in blobs:
-            if b is matched or not 0.3 < b.area / t.area < 3.0:
+            inside = abs(b.x - t.x) < t.size and abs(b.y - t.y) < t.size
+            if inside or not 0.3 < b.area / t.area < 3.0:
                 continue
             roi = motion[b.y0:b.y0 + b.h, b.x0:b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
                 best = max(best, self._acquire_score(b, shape, motion))
         t.challenger = t.challenger + 1 if best > 0 else 0
-        if t.challenger >= 3:
-            self.track = None
-            return True
-        return False
+        return t.challenger >= 3
 
     def _motion(self, small: Image) -> Image | None:
         grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
         prev, self.prev_grey = self.prev_grey, grey
         if prev is None or prev.shape != grey.shape:
             return None
-        diff = cv2.absdiff(grey, prev)
-        _, moving = cv2.threshold(diff, self.cfg.motion_thr, 255, cv2.THRESH_BINARY)
+        _, moving = cv2.threshold(cv2.absdiff(grey, prev), self.cfg.motion_thr, 255,
+                                  cv2.THRESH_BINARY)
         return moving
 
-    def _step_track(self, blobs: list[_Blob], labels: Image, shape: tuple[int, int],
-                    motion: Image | None) -> tuple[_Blob | None, bool]:
-        """Update or (re)acquire the track; returns the matched blob and ``ambiguous``."""
+    def _follow(self, mask: Image, t: Track) -> tuple[_Window | None, bool]:
+        """Measure the tracked glove; returns its window (None: lost) and ``ambiguous``."""
+        px, py = t.predict()
+        half = self.cfg.window * t.size + 0.5 * float(np.hypot(t.vx, t.vy)) + 1.0
+        win = mean_shift(mask, px, py, half)
+        if win.area < self.cfg.min_fill * t.area:
+            t.coast()
+            return None, False
+        around = _window(mask, win.x, win.y, self.cfg.context * half).area
+        if around > self.cfg.merge_ratio * win.area:
+            t.hold()  # a blue object touches the glove: do not follow the merged mass
+            return win, True
+        t.update(win.x, win.y, win.area, size_ok=True)
+        return win, False
+
+    def _step_track(self, mask: Image, motion: Image | None) -> tuple[_Window | None, bool]:
+        """Update or (re)acquire the track; returns the glove window and ``ambiguous``."""
+        shape = (mask.shape[0], mask.shape[1])
+        blobs = self._blobs(mask)
         t = self.track
         if t is not None:
-            b = self._match(blobs, t)
-            if b is None:
-                t.coast()
-                if t.missed > self.cfg.track.max_missed:
-                    self.track = None
-                return None, False
-            merged = b.area > self.cfg.merge_ratio * t.area
-            if merged:
-                mx, my, area = self._window_centre(labels, b, t)
+            win, ambiguous = self._follow(mask, t)
+            if t.missed > self.cfg.track.max_missed or self._challenged(blobs, t, shape, motion):
+                self.track = None
             else:
-                mx, my, area = b.x, b.y, b.area
-            t.update(mx, my, area, size_ok=not merged)
-            if self._challenged(blobs, b, t, shape, motion):
-                return self._step_track(blobs, labels, shape, motion)
-            return b, merged
+                return win, ambiguous
         scored = [(self._acquire_score(b, shape, motion), b) for b in blobs]
         scored = [sb for sb in scored if sb[0] > 0]
         if not scored:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
-        return best, False
+        win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
+        return win, False
 
     def process(self, frame: Image) -> FrameResult:
         """Detect the glove in one BGR frame and classify its motion."""
@@ -231,20 +210,17 @@ class RobustDetector:
         scale = w / self.cfg.work_width if w > self.cfg.work_width else 1.0
         size = (int(round(w / scale)), int(round(h / scale)))
         small = cv2.resize(frame, size, interpolation=cv2.INTER_AREA) if scale > 1 else frame
-        hsv, like, mask = self._segment(small)
-        blobs, labels = self._blobs(mask)
-        motion = self._motion(small)
-        blob, ambiguous = self._step_track(blobs, labels, mask.shape[:2], motion)
+        seg = self.seg.segment(small)
+        win, ambiguous = self._step_track(seg.mask, self._motion(small))
         self.frames += 1
         t = self.track
-        if blob is None or t is None:
-            return FrameResult(mask=mask, scale=scale)
-        raw = t.classify(allow_onset=not ambiguous)
+        if win is None or t is None:
+            return FrameResult(mask=seg.mask, scale=scale)
+        raw = "none" if ambiguous else t.classify(allow_onset=True)
+        roi = (slice(win.y0, win.y1), slice(win.x0, win.x1))
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
-            roi = (slice(blob.y0, blob.y0 + blob.h), slice(blob.x0, blob.x0 + blob.w))
-            sel = (labels[roi] == blob.label).astype(np.uint8) * 255
-            self.colour.learn(np.ascontiguousarray(hsv[roi]), sel)
-        roi_like = like[blob.y0:blob.y0 + blob.h, blob.x0:blob.x0 + blob.w]
-        score = float(np.clip(cv2.mean(roi_like, mask=None)[0] / 200.0 + 0.3, 0.0, 1.0))
+            self.seg.colour.learn(np.ascontiguousarray(seg.hsv[roi]),
+                                  np.ascontiguousarray(seg.mask[roi]))
+        score = float(np.clip(cv2.mean(seg.like[roi])[0] / 200.0 + 0.3, 0.0, 1.0))
         return FrameResult(True, t.x * scale, t.y * scale, t.area * scale * scale, raw,
-                           score * (0.5 if ambiguous else 1.0), ambiguous, mask, scale)
+                           score * (0.5 if ambiguous else 1.0), ambiguous, seg.mask, scale)

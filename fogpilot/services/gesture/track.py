@@ -28,6 +28,7 @@ class TrackConfig:
     dominance: float = 1.4  # the major axis must beat the minor one by this factor
     min_px: float = 0.25  # px/frame floor on the onset speed (analysis px)
     warmup: int = 3  # measurements after (re)acquisition before a direction is trusted
+    release_frac: float = 0.35  # a stroke ends when its speed falls below this of its peak
 
 
 class Track:
@@ -44,6 +45,7 @@ class Track:
         self.history: deque[tuple[float, float]] = deque(maxlen=cfg.baseline + 1)
         self.history.append((x, y))
         self.direction: Gesture = "none"
+        self.peak = 0.0  # fastest speed along the current direction (px/frame)
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
         self.challenger = 0  # frames another blob has looked more like the hand
 
@@ -84,6 +86,13 @@ class Track:
         self.history.clear()  # no direction across a gap in the measurements
         self.direction = "none"
 
+    def hold(self) -> None:
+        """Keep the position without a trustworthy measurement (glove merged with a
+        distractor): no velocity, no direction across the gap."""
+        self.vx = self.vy = 0.0
+        self.history.clear()
+        self.direction = "none"
+
     def classify(self, allow_onset: bool) -> Gesture:
         """Direction of the recent motion with hysteresis; ``none`` when still or unsure."""
         cfg = self.cfg
@@ -93,8 +102,13 @@ class Track:
         (x0, y0), (x1, y1) = self.history[0], self.history[-1]
         vx, vy = (x1 - x0) / cfg.baseline, (y1 - y0) / cfg.baseline
         along = {"left": -vx, "right": vx, "up": -vy, "down": vy}
-        if self.direction != "none" and along[self.direction] >= cfg.off * self.size:
-            return self.direction
+        if self.direction != "none":
+            # A stroke is over when the hand has slowed to a fraction of its top speed,
+            # whatever that speed was: a fast stroke ends long before it stops dead.
+            speed = along[self.direction]
+            self.peak = max(self.peak, speed)
+            if speed >= max(cfg.off * self.size, cfg.release_frac * self.peak):
+                return self.direction
         self.direction = "none"
         ax, ay = abs(vx), abs(vy)
         major, minor = max(ax, ay), min(ax, ay)
@@ -104,4 +118,5 @@ class Track:
                 self.direction = "left" if vx < 0 else "right"
             else:
                 self.direction = "up" if vy < 0 else "down"
+            self.peak = major
         return self.direction

@@ -1,0 +1,90 @@
+"""Glove segmentation of the robust detector: exposure, white balance, colour mask.
+
+Per frame, on the analysis image (BGR uint8, a few hundred px wide):
+
+1. exposure: a slow gain (EMA) that brings the scene's bright pixels to a fixed level, so
+   a dim scene's glove (value ~30 of 255) is measured on the same scale as a lit one;
+2. white balance from the near-neutral pixels (grey-world on neutrals only);
+3. HSV, back-projection of the adaptive hue/saturation model (:mod:`.colour`), a value
+   floor, a chroma floor above the sensor-noise floor, a 3x3 opening.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.colour import ColourModel, GloveConfig
+from fogpilot.services.gesture.types import Image
+
+_KERNEL3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
+
+
+@dataclass(frozen=True)
+class SegmentConfig:
+    """Grey levels are 0..255 of the analysis image."""
+
+    like_thr: int = 110  # back-projection level counted as glove (0..255)
+    chroma_min: float = 14.0  # grey levels of max(B,G,R) - min(B,G,R), lower bound
+    bright_target: float = 170.0  # grey level the 90th percentile of max(B,G,R) is brought to
+    max_gain: float = 4.0  # exposure gain ceiling (noise grows with it)
+
+
+@dataclass(frozen=True)
+class Segmented:
+    """HSV of the corrected image, glove likelihood (0..255) and binary mask (0/255)."""
+
+    hsv: Image
+    like: Image
+    mask: Image
+
+
+class Segmenter:
+    """Exposure- and white-balance-corrected colour segmentation; stateful (slow EMAs)."""
+
+    def __init__(self, glove: GloveConfig, cfg: SegmentConfig | None = None) -> None:
+        self.glove = glove
+        self.cfg = cfg or SegmentConfig()
+        self.colour = ColourModel(glove)
+        self.gains = np.ones(3, np.float32)  # per-channel B, G, R multipliers
+        self.frames = 0
+
+    def _correct(self, small: Image) -> Image:
+        """Apply the exposure gain and the white balance (one 3x3 transform).
+
+        White balance comes from the near-grey pixels: plain grey-world turns a white
+        wall blue behind an orange shirt; the mean of the pixels that are already almost
+        neutral measures only the colour cast. Exposure lifts only (gain >= 1): a sunlit,
+        washed-out scene is not made darker, its glove is already as bright as it gets.
+        """
+        px = small[::4, ::4].reshape(-1, 3).astype(np.float32)
+        hi, lo = px.max(axis=1), px.min(axis=1)
+        target = np.ones(3, np.float32)
+        neutral = px[(hi - lo < 0.3 * hi + 8) & (hi > 10)]
+        if len(neutral) >= 50:
+            mean = neutral.mean(axis=0) + 1.0
+            target = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
+        bright = float(np.percentile(hi, 90)) + 1.0
+        target = target * float(np.clip(self.cfg.bright_target / bright, 1.0, self.cfg.max_gain))
+        rate = 0.3 if self.frames < 5 else 0.05  # settle fast, then follow slow drift
+        self.gains = ((1 - rate) * self.gains + rate * target).astype(np.float32)
+        self.frames += 1
+        return cv2.transform(small, np.diag(self.gains).astype(np.float32))
+
+    def segment(self, small: Image) -> Segmented:
+        smooth = cv2.blur(self._correct(small), (3, 3))  # sensor noise scrambles hue
+        hsv = cv2.cvtColor(smooth, cv2.COLOR_BGR2HSV)
+        like = self.colour.likelihood(hsv)
+        _, mask = cv2.threshold(like, self.cfg.like_thr, 255, cv2.THRESH_BINARY)
+        # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
+        # in a dim, noisy scene grey pixels get a random hue and a high saturation.
+        chroma = cv2.multiply(hsv[:, :, 1], hsv[:, :, 2], scale=1.0 / 255.0)
+        floor = float(np.median(chroma[::4, ::4]))
+        c_min = float(np.clip(1.5 * floor, self.cfg.chroma_min, 3 * self.cfg.chroma_min))
+        chroma_ok = cv2.inRange(chroma, int(c_min), 255)
+        val_ok = cv2.inRange(hsv[:, :, 2], int(self.glove.val_min), 255)
+        mask = cv2.bitwise_and(cv2.bitwise_and(mask, val_ok), chroma_ok)
+        mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL3)
+        return Segmented(hsv, like, mask)
