@@ -34,10 +34,18 @@ SERVER_TARGET_CORE = 0.10
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="PATH", help="write JSON here (default stdout)")
-    parser.add_argument("--physics-seconds", type=float, default=30.0,
-                        help="simulated seconds per physics run (default %(default)s)")
-    parser.add_argument("--server-seconds", type=float, default=10.0,
-                        help="measured seconds of server load (default %(default)s)")
+    parser.add_argument(
+        "--physics-seconds",
+        type=float,
+        default=30.0,
+        help="simulated seconds per physics run (default %(default)s)",
+    )
+    parser.add_argument(
+        "--server-seconds",
+        type=float,
+        default=10.0,
+        help="measured seconds of server load (default %(default)s)",
+    )
     parser.add_argument("--skip-server", action="store_true", help="physics only")
 
 
@@ -51,11 +59,15 @@ def bench_physics(seconds: float, windy: bool) -> dict[str, Any]:
         v.send_hover_setpoint(0.0, 0.0, 0.0, 0.5)
         v.step(0.01)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
-    return {"scenario": "wind 1.5 m/s sigma 0.5, gusts, 5 g payload" if windy else "calm",
-            "simulated_s": round(v.time_s, 3), "cpu_s": round(cpu, 3), "wall_s": round(wall, 3),
-            "realtime_factor_cpu": round(v.time_s / cpu, 1),
-            "us_per_tick": round(cpu / (v.time_s * 1000.0) * 1e6, 2),
-            "final_z_m": round(v.physics.state.z, 3)}
+    return {
+        "scenario": "wind 1.5 m/s sigma 0.5, gusts, 5 g payload" if windy else "calm",
+        "simulated_s": round(v.time_s, 3),
+        "cpu_s": round(cpu, 3),
+        "wall_s": round(wall, 3),
+        "realtime_factor_cpu": round(v.time_s / cpu, 1),
+        "us_per_tick": round(cpu / (v.time_s * 1000.0) * 1e6, 2),
+        "final_z_m": round(v.physics.state.z, 3),
+    }
 
 
 def _cpu_s(pid: int) -> float:
@@ -66,10 +78,22 @@ def _cpu_s(pid: int) -> float:
 
 
 def _start_server() -> tuple[subprocess.Popen[str], str]:
-    proc = subprocess.Popen([sys.executable, "-m", "fogpilot", "sim", "--listen",
-                             "udp://127.0.0.1:0", "--log-level", "WARNING"],
-                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "fogpilot",
+            "sim",
+            "--listen",
+            "udp://127.0.0.1:0",
+            "--log-level",
+            "WARNING",
+        ],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     assert proc.stderr is not None
     found: list[str] = []
     ready = threading.Event()
@@ -105,15 +129,24 @@ def bench_server(seconds: float) -> dict[str, Any]:
         opener.join(10.0)
         if not scf.is_link_open():
             raise RuntimeError("cflib did not connect")
-        blocks = (("stabilizer.roll", "stabilizer.pitch", "stabilizer.yaw", "stabilizer.thrust",
-                   "pm.vbat", "gyro.z"), ("motor.m1", "motor.m2", "motor.m3", "motor.m4",
-                                          "stateEstimate.z", "stateEstimate.vz"))
+        blocks = (
+            (
+                "stabilizer.roll",
+                "stabilizer.pitch",
+                "stabilizer.yaw",
+                "stabilizer.thrust",
+                "pm.vbat",
+                "gyro.z",
+            ),
+            ("motor.m1", "motor.m2", "motor.m3", "motor.m4", "stateEstimate.z", "stateEstimate.vz"),
+        )
         for i, names in enumerate(blocks):
             config = LogConfig(name=f"b{i}", period_in_ms=10)
             for name in names:
                 config.add_variable(name)
             config.data_received_cb.add_callback(
-                lambda _ts, _d, _c, i=i: counts.__setitem__(i, counts[i] + 1))
+                lambda _ts, _d, _c, i=i: counts.__setitem__(i, counts[i] + 1)
+            )
             scf.cf.log.add_config(config)
             config.start()
         scf.cf.commander.send_setpoint(0, 0, 0, 0)
@@ -131,21 +164,30 @@ def bench_server(seconds: float) -> dict[str, Any]:
     finally:
         proc.terminate()
         code = proc.wait(5.0)
-    return {"measured_s": round(elapsed, 2), "server_cpu_s": round(cpu, 3),
-            "server_cpu_fraction_of_one_core": round(cpu / elapsed, 4),
-            "log_blocks": 2, "log_rate_hz_per_block": [round(r, 1) for r in rates],
-            "setpoint_rate_hz": round(sent / elapsed, 1), "server_exit_code": code,
-            "cpu_clock_resolution_s": round(1.0 / os.sysconf("SC_CLK_TCK"), 3)}
+    return {
+        "measured_s": round(elapsed, 2),
+        "server_cpu_s": round(cpu, 3),
+        "server_cpu_fraction_of_one_core": round(cpu / elapsed, 4),
+        "log_blocks": 2,
+        "log_rate_hz_per_block": [round(r, 1) for r in rates],
+        "setpoint_rate_hz": round(sent / elapsed, 1),
+        "server_exit_code": code,
+        "cpu_clock_resolution_s": round(1.0 / os.sysconf("SC_CLK_TCK"), 3),
+    }
 
 
 def run(args: argparse.Namespace) -> int:
     calm = bench_physics(args.physics_seconds, windy=False)
     windy = bench_physics(args.physics_seconds, windy=True)
     result: dict[str, Any] = {
-        "physics": {"tick_hz": 1000, "calm": calm, "windy": windy,
-                    "target_realtime_factor": PHYSICS_TARGET_X,
-                    "meets_target": min(calm["realtime_factor_cpu"],
-                                        windy["realtime_factor_cpu"]) >= PHYSICS_TARGET_X},
+        "physics": {
+            "tick_hz": 1000,
+            "calm": calm,
+            "windy": windy,
+            "target_realtime_factor": PHYSICS_TARGET_X,
+            "meets_target": min(calm["realtime_factor_cpu"], windy["realtime_factor_cpu"])
+            >= PHYSICS_TARGET_X,
+        },
         "python": sys.version.split()[0],
     }
     if not args.skip_server:

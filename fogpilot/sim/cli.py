@@ -70,27 +70,62 @@ def _gust(text: str) -> Gust:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--listen", default="udp://127.0.0.1:19850", metavar="URI",
-                        help="UDP address to serve (default %(default)s; port 0 = any free)")
-    parser.add_argument("--scenario", metavar="FILE", help="scenario JSON (see fogpilot.sim."
-                        "scenario); the flags below override its fields")
+    parser.add_argument(
+        "--listen",
+        default="udp://127.0.0.1:19850",
+        metavar="URI",
+        help="UDP address to serve (default %(default)s; port 0 = any free)",
+    )
+    parser.add_argument(
+        "--scenario",
+        metavar="FILE",
+        help="scenario JSON (see fogpilot.sim.scenario); the flags below override its fields",
+    )
     parser.add_argument("--payload-g", type=float, metavar="G", help="payload mass, grams")
-    parser.add_argument("--payload-at", type=_pair, metavar="X_MM,Y_MM", default=None,
-                        help="payload position, mm: x forward, y left (front right: +x,-y)")
-    parser.add_argument("--wind", type=_wind, metavar="MEAN_MS[,SIGMA_MS]",
-                        help="mean wind and turbulence sigma, m/s (sigma default: Dryden)")
-    parser.add_argument("--wind-dir", type=float, metavar="DEG",
-                        help="direction the wind blows toward, deg CCW from +x (default 0)")
-    parser.add_argument("--gusts", action="store_true",
-                        help="random 1-cosine gusts, 1-3 m/s over 0.3-1 s, every ~4 s")
-    parser.add_argument("--gust", type=_gust, action="append", default=[],
-                        metavar="START_S:DURATION_S:AMP_MS[:DIR_DEG]", help="one fixed gust")
+    parser.add_argument(
+        "--payload-at",
+        type=_pair,
+        metavar="X_MM,Y_MM",
+        default=None,
+        help="payload position, mm: x forward, y left (front right: +x,-y)",
+    )
+    parser.add_argument(
+        "--wind",
+        type=_wind,
+        metavar="MEAN_MS[,SIGMA_MS]",
+        help="mean wind and turbulence sigma, m/s (sigma default: Dryden)",
+    )
+    parser.add_argument(
+        "--wind-dir",
+        type=float,
+        metavar="DEG",
+        help="direction the wind blows toward, deg CCW from +x (default 0)",
+    )
+    parser.add_argument(
+        "--gusts",
+        action="store_true",
+        help="random 1-cosine gusts, 1-3 m/s over 0.3-1 s, every ~4 s",
+    )
+    parser.add_argument(
+        "--gust",
+        type=_gust,
+        action="append",
+        default=[],
+        metavar="START_S:DURATION_S:AMP_MS[:DIR_DEG]",
+        help="one fixed gust",
+    )
     parser.add_argument("--seed", type=int, help="random seed of noise, turbulence, link")
     parser.add_argument("--latency-ms", type=float, help="one-way link latency, ms")
     parser.add_argument("--jitter-ms", type=float, help="extra uniform 0..J ms per packet")
     parser.add_argument("--loss", type=float, help="loss probability of streaming packets")
-    parser.add_argument("--outage", type=_outage, action="append", default=[],
-                        metavar="START_S:DURATION_S", help="link outage (repeatable)")
+    parser.add_argument(
+        "--outage",
+        type=_outage,
+        action="append",
+        default=[],
+        metavar="START_S:DURATION_S",
+        help="link outage (repeatable)",
+    )
     parser.add_argument("--uav", default="cf1", help="label for logs (default %(default)s)")
     parser.add_argument("--log-level", default="INFO", help="logging level (default INFO)")
 
@@ -102,8 +137,9 @@ def build_scenario(args: argparse.Namespace) -> Scenario:
         old = sc.payload or Payload()
         x_mm, y_mm = args.payload_at or (old.x_m * 1000.0, old.y_m * 1000.0)
         grams = args.payload_g if args.payload_g is not None else old.mass_kg * 1000.0
-        sc = dataclasses.replace(sc, payload=dataclasses.replace(
-            Payload.from_grams_mm(grams, x_mm, y_mm), z_m=old.z_m))
+        sc = dataclasses.replace(
+            sc, payload=dataclasses.replace(Payload.from_grams_mm(grams, x_mm, y_mm), z_m=old.z_m)
+        )
     wind = sc.wind
     if args.wind is not None:
         wind = dataclasses.replace(wind, mean_ms=args.wind[0], sigma_ms=args.wind[1])
@@ -114,10 +150,14 @@ def build_scenario(args: argparse.Namespace) -> Scenario:
     if args.gust:
         wind = dataclasses.replace(wind, gusts=wind.gusts + tuple(args.gust))
     link = sc.link
-    changes = {k: getattr(args, k) for k in ("latency_ms", "jitter_ms", "loss")
-               if getattr(args, k) is not None}
-    link = LinkFaults(**{**dataclasses.asdict(link), **changes,
-                         "outages": link.outages + tuple(args.outage)})
+    changes = {
+        k: getattr(args, k)
+        for k in ("latency_ms", "jitter_ms", "loss")
+        if getattr(args, k) is not None
+    }
+    link = LinkFaults(
+        **{**dataclasses.asdict(link), **changes, "outages": link.outages + tuple(args.outage)}
+    )
     seed = sc.seed if args.seed is None else args.seed
     return dataclasses.replace(sc, wind=wind, link=link, seed=seed)
 
@@ -151,15 +191,26 @@ def run(args: argparse.Namespace) -> int:
         logger.error("cannot listen on %s: %s", args.listen, exc)
         return 1
     try:
-        logger.info("uav %s: payload %s, wind %s, link %s", args.uav, scenario.payload,
-                    scenario.wind, scenario.link)
+        logger.info(
+            "uav %s: payload %s, wind %s, link %s",
+            args.uav,
+            scenario.payload,
+            scenario.wind,
+            scenario.link,
+        )
         status.info("ready: listening on %s", server.uri)
         server.serve(stop)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         s = server.stats
-        status.info("stopped: received %d, sent %d, malformed %d, clients %d, lost %d, "
-                    "outage-dropped %d", s.received, s.sent, s.malformed, s.clients,
-                    server.link.counters.lost, server.link.counters.outage_dropped)
+        status.info(
+            "stopped: received %d, sent %d, malformed %d, clients %d, lost %d, outage-dropped %d",
+            s.received,
+            s.sent,
+            s.malformed,
+            s.clients,
+            server.link.counters.lost,
+            server.link.counters.outage_dropped,
+        )
     return 0

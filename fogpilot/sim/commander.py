@@ -56,8 +56,9 @@ class Commander:
         self._release_at_s: float | None = None  # notify-stop: valid until then
         self.received = 0
 
-    def attitude(self, roll: float, pitch_wire: float, yawrate_wire: float, thrust: int,
-                 now_s: float) -> None:
+    def attitude(
+        self, roll: float, pitch_wire: float, yawrate_wire: float, thrust: int, now_s: float
+    ) -> None:
         """A ``send_setpoint`` packet (port 3) as on the wire; the firmware negates yaw rate.
 
         Thrust stays 0 until one packet with thrust exactly 0 unlocks it (a client that
@@ -68,8 +69,16 @@ class Commander:
                 self.thrust_locked = False
             thrust = 0
         value = 0.0 if thrust < MIN_THRUST else float(min(thrust, MAX_THRUST))
-        self._store(Setpoint(Mode.ATTITUDE, roll=roll, pitch=pitch_wire, yaw_rate=-yawrate_wire,
-                             thrust=value, stamp_s=now_s))
+        self._store(
+            Setpoint(
+                Mode.ATTITUDE,
+                roll=roll,
+                pitch=pitch_wire,
+                yaw_rate=-yawrate_wire,
+                thrust=value,
+                stamp_s=now_s,
+            )
+        )
 
     def hover(self, vx: float, vy: float, yawrate: float, z: float, now_s: float) -> None:
         """Generic setpoint type 10: body velocities (m/s), yaw rate (deg/s, CCW > 0, not
@@ -116,5 +125,14 @@ class Commander:
     def _levelled(sp: Setpoint) -> Setpoint:
         """Watchdog level: attitude 0, yaw rate 0, horizontal velocity 0; thrust (attitude
         mode) or height (hover mode) kept, as the firmware does."""
-        return Setpoint(sp.mode, roll=0.0, pitch=0.0, yaw_rate=0.0, thrust=sp.thrust,
-                        vx=0.0, vy=0.0, z=sp.z, stamp_s=sp.stamp_s)
+        return Setpoint(
+            sp.mode,
+            roll=0.0,
+            pitch=0.0,
+            yaw_rate=0.0,
+            thrust=sp.thrust,
+            vx=0.0,
+            vy=0.0,
+            z=sp.z,
+            stamp_s=sp.stamp_s,
+        )

@@ -39,8 +39,12 @@ def mix(thrust: float, roll: float, pitch: float, yaw: float) -> tuple[int, int,
     excess = max(m1, m2, m3, m4) - MOTOR_MAX
     if excess > 0:
         m1, m2, m3, m4 = m1 - excess, m2 - excess, m3 - excess, m4 - excess
-    return (min(max(m1, 0), MOTOR_MAX), min(max(m2, 0), MOTOR_MAX),
-            min(max(m3, 0), MOTOR_MAX), min(max(m4, 0), MOTOR_MAX))
+    return (
+        min(max(m1, 0), MOTOR_MAX),
+        min(max(m2, 0), MOTOR_MAX),
+        min(max(m3, 0), MOTOR_MAX),
+        min(max(m4, 0), MOTOR_MAX),
+    )
 
 
 @dataclass(slots=True)
@@ -109,8 +113,9 @@ class Firmware:
         self.motors = self._control(setpoint, imu, n % 10 == 0)
         return self.motors
 
-    def start_in_hover(self, thrust: float, trim: tuple[float, float] | None,
-                       now_s: float) -> tuple[int, int, int, int]:
+    def start_in_hover(
+        self, thrust: float, trim: tuple[float, float] | None, now_s: float
+    ) -> tuple[int, int, int, int]:
         """Air start: the thrust lock released and a level attitude setpoint (yaw rate 0,
         ``thrust`` 0..60000) stamped ``now_s``, as if a client had just sent it. The PID
         state is reset (integrators 0, as at a hand launch) unless ``trim`` (roll, pitch
@@ -155,17 +160,31 @@ class Firmware:
             self.tumbled = True
             self.lock("tumble")
 
-    def _control(self, sp: Setpoint, imu: ImuSample, position_tick: bool
-                 ) -> tuple[int, int, int, int]:
+    def _control(
+        self, sp: Setpoint, imu: ImuSample, position_tick: bool
+    ) -> tuple[int, int, int, int]:
         e, c = self.estimate, self.control
-        if self.locked or sp.mode in (Mode.IDLE, Mode.STOP) or (
-                sp.mode is Mode.ATTITUDE and sp.thrust <= 0.0):
+        if (
+            self.locked
+            or sp.mode in (Mode.IDLE, Mode.STOP)
+            or (sp.mode is Mode.ATTITUDE and sp.thrust <= 0.0)
+        ):
             self._idle(imu)
             return (0, 0, 0, 0)
         if sp.mode is Mode.HOVER:
             if position_tick:
-                self.hover.update(POSITION_DT_S, sp.z, sp.vx, sp.vy, e.z, e.vx, e.vy, e.vz,
-                                  e.yaw, self.watchdog is Watchdog.LEVEL)
+                self.hover.update(
+                    POSITION_DT_S,
+                    sp.z,
+                    sp.vx,
+                    sp.vy,
+                    e.z,
+                    e.vx,
+                    e.vy,
+                    e.vz,
+                    e.yaw,
+                    self.watchdog is Watchdog.LEVEL,
+                )
             roll_des, pitch_des, thrust = self.hover.roll, self.hover.pitch, self.hover.thrust
         else:
             self.hover.reset()
@@ -174,8 +193,17 @@ class Firmware:
         c.roll_des, c.pitch_des, c.thrust = roll_des, pitch_des, thrust
         # Rates in the legacy convention: pitch rate nose-up positive is -gyro.y.
         c.roll, c.pitch, c.yaw = self.attitude.update(
-            CONTROL_DT_S, e.roll, e.pitch, e.yaw, roll_des, pitch_des, c.yaw_des,
-            imu.gx, -imu.gy, imu.gz)
+            CONTROL_DT_S,
+            e.roll,
+            e.pitch,
+            e.yaw,
+            roll_des,
+            pitch_des,
+            c.yaw_des,
+            imu.gx,
+            -imu.gy,
+            imu.gz,
+        )
         return mix(thrust, c.roll, c.pitch, c.yaw)
 
     def _idle(self, imu: ImuSample) -> None:

@@ -124,8 +124,14 @@ def _invert3(m: tuple[float, ...]) -> tuple[float, ...]:
     if math.isclose(det, 0.0, abs_tol=1e-30):
         raise ValueError("singular inertia tensor")
     inv = (
-        co_a, -(b * i - c * h), b * f - c * e,
-        co_b, a * i - c * g, -(a * f - c * d),
-        co_c, -(a * h - b * g), a * e - b * d,
+        co_a,
+        -(b * i - c * h),
+        b * f - c * e,
+        co_b,
+        a * i - c * g,
+        -(a * f - c * d),
+        co_c,
+        -(a * h - b * g),
+        a * e - b * d,
     )
     return tuple(x / det for x in inv)

@@ -63,8 +63,9 @@ class QuadrotorPhysics:
     """Integrates the rigid body with semi-implicit Euler at a fixed step (1 ms is plenty:
     the fastest mode, the rate loop, sits near 50 rad/s)."""
 
-    def __init__(self, params: CrazyflieParams | None = None,
-                 payload: Payload | None = None) -> None:
+    def __init__(
+        self, params: CrazyflieParams | None = None, payload: Payload | None = None
+    ) -> None:
         self.params = params or CrazyflieParams()
         self.state = RigidBodyState()
         self.specific_force = SpecificForce()
@@ -82,9 +83,12 @@ class QuadrotorPhysics:
         self._mass = mass_properties(self.params, payload)
         if old is not None:  # keep the frame centre where it is: shift the CoM position
             s = self.state
-            dx, dy, dz = _rotate(s, self._mass.com_x_m - old.com_x_m,
-                                 self._mass.com_y_m - old.com_y_m,
-                                 self._mass.com_z_m - old.com_z_m)
+            dx, dy, dz = _rotate(
+                s,
+                self._mass.com_x_m - old.com_x_m,
+                self._mass.com_y_m - old.com_y_m,
+                self._mass.com_z_m - old.com_z_m,
+            )
             s.x += dx
             s.y += dy
             s.z += dz
@@ -96,8 +100,12 @@ class QuadrotorPhysics:
         s.z, s.on_ground = z_m, False
         s.f1, s.f2, s.f3, s.f4 = (c * k for c in commands)
 
-    def step(self, dt: float, commands: tuple[float, float, float, float],
-             wind: tuple[float, float, float]) -> None:
+    def step(
+        self,
+        dt: float,
+        commands: tuple[float, float, float, float],
+        wind: tuple[float, float, float],
+    ) -> None:
         """Advance ``dt`` seconds with motor ``commands`` (0..65535, M1..M4) and ``wind``
         (world frame, m/s, the air's velocity)."""
         s = self.state
@@ -120,15 +128,20 @@ class QuadrotorPhysics:
         s.f3 += (c3 * k - s.f3) * alpha
         s.f4 += (c4 * k - s.f4) * alpha
 
-    def _forces_torques(self, wind: tuple[float, float, float]
-                        ) -> tuple[float, float, float, float, float, float]:
+    def _forces_torques(
+        self, wind: tuple[float, float, float]
+    ) -> tuple[float, float, float, float, float, float]:
         """Body-frame force (N) and torque about the CoM (N m) from rotors and drag."""
         s, p, mp = self.state, self.params, self._mass
         f1, f2, f3, f4 = s.f1, s.f2, s.f3, s.f4
         thrust = f1 + f2 + f3 + f4
         inv_kf = self._inv_kf
-        omega_sum = (math.sqrt(f1 * inv_kf) + math.sqrt(f2 * inv_kf)
-                     + math.sqrt(f3 * inv_kf) + math.sqrt(f4 * inv_kf))
+        omega_sum = (
+            math.sqrt(f1 * inv_kf)
+            + math.sqrt(f2 * inv_kf)
+            + math.sqrt(f3 * inv_kf)
+            + math.sqrt(f4 * inv_kf)
+        )
         # Air-relative velocity in the body frame (transpose rotation).
         bx, by, bz = _rotate_inv(s, s.vx - wind[0], s.vy - wind[1], s.vz - wind[2])
         dxy = -p.rotor_drag_xy * omega_sum
@@ -146,8 +159,9 @@ class QuadrotorPhysics:
         tz += hx * dfy - hy * dfx
         return dfx, dfy, thrust + dfz, tx, ty, tz
 
-    def _integrate(self, dt: float, ax: float, ay: float, az: float,
-                   tx: float, ty: float, tz: float) -> None:
+    def _integrate(
+        self, dt: float, ax: float, ay: float, az: float, tx: float, ty: float, tz: float
+    ) -> None:
         s, inertia, inv = self.state, self._mass.inertia, self._mass.inverse
         wx, wy, wz = s.wx, s.wy, s.wz
         # Euler's equation: I dw/dt = tau - w x (I w)
@@ -193,8 +207,9 @@ class QuadrotorPhysics:
         s.wx = s.wy = s.wz = 0.0
         cos_tilt = 1.0 - 2.0 * (s.qx * s.qx + s.qy * s.qy)
         if cos_tilt > _LYING_COS_TILT:  # standing on its legs: level, keep the heading
-            yaw = math.atan2(2.0 * (s.qw * s.qz + s.qx * s.qy),
-                             1.0 - 2.0 * (s.qy * s.qy + s.qz * s.qz))
+            yaw = math.atan2(
+                2.0 * (s.qw * s.qz + s.qx * s.qy), 1.0 - 2.0 * (s.qy * s.qy + s.qz * s.qz)
+            )
             s.qw, s.qx, s.qy, s.qz = math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0)
         self._store_specific_force(0.0, 0.0, 0.0)
 

@@ -26,11 +26,30 @@ class Pid:
     difference modulo 360 deg so a wrap does not kick the derivative.
     """
 
-    __slots__ = ("kp", "ki", "kd", "i_limit", "out_limit", "wrap", "integral", "prev",
-                 "out_p", "out_i", "out_d", "output")
+    __slots__ = (
+        "kp",
+        "ki",
+        "kd",
+        "i_limit",
+        "out_limit",
+        "wrap",
+        "integral",
+        "prev",
+        "out_p",
+        "out_i",
+        "out_d",
+        "output",
+    )
 
-    def __init__(self, kp: float, ki: float, kd: float, i_limit: float,
-                 out_limit: float = 0.0, wrap: bool = False) -> None:
+    def __init__(
+        self,
+        kp: float,
+        ki: float,
+        kd: float,
+        i_limit: float,
+        out_limit: float = 0.0,
+        wrap: bool = False,
+    ) -> None:
         self.kp, self.ki, self.kd = kp, ki, kd
         self.i_limit, self.out_limit, self.wrap = i_limit, out_limit, wrap
         self.integral = self.prev = 0.0
@@ -107,12 +126,24 @@ class AttitudeRateController:
 
     def pids(self) -> dict[str, Pid]:
         """Name -> PID, names as in the firmware's param groups."""
-        return {"pid_attitude.roll": self.att_roll, "pid_attitude.pitch": self.att_pitch,
-                "pid_attitude.yaw": self.att_yaw, "pid_rate.roll": self.rate_roll,
-                "pid_rate.pitch": self.rate_pitch, "pid_rate.yaw": self.rate_yaw}
+        return {
+            "pid_attitude.roll": self.att_roll,
+            "pid_attitude.pitch": self.att_pitch,
+            "pid_attitude.yaw": self.att_yaw,
+            "pid_rate.roll": self.rate_roll,
+            "pid_rate.pitch": self.rate_pitch,
+            "pid_rate.yaw": self.rate_yaw,
+        }
 
-    def reset(self, roll: float, pitch: float, yaw: float,
-              roll_rate: float, pitch_rate: float, yaw_rate: float) -> None:
+    def reset(
+        self,
+        roll: float,
+        pitch: float,
+        yaw: float,
+        roll_rate: float,
+        pitch_rate: float,
+        yaw_rate: float,
+    ) -> None:
         self.att_roll.reset(roll)
         self.att_pitch.reset(pitch)
         self.att_yaw.reset(yaw)
@@ -125,8 +156,10 @@ class AttitudeRateController:
         at zero attitude error and zero rate: the rate integrators first, up to their
         limit, then the attitude integrators for what is left (the rate P term then sees a
         steady rate error equal to the attitude integrator's output)."""
-        for rate, att, cmd in ((self.rate_roll, self.att_roll, roll_cmd),
-                               (self.rate_pitch, self.att_pitch, pitch_cmd)):
+        for rate, att, cmd in (
+            (self.rate_roll, self.att_roll, roll_cmd),
+            (self.rate_pitch, self.att_pitch, pitch_cmd),
+        ):
             i_rate = _clamp(cmd / rate.ki, rate.i_limit) if rate.ki else 0.0
             rate.integral = i_rate
             rate.out_i = rate.ki * i_rate
@@ -135,10 +168,19 @@ class AttitudeRateController:
                 att.integral = _clamp(left / rate.kp / att.ki, att.i_limit)
                 att.out_i = att.ki * att.integral
 
-    def update(self, dt: float, roll: float, pitch: float, yaw: float,
-               roll_des: float, pitch_des: float, yaw_des: float,
-               roll_rate: float, pitch_rate: float, yaw_rate: float
-               ) -> tuple[float, float, float]:
+    def update(
+        self,
+        dt: float,
+        roll: float,
+        pitch: float,
+        yaw: float,
+        roll_des: float,
+        pitch_des: float,
+        yaw_des: float,
+        roll_rate: float,
+        pitch_rate: float,
+        yaw_rate: float,
+    ) -> tuple[float, float, float]:
         """Measured angles (deg) and rates (deg/s) and desired angles -> (roll, pitch, yaw)
         commands, each clamped to int16 like the firmware's ``control_t``."""
         rr = self.att_roll.update(roll_des - roll, roll, dt)
@@ -147,9 +189,18 @@ class AttitudeRateController:
         self.rate_roll_desired, self.rate_pitch_desired, self.rate_yaw_desired = rr, pr, yr
         return self.update_rates(dt, rr, pr, yr, roll_rate, pitch_rate, yaw_rate)
 
-    def update_rates(self, dt: float, rr: float, pr: float, yr: float,
-                     roll_rate: float, pitch_rate: float, yaw_rate: float
-                     ) -> tuple[float, float, float]:
-        return (self.rate_roll.update(rr - roll_rate, roll_rate, dt),
-                self.rate_pitch.update(pr - pitch_rate, pitch_rate, dt),
-                self.rate_yaw.update(yr - yaw_rate, yaw_rate, dt))
+    def update_rates(
+        self,
+        dt: float,
+        rr: float,
+        pr: float,
+        yr: float,
+        roll_rate: float,
+        pitch_rate: float,
+        yaw_rate: float,
+    ) -> tuple[float, float, float]:
+        return (
+            self.rate_roll.update(rr - roll_rate, roll_rate, dt),
+            self.rate_pitch.update(pr - pitch_rate, pitch_rate, dt),
+            self.rate_yaw.update(yr - yaw_rate, yaw_rate, dt),
+        )

@@ -33,8 +33,12 @@ class HoverController:
         self.roll = self.pitch = 0.0
 
     def pids(self) -> dict[str, Pid]:
-        return {"posCtlPid.z": self.z, "velCtlPid.vz": self.vz, "velCtlPid.vx": self.vx,
-                "velCtlPid.vy": self.vy}
+        return {
+            "posCtlPid.z": self.z,
+            "velCtlPid.vz": self.vz,
+            "velCtlPid.vx": self.vx,
+            "velCtlPid.vy": self.vy,
+        }
 
     def reset(self) -> None:
         for pid in (self.z, self.vz, self.vx, self.vy):
@@ -42,9 +46,19 @@ class HoverController:
         self.thrust = 0.0
         self.roll = self.pitch = 0.0
 
-    def update(self, dt: float, z_des: float, vx_des: float, vy_des: float, z: float,
-               vx_world: float, vy_world: float, vz: float, yaw_deg: float,
-               level: bool) -> tuple[float, float, float]:
+    def update(
+        self,
+        dt: float,
+        z_des: float,
+        vx_des: float,
+        vy_des: float,
+        z: float,
+        vx_world: float,
+        vy_world: float,
+        vz: float,
+        yaw_deg: float,
+        level: bool,
+    ) -> tuple[float, float, float]:
         """Returns (roll deg, pitch deg, thrust). ``level`` (watchdog) holds height only."""
         vz_des = self.z.update(z_des - z, z, dt)
         vz_des = max(-VZ_LIMIT_MS, min(VZ_LIMIT_MS, vz_des))

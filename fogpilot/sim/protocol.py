@@ -44,8 +44,9 @@ class ProtocolStats:
 class CrtpProtocol:
     """Dispatches packets by port/channel to the firmware services of one vehicle."""
 
-    def __init__(self, vehicle: VirtualCrazyflie,
-                 extra_logs: dict[str, LogVariable] | None = None) -> None:
+    def __init__(
+        self, vehicle: VirtualCrazyflie, extra_logs: dict[str, LogVariable] | None = None
+    ) -> None:
         self.vehicle = vehicle
         self.stats = ProtocolStats()
         logs = dict(vehicle.log_table)
@@ -57,9 +58,13 @@ class CrtpProtocol:
         self.param_toc = param_toc({n: (p.ctype, p.set is not None) for n, p in params.items()})
         self._param_defaults = [p.get() for p in self._params]
         self._handlers: dict[int, Callable[[Packet], list[Packet]]] = {
-            Port.LINKCTRL: self._linkctrl, Port.PLATFORM: self._platform,
-            Port.SUPERVISOR: self._supervisor, Port.LOGGING: self._logging,
-            Port.PARAM: self._param, Port.MEM: self._mem, Port.COMMANDER: self._commander,
+            Port.LINKCTRL: self._linkctrl,
+            Port.PLATFORM: self._platform,
+            Port.SUPERVISOR: self._supervisor,
+            Port.LOGGING: self._logging,
+            Port.PARAM: self._param,
+            Port.MEM: self._mem,
+            Port.COMMANDER: self._commander,
             Port.COMMANDER_GENERIC: self._generic,
         }
 

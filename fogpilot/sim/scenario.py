@@ -41,8 +41,9 @@ class Scenario:
 
     def vehicle(self) -> VirtualCrazyflie:
         """A fresh model of this scenario (the link faults belong to the server)."""
-        return VirtualCrazyflie(payload=self.payload, wind=self.wind, seed=self.seed,
-                                start_z_m=self.start_z_m)
+        return VirtualCrazyflie(
+            payload=self.payload, wind=self.wind, seed=self.seed, start_z_m=self.start_z_m
+        )
 
 
 def _take(doc: dict[str, Any], allowed: set[str], where: str) -> dict[str, Any]:
@@ -56,40 +57,67 @@ def _take(doc: dict[str, Any], allowed: set[str], where: str) -> dict[str, Any]:
 
 def _payload(doc: dict[str, Any]) -> Payload:
     d = _take(doc, {"grams", "x_mm", "y_mm", "z_mm"}, "payload")
-    return Payload(mass_kg=float(d.get("grams", 0.0)) / 1000.0,
-                   x_m=float(d.get("x_mm", 0.0)) / 1000.0,
-                   y_m=float(d.get("y_mm", 0.0)) / 1000.0,
-                   z_m=float(d.get("z_mm", -5.0)) / 1000.0)
+    return Payload(
+        mass_kg=float(d.get("grams", 0.0)) / 1000.0,
+        x_m=float(d.get("x_mm", 0.0)) / 1000.0,
+        y_m=float(d.get("y_mm", 0.0)) / 1000.0,
+        z_m=float(d.get("z_mm", -5.0)) / 1000.0,
+    )
 
 
 def _wind(doc: dict[str, Any]) -> WindConfig:
-    d = _take(doc, {"mean_ms", "sigma_ms", "direction_deg", "random_gusts", "gust_interval_s",
-                    "gusts", "altitude_m"}, "wind")
-    gusts = tuple(Gust(**_take(g, {"start_s", "duration_s", "amplitude_ms", "direction_deg"},
-                                "wind.gusts[]")) for g in d.get("gusts", []))
+    d = _take(
+        doc,
+        {
+            "mean_ms",
+            "sigma_ms",
+            "direction_deg",
+            "random_gusts",
+            "gust_interval_s",
+            "gusts",
+            "altitude_m",
+        },
+        "wind",
+    )
+    gusts = tuple(
+        Gust(**_take(g, {"start_s", "duration_s", "amplitude_ms", "direction_deg"}, "wind.gusts[]"))
+        for g in d.get("gusts", [])
+    )
     sigma = d.get("sigma_ms")
-    return WindConfig(mean_ms=float(d.get("mean_ms", 0.0)),
-                      sigma_ms=None if sigma is None else float(sigma),
-                      direction_deg=float(d.get("direction_deg", 0.0)),
-                      random_gusts=bool(d.get("random_gusts", False)),
-                      gust_interval_s=float(d.get("gust_interval_s", 4.0)),
-                      gusts=gusts, altitude_m=float(d.get("altitude_m", 1.0)))
+    return WindConfig(
+        mean_ms=float(d.get("mean_ms", 0.0)),
+        sigma_ms=None if sigma is None else float(sigma),
+        direction_deg=float(d.get("direction_deg", 0.0)),
+        random_gusts=bool(d.get("random_gusts", False)),
+        gust_interval_s=float(d.get("gust_interval_s", 4.0)),
+        gusts=gusts,
+        altitude_m=float(d.get("altitude_m", 1.0)),
+    )
 
 
 def _link(doc: dict[str, Any]) -> LinkFaults:
     d = _take(doc, {"latency_ms", "jitter_ms", "loss", "outages"}, "link")
-    outages = tuple(Outage(**_take(o, {"start_s", "duration_s"}, "link.outages[]"))
-                    for o in d.get("outages", []))
-    return LinkFaults(latency_ms=float(d.get("latency_ms", 0.0)),
-                      jitter_ms=float(d.get("jitter_ms", 0.0)),
-                      loss=float(d.get("loss", 0.0)), outages=outages)
+    outages = tuple(
+        Outage(**_take(o, {"start_s", "duration_s"}, "link.outages[]"))
+        for o in d.get("outages", [])
+    )
+    return LinkFaults(
+        latency_ms=float(d.get("latency_ms", 0.0)),
+        jitter_ms=float(d.get("jitter_ms", 0.0)),
+        loss=float(d.get("loss", 0.0)),
+        outages=outages,
+    )
 
 
 def scenario_from_dict(doc: dict[str, Any]) -> Scenario:
     d = _take(doc, {"seed", "start_z_m", "payload", "wind", "link"}, "scenario")
-    return Scenario(seed=int(d.get("seed", 0)), start_z_m=float(d.get("start_z_m", 0.0)),
-                    payload=_payload(d["payload"]) if "payload" in d else None,
-                    wind=_wind(d.get("wind", {})), link=_link(d.get("link", {})))
+    return Scenario(
+        seed=int(d.get("seed", 0)),
+        start_z_m=float(d.get("start_z_m", 0.0)),
+        payload=_payload(d["payload"]) if "payload" in d else None,
+        wind=_wind(d.get("wind", {})),
+        link=_link(d.get("link", {})),
+    )
 
 
 def load_scenario(path: str | Path) -> Scenario:

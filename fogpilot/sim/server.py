@@ -28,8 +28,12 @@ logger = logging.getLogger(__name__)
 
 Address = tuple[str, int]
 IDLE_WAKE_S = 0.05  # keep the physics close to the clock even with no client
-STREAMING = {(Port.COMMANDER, 0), (Port.COMMANDER_GENERIC, 0), (Port.LOGGING, 2),
-             (Port.LINKCTRL, 0)}
+STREAMING = {
+    (Port.COMMANDER, 0),
+    (Port.COMMANDER_GENERIC, 0),
+    (Port.LOGGING, 2),
+    (Port.LINKCTRL, 0),
+}
 
 
 @dataclass
@@ -52,7 +56,7 @@ def parse_udp_uri(uri: str) -> Address:
     """``udp://HOST:PORT`` -> (host, port)."""
     if not uri.startswith("udp://"):
         raise ValueError(f"{uri!r}: expected udp://HOST:PORT")
-    host, sep, port = uri[len("udp://"):].rpartition(":")
+    host, sep, port = uri[len("udp://") :].rpartition(":")
     if not sep or not host or not port.isdigit():
         raise ValueError(f"{uri!r}: expected udp://HOST:PORT")
     return host, int(port)
@@ -61,9 +65,14 @@ def parse_udp_uri(uri: str) -> Address:
 class SimServer:
     """Serves one vehicle on a UDP address; the latest client's address gets the stream."""
 
-    def __init__(self, vehicle: VirtualCrazyflie, address: Address,
-                 faults: LinkFaults | None = None, seed: int = 0,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self,
+        vehicle: VirtualCrazyflie,
+        address: Address,
+        faults: LinkFaults | None = None,
+        seed: int = 0,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.vehicle = vehicle
         self.stats = ServerStats()
         self.link = LinkModel(faults or LinkFaults(), random.Random(seed ^ 0x5EED))

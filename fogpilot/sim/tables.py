@@ -68,27 +68,31 @@ def log_variables(v: VirtualCrazyflie) -> dict[str, LogVariable]:
         "pm.batteryLevel": LogVariable("uint8_t", lambda: v.battery.level_percent),
         "pm.state": LogVariable("int8_t", lambda: 0.0),
     }
-    for group, pids in (("pid_attitude", ("roll", "pitch", "yaw")),
-                        ("pid_rate", ("roll", "pitch", "yaw"))):
+    for group, pids in (
+        ("pid_attitude", ("roll", "pitch", "yaw")),
+        ("pid_rate", ("roll", "pitch", "yaw")),
+    ):
         for axis in pids:
             pid = fw.attitude.pids()[f"{group}.{axis}"]
             table.update(_pid_logs(f"{group}.{axis}", pid))
     for i in range(4):
         table[f"motor.m{i + 1}"] = LogVariable("uint16_t", _motor_getter(v, i))
-    table.update({
-        "controller.cmd_thrust": f(lambda: ctl.thrust),
-        "controller.cmd_roll": f(lambda: ctl.roll),
-        "controller.cmd_pitch": f(lambda: ctl.pitch),
-        "controller.cmd_yaw": f(lambda: ctl.yaw),
-        "controller.roll": f(lambda: ctl.roll_des),
-        "controller.pitch": f(lambda: ctl.pitch_des),
-        "controller.yaw": f(lambda: ctl.yaw_des),
-        "controller.rollRate": f(lambda: fw.attitude.rate_roll_desired),
-        "controller.pitchRate": f(lambda: fw.attitude.rate_pitch_desired),
-        "controller.yawRate": f(lambda: fw.attitude.rate_yaw_desired),
-        "range.zrange": LogVariable("uint16_t", lambda: max(0.0, st.z) * 1000.0),
-        "supervisor.info": LogVariable("uint16_t", lambda: float(fw.supervisor_bits(v.flying))),
-    })
+    table.update(
+        {
+            "controller.cmd_thrust": f(lambda: ctl.thrust),
+            "controller.cmd_roll": f(lambda: ctl.roll),
+            "controller.cmd_pitch": f(lambda: ctl.pitch),
+            "controller.cmd_yaw": f(lambda: ctl.yaw),
+            "controller.roll": f(lambda: ctl.roll_des),
+            "controller.pitch": f(lambda: ctl.pitch_des),
+            "controller.yaw": f(lambda: ctl.yaw_des),
+            "controller.rollRate": f(lambda: fw.attitude.rate_roll_desired),
+            "controller.pitchRate": f(lambda: fw.attitude.rate_pitch_desired),
+            "controller.yawRate": f(lambda: fw.attitude.rate_yaw_desired),
+            "range.zrange": LogVariable("uint16_t", lambda: max(0.0, st.z) * 1000.0),
+            "supervisor.info": LogVariable("uint16_t", lambda: float(fw.supervisor_bits(v.flying))),
+        }
+    )
     table.update(_truth_logs(v))
     return table
 
@@ -129,12 +133,12 @@ def _truth_logs(v: VirtualCrazyflie) -> dict[str, LogVariable]:
     }
 
 
-def _gain_params(prefix: str, pid: Pid, names: tuple[str, str, str]
-                 ) -> dict[str, ParamVariable]:
+def _gain_params(prefix: str, pid: Pid, names: tuple[str, str, str]) -> dict[str, ParamVariable]:
     out: dict[str, ParamVariable] = {}
     for attr, name in zip(("kp", "ki", "kd"), names, strict=True):
-        out[f"{prefix}{name}"] = ParamVariable("float", _attr_getter(pid, attr),
-                                               _attr_setter(pid, attr))
+        out[f"{prefix}{name}"] = ParamVariable(
+            "float", _attr_getter(pid, attr), _attr_setter(pid, attr)
+        )
     return out
 
 
@@ -145,6 +149,7 @@ def _attr_getter(obj: object, attr: str) -> Getter:
 def _attr_setter(obj: object, attr: str) -> Setter:
     def set_value(value: float) -> None:
         setattr(obj, attr, float(value))
+
     return set_value
 
 
@@ -168,12 +173,14 @@ def param_variables(v: VirtualCrazyflie) -> dict[str, ParamVariable]:
         if value:
             fw.lock("stabilizer.stop")
 
-    table.update({
-        "posCtlPid.thrustBase": ParamVariable("uint32_t", lambda: hover.thrust_base, set_base),
-        "stabilizer.stop": ParamVariable("uint8_t", lambda: float(fw.locked), set_stop),
-        "stabilizer.controller": ParamVariable("uint8_t", lambda: 1.0, None),  # PID
-        "stabilizer.estimator": ParamVariable("uint8_t", lambda: 1.0, None),  # complementary
-        "deck.bcFlow2": ParamVariable("uint8_t", lambda: 1.0, None),  # height is reported
-        "commander.enHighLevel": ParamVariable("uint8_t", lambda: 0.0, None),
-    })
+    table.update(
+        {
+            "posCtlPid.thrustBase": ParamVariable("uint32_t", lambda: hover.thrust_base, set_base),
+            "stabilizer.stop": ParamVariable("uint8_t", lambda: float(fw.locked), set_stop),
+            "stabilizer.controller": ParamVariable("uint8_t", lambda: 1.0, None),  # PID
+            "stabilizer.estimator": ParamVariable("uint8_t", lambda: 1.0, None),  # complementary
+            "deck.bcFlow2": ParamVariable("uint8_t", lambda: 1.0, None),  # height is reported
+            "commander.enHighLevel": ParamVariable("uint8_t", lambda: 0.0, None),
+        }
+    )
     return table

@@ -74,8 +74,9 @@ class Toc:
     def __init__(self, entries: Iterable[TocEntry]) -> None:
         self.entries = list(entries)
         self.ids = {f"{e.group}.{e.name}": i for i, e in enumerate(self.entries)}
-        blob = b"".join(bytes((e.type_code,)) + f"{e.group}.{e.name};".encode()
-                        for e in self.entries)
+        blob = b"".join(
+            bytes((e.type_code,)) + f"{e.group}.{e.name};".encode() for e in self.entries
+        )
         self.crc = zlib.crc32(blob) & 0xFFFFFFFF
         for e in self.entries:
             if len(e.group) + len(e.name) + 2 > 30 - 4:

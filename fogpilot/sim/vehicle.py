@@ -65,11 +65,20 @@ class VirtualCrazyflie:
       spin at the trimmed thrusts, so the drone starts in its steady hover.
     """
 
-    def __init__(self, *, params: CrazyflieParams | None = None, payload: Payload | None = None,
-                 wind: WindConfig | None = None, seed: int = 0, imu_noise: ImuNoise | None = None,
-                 start_z_m: float = 0.0, position_noise_m: float = 0.002,
-                 velocity_noise_ms: float = 0.01, start_hovering: bool = False,
-                 start_trimmed: bool = False) -> None:
+    def __init__(
+        self,
+        *,
+        params: CrazyflieParams | None = None,
+        payload: Payload | None = None,
+        wind: WindConfig | None = None,
+        seed: int = 0,
+        imu_noise: ImuNoise | None = None,
+        start_z_m: float = 0.0,
+        position_noise_m: float = 0.002,
+        velocity_noise_ms: float = 0.01,
+        start_hovering: bool = False,
+        start_trimmed: bool = False,
+    ) -> None:
         self.params = params or CrazyflieParams()
         master = random.Random(seed)
         self.physics = QuadrotorPhysics(self.params, payload)

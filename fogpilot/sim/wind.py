@@ -102,8 +102,9 @@ def _impulse_energy(tau_s: float, dt: float, second_order: bool) -> float:
     return energy
 
 
-def dryden_scales(altitude_m: float, mean_ms: float, sigma_ms: float | None
-                  ) -> tuple[float, float, float, float]:
+def dryden_scales(
+    altitude_m: float, mean_ms: float, sigma_ms: float | None
+) -> tuple[float, float, float, float]:
     """(L_uv, L_w) in metres and (sigma_uv, sigma_w) in m/s, MIL-F-8785C low altitude."""
     h_ft = min(1000.0, max(10.0, altitude_m / _FT))
     k = 0.177 + 0.000823 * h_ft
@@ -142,9 +143,12 @@ class WindModel:
 
     def _draw_gust(self, after_s: float) -> Gust:
         rng = self._rng
-        return Gust(start_s=after_s + rng.expovariate(1.0 / self.config.gust_interval_s),
-                    duration_s=rng.uniform(0.3, 1.0), amplitude_ms=rng.uniform(1.0, 3.0),
-                    direction_deg=rng.uniform(-180.0, 180.0))
+        return Gust(
+            start_s=after_s + rng.expovariate(1.0 / self.config.gust_interval_s),
+            duration_s=rng.uniform(0.3, 1.0),
+            amplitude_ms=rng.uniform(1.0, 3.0),
+            direction_deg=rng.uniform(-180.0, 180.0),
+        )
 
     def sample(self, t_s: float) -> tuple[float, float, float]:
         """Wind (m/s, world) at ``t_s``; times must not go backwards."""

@@ -82,8 +82,14 @@ def start_sim(*args: str) -> SimProcess:
     argv = [sys.executable, "-m", "fogpilot", "sim", *args]
     if "--listen" not in args:
         argv += ["--listen", "udp://127.0.0.1:0"]
-    proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, env=dict(os.environ))
+    proc = subprocess.Popen(
+        argv,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=dict(os.environ),
+    )
     sim = SimProcess(proc)
     sim._reader = threading.Thread(target=_reader, args=(sim,), daemon=True)
     sim._reader.start()

@@ -114,8 +114,9 @@ _FUZZ = protocol()  # one instance on purpose: state left by one packet meets th
 
 @settings(max_examples=400, deadline=None)
 @given(st.integers(0, 15), st.integers(0, 3), st.binary(max_size=30))
-def test_any_packet_is_answered_or_rejected_never_crashes(port: int, channel: int,
-                                                          data: bytes) -> None:
+def test_any_packet_is_answered_or_rejected_never_crashes(
+    port: int, channel: int, data: bytes
+) -> None:
     proto = _FUZZ
     try:
         replies = proto.handle(Packet(port, channel, data))

@@ -19,8 +19,14 @@ def airborne(payload: Payload | None = None, seed: int = 1) -> tuple[VirtualCraz
     return v, thrust
 
 
-def fly(v: VirtualCrazyflie, seconds: float, roll: float, thrust: int, dt: float = 0.01,
-        names: tuple[str, ...] = ()) -> list[dict[str, float]]:
+def fly(
+    v: VirtualCrazyflie,
+    seconds: float,
+    roll: float,
+    thrust: int,
+    dt: float = 0.01,
+    names: tuple[str, ...] = (),
+) -> list[dict[str, float]]:
     """Stream setpoints at 1/dt Hz; sample logs (plus true tilt) after each step."""
     rows = []
     for _ in range(int(round(seconds / dt))):

@@ -112,8 +112,11 @@ def test_payload_mass_properties() -> None:
     assert mp.com_x_m == pytest.approx(0.010 * 0.03 / total)
     assert mp.com_y_m == pytest.approx(-0.010 * 0.03 / total)
     assert mp.inertia[0] > p.ixx_kgm2 and mp.inertia[1] != 0.0  # product of inertia
-    identity = [sum(mp.inertia[r * 3 + k] * mp.inverse[k * 3 + c] for k in range(3))
-                for r in range(3) for c in range(3)]
+    identity = [
+        sum(mp.inertia[r * 3 + k] * mp.inverse[k * 3 + c] for k in range(3))
+        for r in range(3)
+        for c in range(3)
+    ]
     assert identity == pytest.approx([1, 0, 0, 0, 1, 0, 0, 0, 1], abs=1e-9)
 
 

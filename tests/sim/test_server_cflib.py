@@ -34,8 +34,9 @@ def stream(cf: Any, names: tuple[str, ...], period_ms: int = 10) -> queue.Queue[
     return samples
 
 
-def collect(samples: queue.Queue[Sample], until: Callable[[Sample], bool],
-            timeout: float) -> list[Sample]:
+def collect(
+    samples: queue.Queue[Sample], until: Callable[[Sample], bool], timeout: float
+) -> list[Sample]:
     """Samples until one satisfies ``until`` (included); fails after ``timeout`` seconds."""
     out: list[Sample] = []
     deadline = time.monotonic() + timeout
@@ -63,10 +64,12 @@ def test_connect_log_params_and_setpoints(sim_factory: SimFactory, cf_connect: C
     with cf_connect(sim.uri) as scf:
         cf: Any = scf.cf
         toc = cf.log.toc.toc
-        for group, names in {"stabilizer": ("roll", "pitch", "yaw", "thrust"),
-                             "stateEstimate": ("x", "y", "z", "vx", "vy", "vz"),
-                             "pid_rate": ("roll_outI", "pitch_outI", "yaw_outI"),
-                             "motor": ("m1", "m2", "m3", "m4")}.items():
+        for group, names in {
+            "stabilizer": ("roll", "pitch", "yaw", "thrust"),
+            "stateEstimate": ("x", "y", "z", "vx", "vy", "vz"),
+            "pid_rate": ("roll_outI", "pitch_outI", "yaw_outI"),
+            "motor": ("m1", "m2", "m3", "m4"),
+        }.items():
             assert set(names) <= set(toc[group]), group
         assert float(cf.param.get_value("pid_rate.roll_kp")) == 250.0
         assert float(cf.param.get_value("pid_attitude.yaw_kd")) == pytest.approx(0.35)
@@ -113,10 +116,9 @@ def test_hover_setpoint_holds_height(sim_factory: SimFactory, cf_connect: Connec
         cf.commander.send_notify_setpoint_stop()
 
 
-def test_fuzz_keeps_server_alive_and_counting(sim_factory: SimFactory,
-                                              cf_connect: Connect) -> None:
+def test_fuzz_keeps_server_alive_and_counting(sim_factory: SimFactory, cf_connect: Connect) -> None:
     sim = sim_factory()
-    host, port = sim.uri[len("udp://"):].rsplit(":", 1)
+    host, port = sim.uri[len("udp://") :].rsplit(":", 1)
     rng = random.Random(4)
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as fuzz:
         fuzz.connect((host, int(port)))
@@ -134,7 +136,7 @@ def test_fuzz_keeps_server_alive_and_counting(sim_factory: SimFactory,
 
 def test_new_client_resets_log_blocks(sim_factory: SimFactory, cf_connect: Connect) -> None:
     sim = sim_factory()
-    host, port = sim.uri[len("udp://"):].rsplit(":", 1)
+    host, port = sim.uri[len("udp://") :].rsplit(":", 1)
     with cf_connect(sim.uri) as scf:
         cf: Any = scf.cf
         samples = stream(cf, ("stabilizer.roll",))
@@ -152,8 +154,9 @@ def test_new_client_resets_log_blocks(sim_factory: SimFactory, cf_connect: Conne
         assert _drain(samples) == []  # and the old client's stream is gone
 
 
-def test_link_outage_stops_then_resumes_telemetry(sim_factory: SimFactory, cf_connect: Connect
-                                                  ) -> None:
+def test_link_outage_stops_then_resumes_telemetry(
+    sim_factory: SimFactory, cf_connect: Connect
+) -> None:
     sim = sim_factory("--outage", "2.0:1.0")
     with cf_connect(sim.uri) as scf:
         cf: Any = scf.cf
@@ -190,8 +193,7 @@ def test_scan_interfaces_finds_it(sim_factory: SimFactory) -> None:
     # ResourceWarnings are its, not ours, so they are muted for the scan only.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ResourceWarning)
-        scan = threading.Thread(target=lambda: found.put(cflib.crtp.scan_interfaces()),
-                                daemon=True)
+        scan = threading.Thread(target=lambda: found.put(cflib.crtp.scan_interfaces()), daemon=True)
         scan.start()
         result = found.get(timeout=10.0)
         scan.join(5.0)

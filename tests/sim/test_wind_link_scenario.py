@@ -64,10 +64,12 @@ def test_link_outage_loss_and_latency() -> None:
 
 
 def test_scenario_file_round_trip(tmp_path: Path) -> None:
-    doc = {"seed": 7, "payload": {"grams": 5, "x_mm": 21.2, "y_mm": -21.2},
-           "wind": {"mean_ms": 1.0, "gusts": [{"start_s": 5, "duration_s": 0.5,
-                                               "amplitude_ms": 2}]},
-           "link": {"latency_ms": 10, "outages": [{"start_s": 10, "duration_s": 1.5}]}}
+    doc = {
+        "seed": 7,
+        "payload": {"grams": 5, "x_mm": 21.2, "y_mm": -21.2},
+        "wind": {"mean_ms": 1.0, "gusts": [{"start_s": 5, "duration_s": 0.5, "amplitude_ms": 2}]},
+        "link": {"latency_ms": 10, "outages": [{"start_s": 10, "duration_s": 1.5}]},
+    }
     path = tmp_path / "s.json"
     path.write_text(json.dumps(doc))
     sc = load_scenario(path)
@@ -88,9 +90,25 @@ def parse(*argv: str) -> argparse.Namespace:
 def test_cli_flags_override_the_scenario(tmp_path: Path) -> None:
     path = tmp_path / "s.json"
     path.write_text(json.dumps({"seed": 3, "link": {"latency_ms": 20}}))
-    args = parse("--scenario", str(path), "--payload-g", "5", "--payload-at", "30,-10",
-                 "--wind", "1.5,0.4", "--gusts", "--seed", "9", "--loss", "0.1",
-                 "--outage", "2:1", "--outage", "5:0.5")
+    args = parse(
+        "--scenario",
+        str(path),
+        "--payload-g",
+        "5",
+        "--payload-at",
+        "30,-10",
+        "--wind",
+        "1.5,0.4",
+        "--gusts",
+        "--seed",
+        "9",
+        "--loss",
+        "0.1",
+        "--outage",
+        "2:1",
+        "--outage",
+        "5:0.5",
+    )
     sc = cli.build_scenario(args)
     assert sc.seed == 9 and sc.link.latency_ms == 20 and sc.link.loss == 0.1
     assert sc.link.outages == (Outage(2, 1), Outage(5, 0.5))
