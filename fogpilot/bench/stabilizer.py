@@ -50,7 +50,7 @@ def _telemetry(seq: int, t: float) -> Telemetry:
         pitch=-0.5,
         yaw=(179.0, 180.0, -179.0)[seq % 3],
         thrust=42000.0,
-        drone_ms=int(t * 1000),
+        drone_ms=int(round(t * 1000)),  # whole ms, as the firmware stamps log packets
         z=0.5,
         vz=0.0,
         vx=0.01,

@@ -12,7 +12,7 @@ from fogpilot.cli import main
 from fogpilot.services.stabilizer.config import StabilizerConfig
 from fogpilot.services.stabilizer.evalsuite import draw, metrics, motor_fraction
 from fogpilot.services.stabilizer.simloop import Event, Scenario, simulate
-from fogpilot.sim.params import Payload
+from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload
 
 SCRIPT = (
     Event(0.0, action="arm"),
@@ -49,7 +49,9 @@ def test_heavy_onaxis_payload_trim_relieves_the_saturated_integrator() -> None:
 
 
 def test_feasibility_by_statics() -> None:
-    assert motor_fraction(Payload()) == pytest.approx(0.613, abs=0.01)
+    p = CrazyflieParams()
+    hover = p.mass_kg * GRAVITY_MS2 / 4.0 / p.max_thrust_n
+    assert motor_fraction(Payload()) == pytest.approx(hover, rel=1e-6)
     assert motor_fraction(Payload.from_grams_mm(20.0, 30.0, -30.0)) > 1.0
     assert draw(0, 1).feasible and not draw(8, 1).feasible
 

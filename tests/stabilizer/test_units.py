@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from filterpy.kalman import KalmanFilter
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -251,3 +253,25 @@ def test_gesture_that_changes_nothing_asks_for_no_immediate_setpoint() -> None:
         s.on_gesture(gesture("up" if k % 2 == 0 else "none", 1001 + k), t)
     assert s.flight.z_goal == s.config.flight.max_height_m
     assert not s.on_gesture(gesture("up", 2000), t)
+
+
+def test_steady_state_filter_matches_the_full_filterpy_filter() -> None:
+    """After warm-up the fast path runs; it tracks what the full filter would."""
+    fast = AttitudeAxisFilter()
+    reference = KalmanFilter(dim_x=3, dim_z=2)
+    reference.x = np.array([[0.0], [0.0], [0.0]])
+    reference.P = np.diag([0.25, 100.0, 4.0])
+    reference.F, reference.Q = fast.model(0.01)
+    h, r = fast.measurement(True)
+    worst = 0.0
+    for k in range(1000):
+        angle, gyro = 10.0 * math.sin(0.02 * k), 11.5 * math.cos(0.02 * k) + 0.5
+        fast.update(angle, 0.01 * k, gyro=gyro)
+        if k:
+            reference.predict()
+        reference.update(np.array([[angle], [gyro]]), R=r, H=h)
+        worst = max(worst, abs(fast.angle - float(reference.x[0, 0])))
+    assert fast.steady
+    assert worst < 0.1  # deg (angle noise is 0.5 deg)
+    fast.update(0.0, 10.5)  # a gap and no gyro: back to the full filter
+    assert not fast.steady
