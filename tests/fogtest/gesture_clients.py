@@ -53,13 +53,28 @@ class Collector(Generic[M]):
             return True
 
 
-def frame_payload(seq: int, width: int, height: int, encoding: str, data: bytes,
-                  cam: str = "cam0", stamp_ns: int | None = None) -> bytes:
+def frame_payload(
+    seq: int,
+    width: int,
+    height: int,
+    encoding: str,
+    data: bytes,
+    cam: str = "cam0",
+    stamp_ns: int | None = None,
+) -> bytes:
     """A Frame as raw msgpack, so a test can send what the schema would refuse to build."""
-    return msgpack.packb({
-        "v": 1, "seq": seq, "stamp_ns": time.time_ns() if stamp_ns is None else stamp_ns,
-        "cam": cam, "width": width, "height": height, "encoding": encoding, "data": data,
-    })
+    return msgpack.packb(
+        {
+            "v": 1,
+            "seq": seq,
+            "stamp_ns": time.time_ns() if stamp_ns is None else stamp_ns,
+            "cam": cam,
+            "width": width,
+            "height": height,
+            "encoding": encoding,
+            "data": data,
+        }
+    )
 
 
 def jpeg(width: int, height: int, seed: int = 0) -> bytes:

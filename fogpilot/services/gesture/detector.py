@@ -38,8 +38,7 @@ class RobustConfig:
     min_area_frac: float = 0.00008  # smallest blob considered (~6 px at 320x240)
     max_area_frac: float = 0.12  # a blob bigger than this cannot be a hand alone
     window: float = 0.8  # half-side of the measurement window, hand sizes (sqrt area)
-    context: float = 1.7  # half-side of the surrounding window, in measurement half-sides
-    merge_ratio: float = 1.8  # mask in the context window / in the window: "merged"
+    grow: float = 2.0  # blob area / track area above which the glove is "merged"
     min_fill: float = 0.3  # window mask area / track area below which the glove is lost
     motion_thr: int = 14  # grey levels of frame difference counted as motion
     learn_every: int = 3  # frames between colour-model updates from the tracked glove
@@ -84,6 +83,20 @@ def mean_shift(mask: Image, cx: float, cy: float, half: float, iters: int = 4) -
     return win
 
 
+@dataclass(frozen=True)
+class _Components:
+    """Connected components of the mask (cv2 label image, stats and centroids)."""
+
+    labels: Image
+    stats: Image
+    centroids: Image
+
+
+def _components(mask: Image) -> _Components:
+    _, labels, stats, cents = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    return _Components(labels, stats, cents)
+
+
 @dataclass
 class _Blob:
     label: int
@@ -115,14 +128,12 @@ class RobustDetector:
         """The adaptive glove colour model (calibration reads what it learned)."""
         return self.seg.colour
 
-    def _blobs(self, mask: Image) -> list[_Blob]:
-        n, _, stats, cents = cv2.connectedComponentsWithStats(mask, connectivity=8)
-        lo = self.cfg.min_area_frac * mask.shape[0] * mask.shape[1]
-        return [
-            _Blob(i, float(cents[i, 0]), float(cents[i, 1]), float(stats[i, 4]),
-                  int(stats[i, 0]), int(stats[i, 1]), int(stats[i, 2]), int(stats[i, 3]))
-            for i in range(1, n) if stats[i, 4] >= lo
-        ]
+    def _blobs(self, comps: _Components, shape: tuple[int, int]) -> list[_Blob]:
+        lo = self.cfg.min_area_frac * shape[0] * shape[1]
+        st, ce = comps.stats, comps.centroids
+        return [_Blob(i, float(ce[i, 0]), float(ce[i, 1]), float(st[i, 4]), int(st[i, 0]),
+                      int(st[i, 1]), int(st[i, 2]), int(st[i, 3]))
+                for i in range(1, len(st)) if st[i, 4] >= lo]
 
     def _acquire_score(self, b: _Blob, shape: tuple[int, int], motion: Image | None) -> float:
         """How hand-like a blob is: hand-sized, not box-shaped, moving (0: never)."""
@@ -169,28 +180,35 @@ class RobustDetector:
                                   cv2.THRESH_BINARY)
         return moving
 
-    def _follow(self, mask: Image, t: Track) -> tuple[_Window | None, bool]:
-        """Measure the tracked glove; returns its window (None: lost) and ``ambiguous``."""
+    def _follow(self, mask: Image, comps: _Components, t: Track) -> tuple[_Window | None, bool]:
+        """Measure the tracked glove; returns its window (None: lost) and ``ambiguous``.
+
+        The hand's size is the area of the connected components the window settled on,
+        not the mask inside the window: a window of the hand's own size cuts off finger
+        tips, and a size measured that way shrinks from frame to frame.
+        """
         px, py = t.predict()
         half = self.cfg.window * t.size + 0.5 * float(np.hypot(t.vx, t.vy)) + 1.0
         win = mean_shift(mask, px, py, half)
         if win.area < self.cfg.min_fill * t.area:
             t.coast()
             return None, False
-        around = _window(mask, win.x, win.y, self.cfg.context * half).area
-        if around > self.cfg.merge_ratio * win.area:
+        ids = np.unique(comps.labels[win.y0:win.y1, win.x0:win.x1])
+        area = float(comps.stats[ids[ids > 0], cv2.CC_STAT_AREA].sum())
+        if area > self.cfg.grow * t.area:
             t.hold()  # a blue object touches the glove: do not follow the merged mass
             return win, True
-        t.update(win.x, win.y, win.area, size_ok=True)
+        t.update(win.x, win.y, area, size_ok=True)
         return win, False
 
     def _step_track(self, mask: Image, motion: Image | None) -> tuple[_Window | None, bool]:
         """Update or (re)acquire the track; returns the glove window and ``ambiguous``."""
         shape = (mask.shape[0], mask.shape[1])
-        blobs = self._blobs(mask)
+        comps = _components(mask)
+        blobs = self._blobs(comps, shape)
         t = self.track
         if t is not None:
-            win, ambiguous = self._follow(mask, t)
+            win, ambiguous = self._follow(mask, comps, t)
             if t.missed > self.cfg.track.max_missed or self._challenged(blobs, t, shape, motion):
                 self.track = None
             else:

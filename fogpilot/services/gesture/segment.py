@@ -66,8 +66,11 @@ class Segmenter:
         if len(neutral) >= 50:
             mean = neutral.mean(axis=0) + 1.0
             target = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
-        bright = float(np.percentile(hi, 90)) + 1.0
-        target = target * float(np.clip(self.cfg.bright_target / bright, 1.0, self.cfg.max_gain))
+        # A dark scene is lifted, but never so far that its brightest pixels (a lit
+        # glove in front of a night sky) clip: clipped blue loses its saturation.
+        p90, p99 = np.percentile(hi, (90, 99.5))
+        gain = min(self.cfg.bright_target / (p90 + 1.0), 250.0 / (p99 + 1.0))
+        target = target * float(np.clip(gain, 1.0, self.cfg.max_gain))
         rate = 0.3 if self.frames < 5 else 0.05  # settle fast, then follow slow drift
         self.gains = ((1 - rate) * self.gains + rate * target).astype(np.float32)
         self.frames += 1

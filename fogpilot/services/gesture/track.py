@@ -63,7 +63,9 @@ class Track:
         self.vx += self.cfg.beta * rx
         self.vy += self.cfg.beta * ry
         if size_ok:  # a merged blob would inflate the hand size and loosen every threshold
-            self.area = 0.8 * self.area + 0.2 * area
+            # bounded step: the hand does not change size by a quarter in one frame
+            area = float(np.clip(area, 0.8 * self.area, 1.25 * self.area))
+            self.area = 0.85 * self.area + 0.15 * area
             self.size = float(np.sqrt(max(self.area, 1.0)))
         self.missed = 0
         self.age += 1
