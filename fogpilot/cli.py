@@ -84,21 +84,30 @@ def _add(
     name: str,
     module_name: str,
     help_text: str,
+    *,
+    full: bool,
 ) -> None:
-    module = _load(module_name)
-    if module is None:
+    """Add one command; only the selected one is imported (a broken or slow module of one
+    service must never stop another service from starting)."""
+    module = _load(module_name) if full else None
+    if full and module is None:
         return
     parser = sub.add_parser(
         name,
         help=help_text,
-        description=(module.__doc__ or help_text).strip(),
+        description=(module.__doc__ if module else None) or help_text,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    module.add_arguments(parser)
-    parser.set_defaults(_run=module.run, _parser=parser)
+    if module is not None:
+        module.add_arguments(parser)
+        parser.set_defaults(_run=module.run, _parser=parser)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """The parser, with only the command named in ``argv`` (if any) fully loaded."""
+    words = [a for a in argv if not a.startswith("-")]
+    chosen = words[0] if words else None
+    target = words[1] if len(words) > 1 else None
     parser = argparse.ArgumentParser(
         prog="fogpilot",
         description="Fly a Crazyflie from a ground camera with blue-glove gestures and "
@@ -107,18 +116,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(title="commands", metavar="COMMAND")
     for name, (module_name, help_text) in COMMANDS.items():
-        _add(sub, name, module_name, help_text)
+        _add(sub, name, module_name, help_text, full=name == chosen)
     for group, (group_help, members) in GROUPS.items():
         group_parser = sub.add_parser(group, help=group_help, description=group_help)
         group_sub = group_parser.add_subparsers(title=f"{group} targets", metavar="TARGET")
         for name, (module_name, help_text) in members.items():
-            _add(group_sub, name, module_name, help_text)
+            _add(group_sub, name, module_name, help_text, full=group == chosen and name == target)
         group_parser.set_defaults(_parser=group_parser)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     run = getattr(args, "_run", None)
     if run is None:

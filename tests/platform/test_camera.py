@@ -102,7 +102,8 @@ def test_client_started_before_router_waits_for_it(tmp_path: Path) -> None:
         camera = group.start("camera", ["camera", "--connect", endpoint, "--instance", "early"])
         assert camera.wait_for_log("waiting for zenoh router", 20), camera.log_text()
         assert camera.alive()
-        group.start("router", ["router", "--listen", endpoint, "--instance", "late"])
+        router = group.start("router", ["router", "--listen", endpoint, "--instance", "late"])
+        assert router.wait_for_log("ready as", 30), router.log_text()
         session = zenoh.open(_retrying_client(endpoint))
         alive = threading.Event()
         session.liveliness().declare_subscriber(
