@@ -17,24 +17,39 @@ U8 = NDArray[Any]  # BGR or grey uint8 image (cv2 typing is loose)
 F32 = NDArray[Any]  # float32 image
 
 
-_NOISE_BANK: dict[tuple[int, ...], NDArray[Any]] = {}
+_NOISE_BANKS: dict[tuple[tuple[int, ...], float], tuple[U8, U8]] = {}
+_MAX_BANKS = 4  # a clip set draws one sigma per clip; keep only the recent ones
 
 
-def gaussian_noise(shape: tuple[int, ...], sigma: float, t: int = 0) -> NDArray[Any]:
-    """int16 Gaussian noise (grey levels) for frame ``t``.
+def _noise_bank(shape: tuple[int, ...], sigma: float) -> tuple[U8, U8]:
+    """Positive and negative parts (uint8) of a bank of Gaussian noise of ``sigma``.
 
-    Drawing fresh noise per frame dominates rendering time, so a bank of unit noise 64 px
-    larger than the frame is drawn once and a ``t``-dependent shifted crop is used.
+    Drawing fresh noise per frame dominates rendering time, so a bank 64 px larger than
+    the frame is drawn once (fixed seed) and a ``t``-dependent shifted crop is used. The
+    noise is stored split into its positive and negative parts, as uint8, so adding it is
+    two saturating OpenCV operations instead of an int16 round trip through numpy.
     """
-    h, w = shape[:2]
-    bank = _NOISE_BANK.get(shape)
+    key = (tuple(shape), float(sigma))
+    bank = _NOISE_BANKS.get(key)
     if bank is None:
+        h, w = shape[:2]
         rng = np.random.default_rng(12345)
-        bank = rng.standard_normal((h + 64, w + 64, *shape[2:])).astype(np.float32)
-        _NOISE_BANK[shape] = bank
+        unit = rng.standard_normal((h + 64, w + 64, *shape[2:])).astype(np.float32)
+        noise = np.clip((unit * sigma).astype(np.int16), -255, 255)
+        bank = (np.clip(noise, 0, 255).astype(np.uint8), np.clip(-noise, 0, 255).astype(np.uint8))
+        if len(_NOISE_BANKS) >= _MAX_BANKS:
+            _NOISE_BANKS.pop(next(iter(_NOISE_BANKS)))
+        _NOISE_BANKS[key] = bank
+    return bank
+
+
+def add_noise(frame: U8, sigma: float, t: int = 0) -> U8:
+    """``frame`` plus Gaussian noise of ``sigma`` grey levels for frame ``t`` (saturating)."""
+    pos, neg = _noise_bank(frame.shape, sigma)
+    h, w = frame.shape[:2]
     dy, dx = (t * 37) % 64, (t * 53 + t // 64) % 64
-    crop: NDArray[Any] = (bank[dy:dy + h, dx:dx + w] * sigma).astype(np.int16)
-    return crop
+    out: U8 = cv2.subtract(cv2.add(frame, pos[dy:dy + h, dx:dx + w]), neg[dy:dy + h, dx:dx + w])
+    return out
 
 
 class Effect:
@@ -79,8 +94,8 @@ class Clouds(Effect):
 
     def apply(self, frame: U8, t: int) -> U8:
         off = int(self.speed * t) % self.width
-        gain = self._field[:, off:off + self.width]
-        out: U8 = np.clip(frame * gain[..., None], 0, 255).astype(np.uint8)
+        gain = np.ascontiguousarray(self._field[:, off:off + self.width])
+        out: U8 = cv2.multiply(frame, cv2.merge([gain, gain, gain]), dtype=cv2.CV_8U)
         return out
 
 
@@ -106,10 +121,7 @@ class Dim(Effect):
     sigma: float = 10.0  # grey levels of Gaussian noise after the gain
 
     def apply(self, frame: U8, t: int) -> U8:
-        dark = frame.astype(np.int16) * self.gain
-        noise = gaussian_noise(frame.shape, self.sigma, t)
-        out: U8 = np.clip(dark + noise, 0, 255).astype(np.uint8)
-        return out
+        return add_noise(cv2.convertScaleAbs(frame, alpha=self.gain), self.sigma, t)
 
 
 @dataclass
@@ -134,9 +146,7 @@ class Noise(Effect):
     sigma: float = 3.0
 
     def apply(self, frame: U8, t: int) -> U8:
-        noise = gaussian_noise(frame.shape, self.sigma, t)
-        out: U8 = np.clip(frame.astype(np.int16) + noise, 0, 255).astype(np.uint8)
-        return out
+        return add_noise(frame, self.sigma, t)
 
 
 @dataclass

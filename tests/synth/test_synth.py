@@ -77,3 +77,17 @@ def test_written_clip_reads_back_with_one_label_per_frame(tmp_path: Path) -> Non
     assert n == info.frames == 45
     assert [int(r["frame"]) for r in rows] == list(range(45))
     assert {r["label"] for r in rows} <= set(GESTURES)
+
+
+def test_stream_renders_well_inside_the_30_fps_budget() -> None:
+    """Rendering must leave the camera most of its 33 ms (measured ~2-6 ms per frame)."""
+    import time
+
+    frames = synthetic_stream(1)  # the slowest stream condition before the noise bank
+    next(frames)
+    times = []
+    for _ in range(40):
+        started = time.perf_counter()
+        next(frames)
+        times.append(time.perf_counter() - started)
+    assert float(np.median(times)) <= 0.012, f"{1e3 * float(np.median(times)):.1f} ms/frame"
