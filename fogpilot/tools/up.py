@@ -210,6 +210,27 @@ def _fly(flight: Flight, monitor: StatusMonitor, stop: threading.Event) -> str |
     return None
 
 
+def _take_off(
+    operator: Operator, monitor: StatusMonitor, height: float, stop: threading.Event
+) -> bool:
+    """Arm and take off, repeating until the stabilizer's state shows it.
+
+    A Control published before a new subscriber's declaration has reached the router is
+    not delivered to it, so the operator confirms through StabilizerState instead of
+    trusting one message.
+    """
+    deadline = time.monotonic() + READY_TIMEOUT_S
+    while not stop.is_set() and time.monotonic() < deadline:
+        operator.send("arm")
+        operator.send("takeoff", height=height)
+        if stop.wait(1.0):
+            return False
+        state = monitor.state
+        if state is not None and state.flight in ("takeoff", "flying"):
+            return True
+    return False
+
+
 def _land(operator: Operator, monitor: StatusMonitor) -> bool:
     """Land and wait until the stabilizer reports it is down (or time runs out)."""
     operator.send("land")
@@ -271,8 +292,9 @@ def run(args: argparse.Namespace) -> int:
                 died = next(iter(group.dead()), None)
                 return 1
             _say(f"all up, router at {endpoint}; arming and taking off to {args.height} m")
-            operator.send("arm")
-            operator.send("takeoff", height=args.height)
+            if not _take_off(operator, monitor, args.height, stop):
+                _say("the stabilizer did not acknowledge arm/takeoff")
+                return 1
             died = _fly(flight, monitor, stop)
             if died:
                 _say(f"{died} died (exit {group.processes[died].returncode}); landing")
