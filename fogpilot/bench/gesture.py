@@ -105,8 +105,13 @@ def rss_mb(imgs: list[Image]) -> float:
     with tempfile.NamedTemporaryFile(suffix=".pkl") as fh:
         pickle.dump(jpegs, fh)
         fh.flush()
-        out = subprocess.run([sys.executable, "-c", _RSS_CHILD, fh.name], capture_output=True,
-                             text=True, check=True, timeout=300)
+        out = subprocess.run(
+            [sys.executable, "-c", _RSS_CHILD, fh.name],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=300,
+        )
     return float(out.stdout.strip().splitlines()[-1])
 
 
@@ -119,7 +124,9 @@ def run(args: argparse.Namespace) -> int:
     robust_fps = _time(robust.process, imgs, args.repeat)
     paper_fps = _time(paper.process, imgs, max(1, args.repeat - 1))
     result: dict[str, Any] = {
-        "frames": len(imgs), "resolution": "640x480", "threads": 1,
+        "frames": len(imgs),
+        "resolution": "640x480",
+        "threads": 1,
         "paper_chain_fps": round(chain_fps, 1),
         "robust_fps": round(robust_fps, 1),
         "paper_mode_fps": round(paper_fps, 1),

@@ -19,8 +19,16 @@ U8 = NDArray[Any]  # BGR or grey uint8 image (cv2 typing is loose)
 
 # Bundled photographs (checked to load offline with scikit-image 0.22+).
 PHOTOS: tuple[str, ...] = (
-    "astronaut", "coffee", "chelsea", "camera", "immunohistochemistry", "hubble_deep_field",
-    "motorcycle", "coins", "clock", "retina",
+    "astronaut",
+    "coffee",
+    "chelsea",
+    "camera",
+    "immunohistochemistry",
+    "hubble_deep_field",
+    "motorcycle",
+    "coins",
+    "clock",
+    "retina",
 )
 TEXTURES: tuple[str, ...] = ("brick", "grass", "gravel")
 PROCEDURAL: tuple[str, ...] = ("room", "wall", "shelves", "dusk")
@@ -58,7 +66,7 @@ def _fit(img: U8, width: int, height: int, rng: np.random.Generator) -> U8:
     ch = cw / target
     x0 = rng.uniform(0, max(w - cw, 0))
     y0 = rng.uniform(0, max(h - ch, 0))
-    crop = img[int(y0):int(y0 + ch), int(x0):int(x0 + cw)]
+    crop = img[int(y0) : int(y0 + ch), int(x0) : int(x0 + cw)]
     out = cv2.resize(crop, (width, height), interpolation=cv2.INTER_LINEAR)
     if rng.random() < 0.5:
         out = np.ascontiguousarray(out[:, ::-1])
@@ -78,8 +86,9 @@ def texture(name: str, width: int, height: int, rng: np.random.Generator) -> U8:
     return out
 
 
-def _gradient(width: int, height: int, top: NDArray[np.float64],
-              bottom: NDArray[np.float64]) -> NDArray[np.float32]:
+def _gradient(
+    width: int, height: int, top: NDArray[np.float64], bottom: NDArray[np.float64]
+) -> NDArray[np.float32]:
     t = np.linspace(0.0, 1.0, height, dtype=np.float32)[:, None, None]
     img = top[None, None, :] * (1 - t) + bottom[None, None, :] * t
     return np.repeat(img, width, axis=1).astype(np.float32)
@@ -116,8 +125,9 @@ def blue_sky(width: int, height: int, rng: np.random.Generator) -> U8:
     horizon = np.array([rng.uniform(220, 250), rng.uniform(190, 220), rng.uniform(150, 200)])
     img = _gradient(width, height, top, horizon)
     clouds = rng.standard_normal((height // 32, width // 32)).astype(np.float32)
-    cover = np.clip(cv2.resize(clouds, (width, height), interpolation=cv2.INTER_CUBIC) - 0.3,
-                    0.0, 1.0)[..., None]
+    cover = np.clip(
+        cv2.resize(clouds, (width, height), interpolation=cv2.INTER_CUBIC) - 0.3, 0.0, 1.0
+    )[..., None]
     img = img * (1 - cover) + 235.0 * cover
     ground = int(height * rng.uniform(0.75, 0.9))
     img[ground:] = _warm(rng, 50, 120)

@@ -32,11 +32,18 @@ from fogpilot.synth.scene import CONDITIONS
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="output directory")
     parser.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
-    parser.add_argument("--clips", type=int, default=len(CONDITIONS),
-                        help=f"number of clips (default {len(CONDITIONS)}: one per condition)")
+    parser.add_argument(
+        "--clips",
+        type=int,
+        default=len(CONDITIONS),
+        help=f"number of clips (default {len(CONDITIONS)}: one per condition)",
+    )
     parser.add_argument("--seconds", type=float, default=12.0, help="clip length, s (default 12)")
-    parser.add_argument("--conditions", default=",".join(CONDITIONS),
-                        help="comma-separated conditions to cycle through (default: all)")
+    parser.add_argument(
+        "--conditions",
+        default=",".join(CONDITIONS),
+        help="comma-separated conditions to cycle through (default: all)",
+    )
     parser.add_argument("--width", type=int, default=640, help="px (default 640)")
     parser.add_argument("--height", type=int, default=480, help="px (default 480)")
     parser.add_argument("--fps", type=float, default=30.0, help="frames/s (default 30)")
@@ -54,12 +61,22 @@ def run(args: argparse.Namespace) -> int:
         bar.update(1)
 
     try:
-        infos = write_set(args.out, args.seed, args.clips, args.seconds, conditions,
-                          args.width, args.height, args.fps,
-                          progress=on_clip)
+        infos = write_set(
+            args.out,
+            args.seed,
+            args.clips,
+            args.seconds,
+            conditions,
+            args.width,
+            args.height,
+            args.fps,
+            progress=on_clip,
+        )
     finally:
         bar.close()
     for info in infos:
-        sys.stdout.write(f"{info.name}  {info.condition:<20} seed={info.seed:<8} "
-                         f"frames={info.frames} background={info.background}\n")
+        sys.stdout.write(
+            f"{info.name}  {info.condition:<20} seed={info.seed:<8} "
+            f"frames={info.frames} background={info.background}\n"
+        )
     return 0

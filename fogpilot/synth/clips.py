@@ -55,14 +55,22 @@ def write_clip(spec: SceneSpec, n_frames: int, video: Path) -> ClipInfo:
         out = csv.writer(fh)
         out.writerow(["frame", "label"])
         out.writerows(enumerate(labels))
-    return ClipInfo(video.stem, spec.condition, spec.seed, n_frames, spec.fps,
-                    scene.background_name)
+    return ClipInfo(
+        video.stem, spec.condition, spec.seed, n_frames, spec.fps, scene.background_name
+    )
 
 
-def write_set(out_dir: Path, seed: int, n_clips: int, seconds: float,
-              conditions: Sequence[str] = CONDITIONS, width: int = 640, height: int = 480,
-              fps: float = 30.0, progress: Callable[[ClipInfo], None] | None = None,
-              ) -> list[ClipInfo]:
+def write_set(
+    out_dir: Path,
+    seed: int,
+    n_clips: int,
+    seconds: float,
+    conditions: Sequence[str] = CONDITIONS,
+    width: int = 640,
+    height: int = 480,
+    fps: float = 30.0,
+    progress: Callable[[ClipInfo], None] | None = None,
+) -> list[ClipInfo]:
     """Write ``n_clips`` clips cycling through ``conditions``; deterministic per ``seed``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     infos = []

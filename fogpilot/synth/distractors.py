@@ -22,8 +22,9 @@ U8 = NDArray[Any]  # BGR or grey uint8 image (cv2 typing is loose)
 
 def blue(rng: np.random.Generator, hue: float) -> tuple[float, float, float]:
     """A BGR blue near ``hue`` (OpenCV units) with random saturation and value."""
-    return hsv_to_bgr(float(np.clip(hue + rng.normal(0, 6), 95, 130)),
-                      rng.uniform(110, 250), rng.uniform(90, 230))
+    return hsv_to_bgr(
+        float(np.clip(hue + rng.normal(0, 6), 95, 130)), rng.uniform(110, 250), rng.uniform(90, 230)
+    )
 
 
 def _shade(color: tuple[float, float, float], k: float) -> tuple[float, float, float]:
@@ -52,8 +53,13 @@ def paint_still(img: U8, rng: np.random.Generator, hue: float, hand: float) -> s
     else:
         sw = hand * rng.uniform(1.4, 2.4)
         cv2.ellipse(img, (int(x), int(y)), (int(sw / 2), int(sw * 0.7)), 0, 0, 360, c, -1)
-        cv2.rectangle(img, (int(x - sw * 0.8), int(y - sw * 0.5)),
-                      (int(x + sw * 0.8), int(y - sw * 0.25)), _shade(c, 0.85), -1)
+        cv2.rectangle(
+            img,
+            (int(x - sw * 0.8), int(y - sw * 0.5)),
+            (int(x + sw * 0.8), int(y - sw * 0.25)),
+            _shade(c, 0.85),
+            -1,
+        )
     return kind
 
 
@@ -77,30 +83,77 @@ class Mover:
         x, y = self.x0 + self.vx * k, self.y0 + self.vy * k
         s = self.size
         if self.kind == "person":
-            cv2.ellipse(img, (int(x), int(y)), (int(s * 0.35), int(s * 0.6)), 0, 0, 360,
-                        self.color, -1, cv2.LINE_AA)
+            cv2.ellipse(
+                img,
+                (int(x), int(y)),
+                (int(s * 0.35), int(s * 0.6)),
+                0,
+                0,
+                360,
+                self.color,
+                -1,
+                cv2.LINE_AA,
+            )
             cv2.circle(img, (int(x), int(y - s * 0.85)), int(s * 0.2), (120, 150, 200), -1)
-            cv2.rectangle(img, (int(x - s * 0.25), int(y + s * 0.5)),
-                          (int(x + s * 0.25), int(y + s * 1.6)), (50, 45, 40), -1)
+            cv2.rectangle(
+                img,
+                (int(x - s * 0.25), int(y + s * 0.5)),
+                (int(x + s * 0.25), int(y + s * 1.6)),
+                (50, 45, 40),
+                -1,
+            )
         elif self.kind == "car":
-            cv2.rectangle(img, (int(x - s), int(y - s * 0.3)), (int(x + s), int(y + s * 0.3)),
-                          self.color, -1, cv2.LINE_AA)
-            cv2.rectangle(img, (int(x - s * 0.5), int(y - s * 0.6)),
-                          (int(x + s * 0.4), int(y - s * 0.3)), _shade(self.color, 0.8), -1)
+            cv2.rectangle(
+                img,
+                (int(x - s), int(y - s * 0.3)),
+                (int(x + s), int(y + s * 0.3)),
+                self.color,
+                -1,
+                cv2.LINE_AA,
+            )
+            cv2.rectangle(
+                img,
+                (int(x - s * 0.5), int(y - s * 0.6)),
+                (int(x + s * 0.4), int(y - s * 0.3)),
+                _shade(self.color, 0.8),
+                -1,
+            )
             for wx in (-0.6, 0.6):
-                cv2.circle(img, (int(x + wx * s), int(y + s * 0.3)), int(s * 0.2), (20, 20, 20),
-                           -1)
+                cv2.circle(img, (int(x + wx * s), int(y + s * 0.3)), int(s * 0.2), (20, 20, 20), -1)
         else:  # bag
-            cv2.ellipse(img, (int(x), int(y)), (int(s * 0.6), int(s * 0.45)), 20, 0, 360,
-                        self.color, -1, cv2.LINE_AA)
+            cv2.ellipse(
+                img,
+                (int(x), int(y)),
+                (int(s * 0.6), int(s * 0.45)),
+                20,
+                0,
+                360,
+                self.color,
+                -1,
+                cv2.LINE_AA,
+            )
 
 
-def make_mover(rng: np.random.Generator, hue: float, hand: float, width: int, height: int,
-               fps: float, start: int, aim: tuple[float, float] | None) -> Mover:
+def make_mover(
+    rng: np.random.Generator,
+    hue: float,
+    hand: float,
+    width: int,
+    height: int,
+    fps: float,
+    start: int,
+    aim: tuple[float, float] | None,
+) -> Mover:
     """A mover entering from a side; with ``aim`` it passes through that point (px)."""
     kind = str(rng.choice(["person", "car", "bag"]))
-    size = hand * {"person": rng.uniform(1.6, 2.6), "car": rng.uniform(1.8, 3.0),
-                   "bag": rng.uniform(1.3, 2.0)}[kind]
+    size = (
+        hand
+        * {
+            "person": rng.uniform(1.6, 2.6),
+            "car": rng.uniform(1.8, 3.0),
+            "bag": rng.uniform(1.3, 2.0),
+        }[kind]
+    )
     speed = rng.uniform(0.15, 0.5) * width / fps  # crosses the frame in 2..7 s
     left_to_right = bool(rng.random() < 0.5)
     x0 = -size * 1.2 if left_to_right else width + size * 1.2

@@ -48,7 +48,9 @@ def add_noise(frame: U8, sigma: float, t: int = 0) -> U8:
     pos, neg = _noise_bank(frame.shape, sigma)
     h, w = frame.shape[:2]
     dy, dx = (t * 37) % 64, (t * 53 + t // 64) % 64
-    out: U8 = cv2.subtract(cv2.add(frame, pos[dy:dy + h, dx:dx + w]), neg[dy:dy + h, dx:dx + w])
+    out: U8 = cv2.subtract(
+        cv2.add(frame, pos[dy : dy + h, dx : dx + w]), neg[dy : dy + h, dx : dx + w]
+    )
     return out
 
 
@@ -94,7 +96,7 @@ class Clouds(Effect):
 
     def apply(self, frame: U8, t: int) -> U8:
         off = int(self.speed * t) % self.width
-        gain = np.ascontiguousarray(self._field[:, off:off + self.width])
+        gain = np.ascontiguousarray(self._field[:, off : off + self.width])
         out: U8 = cv2.multiply(frame, cv2.merge([gain, gain, gain]), dtype=cv2.CV_8U)
         return out
 

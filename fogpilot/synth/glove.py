@@ -66,18 +66,30 @@ def _draw_hand_mask(size: float, spread: float, rng: np.random.Generator) -> U8:
         base_y = cy - 0.18 * s
         ang = np.deg2rad((i - 1.5) * 9.0 * spread + rng.normal(0.0, 2.0))
         tip = (base_x + np.sin(ang) * length * s, base_y - np.cos(ang) * length * s)
-        cv2.line(mask, (int(base_x), int(base_y)), (int(tip[0]), int(tip[1])), 255,
-                 finger_w, cv2.LINE_8)
+        cv2.line(
+            mask, (int(base_x), int(base_y)), (int(tip[0]), int(tip[1])), 255, finger_w, cv2.LINE_8
+        )
         cv2.circle(mask, (int(tip[0]), int(tip[1])), finger_w // 2, 255, -1)
     thumb_ang = np.deg2rad(-55.0 * spread)
     tb = (cx - 0.20 * s, cy + 0.02 * s)
     tt = (tb[0] + np.sin(thumb_ang) * 0.28 * s, tb[1] - np.cos(thumb_ang) * 0.28 * s)
-    cv2.line(mask, (int(tb[0]), int(tb[1])), (int(tt[0]), int(tt[1])), 255,
-             int(finger_w * 1.15), cv2.LINE_8)
+    cv2.line(
+        mask,
+        (int(tb[0]), int(tb[1])),
+        (int(tt[0]), int(tt[1])),
+        255,
+        int(finger_w * 1.15),
+        cv2.LINE_8,
+    )
     cv2.circle(mask, (int(tt[0]), int(tt[1])), int(finger_w * 0.57), 255, -1)
     # cuff of the glove toward the wrist
-    cv2.rectangle(mask, (int(cx - 0.17 * s), int(cy + 0.15 * s)),
-                  (int(cx + 0.17 * s), int(cy + 0.36 * s)), 255, -1)
+    cv2.rectangle(
+        mask,
+        (int(cx - 0.17 * s), int(cy + 0.15 * s)),
+        (int(cx + 0.17 * s), int(cy + 0.36 * s)),
+        255,
+        -1,
+    )
     return mask
 
 
@@ -107,14 +119,26 @@ def _motion_kernel(vx: float, vy: float) -> F32 | None:
     k = int(np.ceil(length)) | 1
     ker = np.zeros((k, k), np.float32)
     c = k // 2
-    cv2.line(ker, (int(round(c - vx / 2)), int(round(c - vy / 2))),
-             (int(round(c + vx / 2)), int(round(c + vy / 2))), 1.0, 1, cv2.LINE_AA)
+    cv2.line(
+        ker,
+        (int(round(c - vx / 2)), int(round(c - vy / 2))),
+        (int(round(c + vx / 2)), int(round(c + vy / 2))),
+        1.0,
+        1,
+        cv2.LINE_AA,
+    )
     total = float(ker.sum())
     return ker / total if total > 0 else None
 
 
-def composite(frame: U8, sprite: Sprite, x: float, y: float, angle: float = 0.0,
-              blur: tuple[float, float] = (0.0, 0.0)) -> None:
+def composite(
+    frame: U8,
+    sprite: Sprite,
+    x: float,
+    y: float,
+    angle: float = 0.0,
+    blur: tuple[float, float] = (0.0, 0.0),
+) -> None:
     """Draw ``sprite`` into ``frame`` (in place) with its anchor at (x, y) px.
 
     ``angle`` rotates the hand (deg, counter-clockwise); ``blur`` is the displacement
@@ -139,7 +163,7 @@ def composite(frame: U8, sprite: Sprite, x: float, y: float, angle: float = 0.0,
     x1, y1 = min(ox + out, fw), min(oy + out, fh)
     if x1 <= x0 or y1 <= y0:
         return
-    sub_c = col[y0 - oy:y1 - oy, x0 - ox:x1 - ox]
-    sub_a = alp[y0 - oy:y1 - oy, x0 - ox:x1 - ox, None]
+    sub_c = col[y0 - oy : y1 - oy, x0 - ox : x1 - ox]
+    sub_a = alp[y0 - oy : y1 - oy, x0 - ox : x1 - ox, None]
     region = frame[y0:y1, x0:x1].astype(np.float32)
     frame[y0:y1, x0:x1] = np.clip(region * (1.0 - sub_a) + sub_c, 0, 255).astype(np.uint8)

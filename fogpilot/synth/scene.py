@@ -39,8 +39,20 @@ from fogpilot.synth.script import HandState, Motion, Script
 U8 = NDArray[Any]  # BGR or grey uint8 image (cv2 typing is loose)
 
 CONDITIONS: tuple[str, ...] = (
-    "clean", "still_distractors", "moving_distractors", "flicker", "clouds", "sun", "dim",
-    "white_balance", "jpeg", "small", "fast", "leave", "mixed", "sky",
+    "clean",
+    "still_distractors",
+    "moving_distractors",
+    "flicker",
+    "clouds",
+    "sun",
+    "dim",
+    "white_balance",
+    "jpeg",
+    "small",
+    "fast",
+    "leave",
+    "mixed",
+    "sky",
 )
 STRETCH: frozenset[str] = frozenset({"sky"})
 _LIGHTING = ("flicker", "clouds", "sun", "dim", "white_balance", "jpeg")
@@ -102,12 +114,17 @@ class Scene:
         scale = min(w / 640.0, h / 480.0)
         self.background_name, bg = backgrounds.pick(rng, w, h, sky=cond == "sky")
         self.style = GloveStyle(
-            hue=float(rng.uniform(104, 122)), sat=float(rng.uniform(150, 245)),
-            val=float(rng.uniform(130, 220)), spread=float(rng.uniform(0.7, 1.3)))
+            hue=float(rng.uniform(104, 122)),
+            sat=float(rng.uniform(150, 245)),
+            val=float(rng.uniform(130, 220)),
+            spread=float(rng.uniform(0.7, 1.3)),
+        )
         self.motion = _motion(cond, rng, scale)
         n_still = int(rng.integers(1, 4)) if cond in ("still_distractors", "mixed") else 0
-        self.still = [distractors.paint_still(bg, rng, self.style.hue, self.motion.size)
-                      for _ in range(n_still)]
+        self.still = [
+            distractors.paint_still(bg, rng, self.style.hue, self.motion.size)
+            for _ in range(n_still)
+        ]
         self.background = bg
         self.movers_per_block = 1 if cond in ("moving_distractors", "mixed") else 0
         self.effects = [effects.make(n, rng, w, h, spec.fps) for n in _effect_names(cond, rng)]
@@ -119,23 +136,38 @@ class Scene:
     def _arm(self, img: U8, s: HandState) -> None:
         a = np.deg2rad(s.angle)
         wrist = (s.x + np.sin(a) * 0.35 * s.size, s.y + np.cos(a) * 0.35 * s.size)
-        cv2.line(img, (int(wrist[0]), int(wrist[1])), (int(self.shoulder[0]),
-                 int(self.shoulder[1])), self.sleeve, max(2, int(0.3 * s.size)), cv2.LINE_AA)
+        cv2.line(
+            img,
+            (int(wrist[0]), int(wrist[1])),
+            (int(self.shoulder[0]), int(self.shoulder[1])),
+            self.sleeve,
+            max(2, int(0.3 * s.size)),
+            cv2.LINE_AA,
+        )
 
-    def _plan(self, script: Iterator[HandState], t0: int) -> tuple[list[HandState],
-                                                                  list[distractors.Mover]]:
+    def _plan(
+        self, script: Iterator[HandState], t0: int
+    ) -> tuple[list[HandState], list[distractors.Mover]]:
         states = [next(script) for _ in range(_BLOCK)]
         movers = []
         for _ in range(self.movers_per_block):
             k = int(self.rng.integers(0, _BLOCK))
             aim = (states[k].x, states[k].y) if self.rng.random() < 0.7 else None
-            movers.append(distractors.make_mover(
-                self.rng, self.style.hue, self.motion.size, self.spec.width, self.spec.height,
-                self.spec.fps, t0 + k, aim))
+            movers.append(
+                distractors.make_mover(
+                    self.rng,
+                    self.style.hue,
+                    self.motion.size,
+                    self.spec.width,
+                    self.spec.height,
+                    self.spec.fps,
+                    t0 + k,
+                    aim,
+                )
+            )
         return states, movers
 
-    def _render(self, s: HandState, prev: HandState, movers: list[distractors.Mover],
-                t: int) -> U8:
+    def _render(self, s: HandState, prev: HandState, movers: list[distractors.Mover], t: int) -> U8:
         img = self.background.copy()
         for m in movers:
             m.draw(img, t)
@@ -150,8 +182,9 @@ class Scene:
         return img
 
     def __iter__(self) -> Iterator[tuple[U8, Gesture]]:
-        script = iter(Script(self.rng, self.motion, self.spec.width, self.spec.height,
-                             self.spec.fps))
+        script = iter(
+            Script(self.rng, self.motion, self.spec.width, self.spec.height, self.spec.fps)
+        )
         t = 0
         movers: list[distractors.Mover] = []
         prev: HandState | None = None

@@ -7,7 +7,12 @@ Ground truth (the contract of every labels CSV written by the generator):
 * a frame is labelled with a stroke's direction when, inside that stroke, the glove's
   speed is at least ``LABEL_SPEED_FRACTION`` of the stroke's peak speed and the glove
   centre is inside the image; the slow start and end of a stroke, holds, trembling,
-  slow drift and frames with the glove out of view are ``none``.
+  slow drift and frames with the glove out of view are ``none``;
+* a stroke is a minimum-jerk progress ``s(tau)`` along its axis plus a small off-axis bow
+  ``lateral * amplitude * sin(pi * s)``, so both components start and stop together and
+  the along-axis motion always dominates (off-axis/along speed <= pi * lateral ~ 0.19).
+  (Until round 2 the bow ran in linear time, so every stroke began and ended with the
+  glove sliding sideways at full bow speed while the label was still ``none``.)
 """
 
 from __future__ import annotations
@@ -22,7 +27,10 @@ from fogpilot.schemas.messages import Gesture
 LABEL_SPEED_FRACTION = 0.3
 DIRECTIONS: tuple[Gesture, ...] = ("up", "down", "left", "right")
 _UNIT: dict[Gesture, tuple[float, float]] = {
-    "up": (0.0, -1.0), "down": (0.0, 1.0), "left": (-1.0, 0.0), "right": (1.0, 0.0),
+    "up": (0.0, -1.0),
+    "down": (0.0, 1.0),
+    "left": (-1.0, 0.0),
+    "right": (1.0, 0.0),
 }
 
 
@@ -58,8 +66,9 @@ def _min_jerk(tau: np.ndarray) -> np.ndarray:
 class Script:
     """Endless, deterministic hand trajectory for one clip (``next()`` per frame)."""
 
-    def __init__(self, rng: np.random.Generator, motion: Motion, width: int, height: int,
-                 fps: float) -> None:
+    def __init__(
+        self, rng: np.random.Generator, motion: Motion, width: int, height: int, fps: float
+    ) -> None:
         self.rng, self.m, self.w, self.h, self.fps = rng, motion, width, height, fps
         self.margin = 0.6 * motion.size + 8
         self.x = rng.uniform(self.margin, width - self.margin)
@@ -154,8 +163,7 @@ class Script:
                 self.n_strokes += 1
                 yield from self.leave()
                 continue
-            amp = max(self.rng.uniform(*self.m.amplitude) * self.m.size,
-                      0.12 * min(self.w, self.h))
+            amp = max(self.rng.uniform(*self.m.amplitude) * self.m.size, 0.12 * min(self.w, self.h))
             nd = self._next_direction(amp)
             d: Gesture = nd if nd is not None else self._widest()  # cornered
             amp = min(amp, self._room(d))

@@ -20,8 +20,9 @@ from fogpilot.synth.scene import Scene, SceneSpec
 _STREAM_CONDITIONS = ("clean", "still_distractors", "flicker", "white_balance", "clouds")
 
 
-def synthetic_stream(seed: int = 0, width: int = 640, height: int = 480,
-                     fps: float = 30.0) -> Iterator[tuple[np.ndarray, Gesture]]:
+def synthetic_stream(
+    seed: int = 0, width: int = 640, height: int = 480, fps: float = 30.0
+) -> Iterator[tuple[np.ndarray, Gesture]]:
     """Yield ``(frame, label)`` forever: BGR uint8 frames of ``height x width x 3``.
 
     Deterministic per ``(seed, width, height, fps)``. ``fps`` sets the motion per frame

@@ -63,17 +63,19 @@ def frame_payload(
     stamp_ns: int | None = None,
 ) -> bytes:
     """A Frame as raw msgpack, so a test can send what the schema would refuse to build."""
-    return msgpack.packb(
-        {
-            "v": 1,
-            "seq": seq,
-            "stamp_ns": time.time_ns() if stamp_ns is None else stamp_ns,
-            "cam": cam,
-            "width": width,
-            "height": height,
-            "encoding": encoding,
-            "data": data,
-        }
+    return bytes(
+        msgpack.packb(
+            {
+                "v": 1,
+                "seq": seq,
+                "stamp_ns": time.time_ns() if stamp_ns is None else stamp_ns,
+                "cam": cam,
+                "width": width,
+                "height": height,
+                "encoding": encoding,
+                "data": data,
+            }
+        )
     )
 
 

@@ -10,14 +10,30 @@ from pathlib import Path
 from fogpilot.schemas.messages import GESTURES
 
 
-def test_detect_writes_frame_raw_command_for_every_frame(held_out_clips: Path,
-                                                         tmp_path: Path) -> None:
+def test_detect_writes_frame_raw_command_for_every_frame(
+    held_out_clips: Path, tmp_path: Path
+) -> None:
     video = held_out_clips / "clip_000.mp4"
     out = tmp_path / "pred.csv"
     ann = tmp_path / "ann.mp4"
-    proc = subprocess.run([sys.executable, "-m", "fogpilot", "gesture", "detect", "--video",
-                           str(video), "--out", str(out), "--annotate", str(ann)],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fogpilot",
+            "gesture",
+            "detect",
+            "--video",
+            str(video),
+            "--out",
+            str(out),
+            "--annotate",
+            str(ann),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     with out.open() as fh:
         reader = csv.reader(fh)

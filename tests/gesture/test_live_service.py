@@ -41,8 +41,9 @@ def _changes(commands: list[GestureCommand]) -> list[str]:
 @pytest.mark.slow
 def test_strokes_of_a_clip_arrive_as_commands_in_order(harness: Harness, tmp_path: Path) -> None:
     video, labels = _clip(tmp_path)
-    harness.start("gesture", "gesture", "--cam", "cam0", "--uav", "cf1", "--preview",
-                  service="gesture")
+    harness.start(
+        "gesture", "gesture", "--cam", "cam0", "--uav", "cf1", "--preview", service="gesture"
+    )
     cmds, dets, prev = Collector(GestureCommand), Collector(Detection), Collector(Frame)
     harness.session.declare_subscriber("fogpilot/uav/cf1/gesture", cmds)
     harness.session.declare_subscriber("fogpilot/cam/cam0/detection", dets)
@@ -50,8 +51,9 @@ def test_strokes_of_a_clip_arrive_as_commands_in_order(harness: Harness, tmp_pat
     camera = harness.start("camera", "camera", "--source", f"file:{video}", "--cam", "cam0")
     assert camera.wait(30) == 0, camera.log_text()  # the file ends, the camera exits
     n = len(labels)
-    assert dets.wait_until(lambda d: any(x.frame_seq >= n - 1 for x in d), 10), \
+    assert dets.wait_until(lambda d: any(x.frame_seq >= n - 1 for x in d), 10), (
         f"last detection: {dets.messages()[-1:]}"
+    )
     detections = dets.messages()
     assert len({d.frame_seq for d in detections}) >= 0.9 * n  # one per frame, few dropped
     assert all(d.frame_stamp_ns > 0 and d.latency_ms < 500 for d in detections)
@@ -114,6 +116,7 @@ def test_bad_frames_are_rejected_and_a_burst_leaves_no_backlog(harness: Harness)
     handled = [d for d in dets.messages() if d.frame_seq in burst]
     assert len(handled) < len(burst)  # frames were overwritten, not queued
     assert all(d.latency_ms < 1000 for d in handled)
-    stats = wait_for_stats(harness.session, "gesture", "gesture",
-                           lambda s: s.dropped.get("frame", 0) > 0)
+    stats = wait_for_stats(
+        harness.session, "gesture", "gesture", lambda s: s.dropped.get("frame", 0) > 0
+    )
     assert stats.rejected.get("frame", 0) == 6

@@ -10,8 +10,7 @@ N, U, L = "none", "up", "left"
 
 
 def test_strokes_are_maximal_runs_of_one_label() -> None:
-    assert strokes([N, U, U, N, L, L, U, N]) == [Stroke(1, 2, U), Stroke(4, 5, L),
-                                                 Stroke(6, 6, U)]
+    assert strokes([N, U, U, N, L, L, U, N]) == [Stroke(1, 2, U), Stroke(4, 5, L), Stroke(6, 6, U)]
     assert strokes([N, N]) == []
 
 

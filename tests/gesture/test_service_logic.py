@@ -17,8 +17,15 @@ from fogpilot.synth.stream import synthetic_stream
 
 def _jpeg(img: np.ndarray, seq: int, width: int = 640, height: int = 480) -> Frame:
     data = cv2.imencode(".jpg", img)[1].tobytes()
-    return Frame(seq=seq, stamp_ns=seq * 33_333_333, cam="cam0", width=width, height=height,
-                 encoding="jpeg", data=data)
+    return Frame(
+        seq=seq,
+        stamp_ns=seq * 33_333_333,
+        cam="cam0",
+        width=width,
+        height=height,
+        encoding="jpeg",
+        data=data,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -28,8 +35,10 @@ def images() -> list[np.ndarray]:
 
 def test_good_frames_give_detections_and_a_first_command(images: list[np.ndarray]) -> None:
     logic = GestureLogic("cam0", "cf1", preview=True)
-    outs = [logic.handle(_jpeg(img, i + 1), (i + 1) * 33_333_333 + 5_000_000)
-            for i, img in enumerate(images)]
+    outs = [
+        logic.handle(_jpeg(img, i + 1), (i + 1) * 33_333_333 + 5_000_000)
+        for i, img in enumerate(images)
+    ]
     assert all(o is not None for o in outs)
     first = outs[0]
     assert first is not None and first.command is not None
@@ -43,11 +52,19 @@ def test_good_frames_give_detections_and_a_first_command(images: list[np.ndarray
 
 
 def test_bad_frames_are_rejected_counted_and_the_logic_keeps_going(
-        images: list[np.ndarray]) -> None:
+    images: list[np.ndarray],
+) -> None:
     logic = GestureLogic("cam0", "cf1")
     assert logic.handle(_jpeg(images[0], 1), 1) is not None
-    corrupt = Frame(seq=2, stamp_ns=2, cam="cam0", width=640, height=480, encoding="jpeg",
-                    data=b"\xff\xd8" + b"\x00garbage" * 20)
+    corrupt = Frame(
+        seq=2,
+        stamp_ns=2,
+        cam="cam0",
+        width=640,
+        height=480,
+        encoding="jpeg",
+        data=b"\xff\xd8" + b"\x00garbage" * 20,
+    )
     liar = _jpeg(images[1], 3).model_copy(update={"width": 320, "height": 240})
     small = _jpeg(cv2.resize(images[2], (320, 240)), 4, 320, 240)
     truncated = _jpeg(images[3], 5)
@@ -64,7 +81,14 @@ def test_zero_bytes_and_lying_raw_frames_never_reach_the_logic() -> None:
     with pytest.raises(ValidationError):
         Frame(seq=1, stamp_ns=1, cam="cam0", width=640, height=480, encoding="bgr8", data=b"")
     with pytest.raises(ValidationError):
-        Frame(seq=1, stamp_ns=1, cam="cam0", width=640, height=480, encoding="bgr8",
-              data=b"\x00" * 100)
+        Frame(
+            seq=1,
+            stamp_ns=1,
+            cam="cam0",
+            width=640,
+            height=480,
+            encoding="bgr8",
+            data=b"\x00" * 100,
+        )
     with pytest.raises(DecodeError):
         decode(b"", Frame)

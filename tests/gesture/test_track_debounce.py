@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 
 import numpy as np
 from hypothesis import given, settings
@@ -14,7 +15,7 @@ from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult
 
 
-def _labels(points: list[tuple[float, float]], area: float = 400.0) -> list[Gesture]:
+def _labels(points: Sequence[tuple[float, float]], area: float = 400.0) -> list[Gesture]:
     t = Track(points[0][0], points[0][1], area, TrackConfig())
     out: list[Gesture] = []
     for x, y in points[1:]:
@@ -24,16 +25,17 @@ def _labels(points: list[tuple[float, float]], area: float = 400.0) -> list[Gest
 
 
 def test_moving_hand_gives_its_direction_in_image_coordinates() -> None:
-    for (dx, dy), want in {(-4, 0): "left", (4, 0): "right", (0, -4): "up",
-                           (0, 4): "down"}.items():
+    for (dx, dy), want in {(-4, 0): "left", (4, 0): "right", (0, -4): "up", (0, 4): "down"}.items():
         pts = [(100 + dx * i, 100 + dy * i) for i in range(12)]
         assert set(_labels(pts)[4:]) == {want}
 
 
 def test_trembling_hand_is_none() -> None:
     rng = np.random.default_rng(1)
-    pts = [(100 + 0.6 * np.sin(i * 1.9) + rng.normal(0, 0.2), 100 + 0.6 * np.cos(i * 2.3))
-           for i in range(120)]
+    pts = [
+        (100 + 0.6 * np.sin(i * 1.9) + rng.normal(0, 0.2), 100 + 0.6 * np.cos(i * 2.3))
+        for i in range(120)
+    ]
     assert set(_labels(pts)) == {"none"}
 
 
@@ -42,8 +44,9 @@ def test_diagonal_motion_is_none_until_one_axis_dominates() -> None:
     assert set(_labels(pts)) == {"none"}
 
 
-def _run(deb: Debouncer | PaperDebouncer, raws: list[Gesture], fps: float = 30.0
-         ) -> list[tuple[int, Gesture, bool]]:
+def _run(
+    deb: Debouncer | PaperDebouncer, raws: list[Gesture], fps: float = 30.0
+) -> list[tuple[int, Gesture, bool]]:
     out = []
     for i, r in enumerate(raws):
         p = deb.update(FrameResult(raw=r), i / fps)
@@ -61,7 +64,7 @@ def test_a_command_change_needs_confirm_consecutive_raw_frames(raws: list[Gestur
     cfg = DebounceConfig()
     for i, g, hb in _run(Debouncer(cfg), raws):
         if g != "none" and not hb:
-            window = raws[i - cfg.confirm + 1:i + 1]
+            window = raws[i - cfg.confirm + 1 : i + 1]
             assert len(window) == cfg.confirm and set(window) == {g}
 
 
@@ -83,12 +86,18 @@ def test_heartbeat_repeats_the_current_value(raws: list[Gesture]) -> None:
 
 
 def test_one_stray_frame_neither_starts_nor_ends_a_command() -> None:
-    raws: list[Gesture] = ["none"] * 5 + ["up"] + ["none"] * 5 + ["left"] * 6 + ["none"] + \
-        ["left"] * 3
+    none: list[Gesture] = ["none"]
+    up: list[Gesture] = ["up"]
+    left: list[Gesture] = ["left"]
+    raws = none * 5 + up + none * 5 + left * 6 + none + left * 3
     pubs = [(i, g) for i, g, hb in _run(Debouncer(), raws) if not hb]
     assert pubs == [(0, "none"), (13, "left")]
 
 
 def test_paper_debouncer_publishes_the_mode_of_10_frames() -> None:
-    raws: list[Gesture] = ["up"] * 6 + ["none"] * 4 + ["left"] * 5 + ["right"] * 5
+    up: list[Gesture] = ["up"]
+    none: list[Gesture] = ["none"]
+    left: list[Gesture] = ["left"]
+    right: list[Gesture] = ["right"]
+    raws = up * 6 + none * 4 + left * 5 + right * 5
     assert _run(PaperDebouncer(), raws) == [(9, "up", False), (19, "none", False)]

@@ -40,8 +40,9 @@ def test_every_condition_renders_640x480_bgr(condition: str) -> None:
 
 def test_script_labels_follow_motion_in_image_coordinates() -> None:
     rng = np.random.default_rng(0)
-    states = list(itertools.islice(Script(rng, Motion(size=80.0, tremble=0.0), 640, 480, 30.0),
-                                   600))
+    states = list(
+        itertools.islice(Script(rng, Motion(size=80.0, tremble=0.0), 640, 480, 30.0), 600)
+    )
     seen = set()
     for prev, cur in itertools.pairwise(states):
         dx, dy = cur.x - prev.x, cur.y - prev.y

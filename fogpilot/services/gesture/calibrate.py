@@ -53,16 +53,18 @@ def _range_from(hsv: Image, mask: Image, base: GloveConfig) -> GloveConfig:
         raise ValueError("too few glove pixels to calibrate")
     lo, hi = np.percentile(hue, [2, 98])
     s_lo = float(np.percentile(sat, 5))
-    return GloveConfig(hue_lo=float(max(base.hue_lo - 6, lo - 4)),
-                       hue_hi=float(min(base.hue_hi + 6, hi + 4)),
-                       sat_min=float(np.clip(s_lo * 0.7, 25, base.sat_min)),
-                       val_min=base.val_min)
+    return GloveConfig(
+        hue_lo=float(max(base.hue_lo - 6, lo - 4)),
+        hue_hi=float(min(base.hue_hi + 6, hi + 4)),
+        sat_min=float(np.clip(s_lo * 0.7, 25, base.sat_min)),
+        val_min=base.val_min,
+    )
 
 
 def from_roi(frame: Image, roi: tuple[int, int, int, int]) -> GloveConfig:
     """Calibrate from the blue pixels of one region ``(x, y, w, h)`` px of ``frame``."""
     x, y, w, h = roi
-    patch = frame[y:y + h, x:x + w]
+    patch = frame[y : y + h, x : x + w]
     if patch.size == 0:
         raise ValueError(f"empty ROI {roi}")
     hsv = cv2.cvtColor(patch, cv2.COLOR_BGR2HSV)
@@ -88,13 +90,18 @@ def from_motion(frames: Iterator[Image], n_frames: int = 150) -> GloveConfig:
     hue_bins = np.nonzero(arr.sum(axis=1) > 0.05 * arr.sum(axis=1).max())[0]
     step = 180 / arr.shape[0]
     base = GloveConfig()
-    return GloveConfig(hue_lo=float(max(base.hue_lo - 6, hue_bins.min() * step - 4)),
-                       hue_hi=float(min(base.hue_hi + 6, (hue_bins.max() + 1) * step + 4)),
-                       sat_min=base.sat_min, val_min=base.val_min, learned=hist)
+    return GloveConfig(
+        hue_lo=float(max(base.hue_lo - 6, hue_bins.min() * step - 4)),
+        hue_hi=float(min(base.hue_hi + 6, (hue_bins.max() + 1) * step + 4)),
+        sat_min=base.sat_min,
+        val_min=base.val_min,
+        learned=hist,
+    )
 
 
-def calibrate(source: str, roi: tuple[int, int, int, int] | None, out: Path,
-              n_frames: int = 150) -> dict[str, Any]:
+def calibrate(
+    source: str, roi: tuple[int, int, int, int] | None, out: Path, n_frames: int = 150
+) -> dict[str, Any]:
     frames = frames_from(source)
     if roi is not None:
         first = next(frames, None)

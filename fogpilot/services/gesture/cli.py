@@ -36,8 +36,13 @@ from fogpilot.services.gesture.pipeline import MODES
 
 
 def _common(p: argparse.ArgumentParser, flag: str = "--mode") -> None:
-    p.add_argument(flag, dest="detector", choices=MODES, default="robust",
-                   help="detector mode (default robust)")
+    p.add_argument(
+        flag,
+        dest="detector",
+        choices=MODES,
+        default="robust",
+        help="detector mode (default robust)",
+    )
     p.add_argument("--glove", type=Path, help="glove colour config written by calibrate")
 
 
@@ -109,10 +114,15 @@ def run(args: argparse.Namespace) -> int:
     logic = GestureLogic(args.cam, args.uav, args.detector, glove, args.preview)
 
     def body(service: Service) -> None:
-        service.log.info("%s -> %s (%s mode)", service.keys.frame(args.cam),
-                         service.keys.gesture(args.uav), args.detector)
+        service.log.info(
+            "%s -> %s (%s mode)",
+            service.keys.frame(args.cam),
+            service.keys.gesture(args.uav),
+            args.detector,
+        )
         serve(service, logic)
 
     opts = bus_options(args)
-    return run_service("gesture", opts, body,
-                       instance=opts.instance or default_instance(args.cam, args.uav))
+    return run_service(
+        "gesture", opts, body, instance=opts.instance or default_instance(args.cam, args.uav)
+    )

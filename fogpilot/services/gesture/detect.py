@@ -48,8 +48,12 @@ def iter_video(path: Path) -> Iterator[tuple[int, cv2.typing.MatLike, float]]:
         cap.release()
 
 
-def detect_video(path: Path, mode: Mode = "robust", glove: GloveConfig | None = None,
-                 annotate_to: Path | None = None) -> list[Row]:
+def detect_video(
+    path: Path,
+    mode: Mode = "robust",
+    glove: GloveConfig | None = None,
+    annotate_to: Path | None = None,
+) -> list[Row]:
     """Run the pipeline causally over ``path``; optionally write an annotated video."""
     pipe = GesturePipeline(mode, glove)
     rows: list[Row] = []
@@ -58,13 +62,15 @@ def detect_video(path: Path, mode: Mode = "robust", glove: GloveConfig | None = 
         for i, frame, fps in iter_video(path):
             step = pipe.step(frame, i / fps)
             pub = step.publish
-            rows.append(Row(i, step.result.raw, pub.gesture if pub else "",
-                            pub.heartbeat if pub else False))
+            rows.append(
+                Row(i, step.result.raw, pub.gesture if pub else "", pub.heartbeat if pub else False)
+            )
             if annotate_to is not None:
                 if writer is None:
                     h, w = frame.shape[:2]
-                    writer = cv2.VideoWriter(str(annotate_to), cv2.VideoWriter.fourcc(*"mp4v"),
-                                             fps, (w, h))
+                    writer = cv2.VideoWriter(
+                        str(annotate_to), cv2.VideoWriter.fourcc(*"mp4v"), fps, (w, h)
+                    )
                 writer.write(annotate(frame, step.result, rows[-1].command))
     finally:
         if writer is not None:

@@ -10,9 +10,10 @@ back to the full frame):
 3. one track (alpha-beta, constant velocity). Its measurement is a mean shift of a
    hand-sized window over the mask, started at the prediction, so the arm, a fragment of
    noise or a blue object touching the glove pulls the centre only as far as it reaches
-   into that window. When much more mask surrounds the window than lies inside it (a
-   blue object merged with the glove) the frame is ``ambiguous``: the track holds its
-   position instead of following the merged mass, and reports no direction;
+   into that window. When the connected components under the window add up to much
+   more than the hand's own area (a blue object merged with the glove) the frame is
+   ``ambiguous``: the track holds its position instead of following the merged mass,
+   and reports no direction (emitting nothing beats emitting a wrong command);
 4. direction from the measured displacement over two frames relative to the hand size,
    with onset/release hysteresis (:mod:`.track`).
 """
@@ -68,8 +69,9 @@ def _window(mask: Image, cx: float, cy: float, half: float) -> _Window:
     m = cv2.moments(mask[y0:y1, x0:x1], binaryImage=True)
     if m["m00"] < 1:
         return _Window(cx, cy, 0.0, x0, y0, x1, y1)
-    return _Window(x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"], float(m["m00"]),
-                   x0, y0, x1, y1)
+    return _Window(
+        x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"], float(m["m00"]), x0, y0, x1, y1
+    )
 
 
 def mean_shift(mask: Image, cx: float, cy: float, half: float, iters: int = 4) -> _Window:
@@ -131,9 +133,20 @@ class RobustDetector:
     def _blobs(self, comps: _Components, shape: tuple[int, int]) -> list[_Blob]:
         lo = self.cfg.min_area_frac * shape[0] * shape[1]
         st, ce = comps.stats, comps.centroids
-        return [_Blob(i, float(ce[i, 0]), float(ce[i, 1]), float(st[i, 4]), int(st[i, 0]),
-                      int(st[i, 1]), int(st[i, 2]), int(st[i, 3]))
-                for i in range(1, len(st)) if st[i, 4] >= lo]
+        return [
+            _Blob(
+                i,
+                float(ce[i, 0]),
+                float(ce[i, 1]),
+                float(st[i, 4]),
+                int(st[i, 0]),
+                int(st[i, 1]),
+                int(st[i, 2]),
+                int(st[i, 3]),
+            )
+            for i in range(1, len(st))
+            if st[i, 4] >= lo
+        ]
 
     def _acquire_score(self, b: _Blob, shape: tuple[int, int], motion: Image | None) -> float:
         """How hand-like a blob is: hand-sized, not box-shaped, moving (0: never)."""
@@ -143,14 +156,15 @@ class RobustDetector:
         fill = b.area / max(b.w * b.h, 1)
         boxy = 1.0 if fill < 0.8 else max(0.0, 1.0 - (fill - 0.8) * 4.0)  # books, flags
         border = 0.5 if (b.x0 == 0 or b.y0 == 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh) else 1.0
-        roi = motion[b.y0:b.y0 + b.h, b.x0:b.x0 + b.w]
+        roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
         moving = float(np.count_nonzero(roi)) / max(b.area, 1.0)
         if moving < 0.08:  # never acquire something that does not move at all
             return 0.0
         return float(boxy * border * (0.05 + min(moving, 1.0)) * np.sqrt(b.area))
 
-    def _challenged(self, blobs: list[_Blob], t: Track, shape: tuple[int, int],
-                    motion: Image | None) -> bool:
+    def _challenged(
+        self, blobs: list[_Blob], t: Track, shape: tuple[int, int], motion: Image | None
+    ) -> bool:
         """True when a still track should give way to another, moving hand-sized blob.
 
         A still blue book acquired while the hand rested would otherwise hold the track
@@ -165,7 +179,7 @@ class RobustDetector:
             inside = abs(b.x - t.x) < t.size and abs(b.y - t.y) < t.size
             if inside or not 0.3 < b.area / t.area < 3.0:
                 continue
-            roi = motion[b.y0:b.y0 + b.h, b.x0:b.x0 + b.w]
+            roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
                 best = max(best, self._acquire_score(b, shape, motion))
         t.challenger = t.challenger + 1 if best > 0 else 0
@@ -176,8 +190,9 @@ class RobustDetector:
         prev, self.prev_grey = self.prev_grey, grey
         if prev is None or prev.shape != grey.shape:
             return None
-        _, moving = cv2.threshold(cv2.absdiff(grey, prev), self.cfg.motion_thr, 255,
-                                  cv2.THRESH_BINARY)
+        _, moving = cv2.threshold(
+            cv2.absdiff(grey, prev), self.cfg.motion_thr, 255, cv2.THRESH_BINARY
+        )
         return moving
 
     def _follow(self, mask: Image, comps: _Components, t: Track) -> tuple[_Window | None, bool]:
@@ -193,7 +208,7 @@ class RobustDetector:
         if win.area < self.cfg.min_fill * t.area:
             t.coast()
             return None, False
-        ids = np.unique(comps.labels[win.y0:win.y1, win.x0:win.x1])
+        ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         area = float(comps.stats[ids[ids > 0], cv2.CC_STAT_AREA].sum())
         if area > self.cfg.grow * t.area:
             t.hold()  # a blue object touches the glove: do not follow the merged mass
@@ -237,8 +252,18 @@ class RobustDetector:
         raw = "none" if ambiguous else t.classify(allow_onset=True)
         roi = (slice(win.y0, win.y1), slice(win.x0, win.x1))
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
-            self.seg.colour.learn(np.ascontiguousarray(seg.hsv[roi]),
-                                  np.ascontiguousarray(seg.mask[roi]))
+            self.seg.colour.learn(
+                np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(seg.mask[roi])
+            )
         score = float(np.clip(cv2.mean(seg.like[roi])[0] / 200.0 + 0.3, 0.0, 1.0))
-        return FrameResult(True, t.x * scale, t.y * scale, t.area * scale * scale, raw,
-                           score * (0.5 if ambiguous else 1.0), ambiguous, seg.mask, scale)
+        return FrameResult(
+            True,
+            t.x * scale,
+            t.y * scale,
+            t.area * scale * scale,
+            raw,
+            score * (0.5 if ambiguous else 1.0),
+            ambiguous,
+            seg.mask,
+            scale,
+        )

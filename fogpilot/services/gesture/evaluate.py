@@ -62,12 +62,16 @@ def _conditions(folder: Path) -> dict[str, str]:
 
 
 def clips_in(folder: Path) -> list[Path]:
-    return sorted(p for p in folder.iterdir()
-                  if p.suffix.lower() in VIDEO_EXT and p.with_suffix(".csv").exists())
+    return sorted(
+        p
+        for p in folder.iterdir()
+        if p.suffix.lower() in VIDEO_EXT and p.with_suffix(".csv").exists()
+    )
 
 
-def evaluate(folder: Path, mode: Mode = "robust", glove: GloveConfig | None = None,
-             progress: bool = True) -> dict[str, Any]:
+def evaluate(
+    folder: Path, mode: Mode = "robust", glove: GloveConfig | None = None, progress: bool = True
+) -> dict[str, Any]:
     """Run and score every labelled clip in ``folder``; returns the JSON report."""
     conds = _conditions(folder)
     pooled, stretch = Score(), Score()
@@ -82,8 +86,13 @@ def evaluate(folder: Path, mode: Mode = "robust", glove: GloveConfig | None = No
         summary = sc.summary()
         summary.pop("confusion")
         clips.append({"clip": video.stem, "condition": cond, **summary})
-    return {"mode": mode, "dir": str(folder), "clips": clips,
-            "pooled": pooled.summary(), "stretch": stretch.summary()}
+    return {
+        "mode": mode,
+        "dir": str(folder),
+        "clips": clips,
+        "pooled": pooled.summary(),
+        "stretch": stretch.summary(),
+    }
 
 
 def _pct(v: float | None) -> str:
@@ -92,22 +101,29 @@ def _pct(v: float | None) -> str:
 
 def _line(name: str, cond: str, s: dict[str, Any]) -> str:
     lat = s["latency_median_ms"]
-    return (f"{name:<12} {cond:<20} {_pct(s['raw_accuracy'])} {_pct(s['command_accuracy'])}"
-            f" {s['false_commands']:5d} {_pct(s['stroke_recall'])} "
-            f"{'   -' if lat is None else f'{lat:5.0f}'}")
+    return (
+        f"{name:<12} {cond:<20} {_pct(s['raw_accuracy'])} {_pct(s['command_accuracy'])}"
+        f" {s['false_commands']:5d} {_pct(s['stroke_recall'])} "
+        f"{'   -' if lat is None else f'{lat:5.0f}'}"
+    )
 
 
 def format_report(rep: dict[str, Any]) -> str:
-    head = (f"{'clip':<12} {'condition':<20} {'raw%':>6} {'cmd%':>6} {'false':>5} "
-            f"{'recall%':>6} {'lat ms':>6}")
+    head = (
+        f"{'clip':<12} {'condition':<20} {'raw%':>6} {'cmd%':>6} {'false':>5} "
+        f"{'recall%':>6} {'lat ms':>6}"
+    )
     lines = [f"mode: {rep['mode']}", head, "-" * len(head)]
     lines += [_line(c["clip"], c["condition"], c) for c in rep["clips"]]
     lines += ["-" * len(head), _line("POOLED", "(all but stretch)", rep["pooled"])]
     if rep["stretch"]["frames"]:
         lines.append(_line("STRETCH", "(sky)", rep["stretch"]))
     conf = rep["pooled"]["confusion"]["rows_label_cols_raw"]
-    lines += ["", "confusion (rows: label, cols: raw), pooled:",
-              "        " + " ".join(f"{g:>7}" for g in GESTURES)]
+    lines += [
+        "",
+        "confusion (rows: label, cols: raw), pooled:",
+        "        " + " ".join(f"{g:>7}" for g in GESTURES),
+    ]
     lines += [f"{a:<7} " + " ".join(f"{conf[a][b]:7d}" for b in GESTURES) for a in GESTURES]
     return "\n".join(lines) + "\n"
 

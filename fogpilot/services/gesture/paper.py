@@ -42,11 +42,12 @@ class PaperConfig:
     thetas: tuple[float, ...] = (0.0, 45.0, 90.0, 135.0)  # deg
 
 
-def half_disc_kernels(radius: int, theta_deg: float) -> tuple[NDArray[np.float32],
-                                                              NDArray[np.float32]]:
+def half_disc_kernels(
+    radius: int, theta_deg: float
+) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """Normalised kernels of the two half-discs split by a line at ``theta_deg``."""
     r = radius
-    yy, xx = np.mgrid[-r:r + 1, -r:r + 1].astype(np.float32)
+    yy, xx = np.mgrid[-r : r + 1, -r : r + 1].astype(np.float32)
     disc = (xx**2 + yy**2) <= r * r
     th = np.deg2rad(theta_deg)
     side = xx * np.sin(th) - yy * np.cos(th)  # signed distance to the splitting line
@@ -58,8 +59,7 @@ def half_disc_kernels(radius: int, theta_deg: float) -> tuple[NDArray[np.float32
 def chi2_binary(p: Image, q: Image) -> Image:
     """Eq. 10 for two-bin histograms (fraction of 1s ``p`` and ``q`` in the half-discs)."""
     d2 = (p - q) ** 2
-    out: Image = (0.5 * (d2 / (p + q + _EPS) + d2 / ((1 - p) + (1 - q) + _EPS))).astype(
-        np.float32)
+    out: Image = (0.5 * (d2 / (p + q + _EPS) + d2 / ((1 - p) + (1 - q) + _EPS))).astype(np.float32)
     return out
 
 
@@ -113,8 +113,12 @@ class PaperDetector:
     def process(self, frame: Image) -> FrameResult:
         binary = self.binary(frame)
         s = self.cfg.response_scale
-        small = cv2.resize(binary, (frame.shape[1] // s, frame.shape[0] // s),
-                           interpolation=cv2.INTER_AREA).astype(np.float32) / 255.0
+        small = (
+            cv2.resize(
+                binary, (frame.shape[1] // s, frame.shape[0] // s), interpolation=cv2.INTER_AREA
+            ).astype(np.float32)
+            / 255.0
+        )
         g = oriented_gradient(small, self.cfg.radius, self.cfg.thetas)
         m = cv2.moments(g)
         if m["m00"] < 1.0:  # no blue edge at all

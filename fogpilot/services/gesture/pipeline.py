@@ -28,8 +28,12 @@ class Step:
 class GesturePipeline:
     """``step(frame, t_s)`` per frame; ``t_s`` is the capture time in s (any origin)."""
 
-    def __init__(self, mode: Mode = "robust", glove: GloveConfig | None = None,
-                 debounce: DebounceConfig | None = None) -> None:
+    def __init__(
+        self,
+        mode: Mode = "robust",
+        glove: GloveConfig | None = None,
+        debounce: DebounceConfig | None = None,
+    ) -> None:
         self.mode = mode
         self.detector: Detector
         self.debouncer: DebouncerProto

@@ -57,11 +57,11 @@ class Score:
     recalled: int = 0
     latencies_ms: list[float] = field(default_factory=list)
     confusion: dict[str, dict[str, int]] = field(
-        default_factory=lambda: {a: dict.fromkeys(GESTURES, 0) for a in GESTURES})
+        default_factory=lambda: {a: dict.fromkeys(GESTURES, 0) for a in GESTURES}
+    )
 
     def add(self, other: Score) -> None:
-        for name in ("frames", "raw_correct", "emissions", "false_commands", "strokes",
-                     "recalled"):
+        for name in ("frames", "raw_correct", "emissions", "false_commands", "strokes", "recalled"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         self.latencies_ms += other.latencies_ms
         for a in GESTURES:
@@ -80,13 +80,19 @@ class Score:
             "strokes": self.strokes,
             "stroke_recall": self.recalled / self.strokes if self.strokes else 1.0,
             "latency_median_ms": statistics.median(self.latencies_ms)
-            if self.latencies_ms else None,
+            if self.latencies_ms
+            else None,
             "confusion": {"rows_label_cols_raw": asdict(self)["confusion"]},
         }
 
 
-def score_clip(labels: Sequence[str], raw: Sequence[str], command: Sequence[str],
-               fps: float = 30.0, grace_s: float = GRACE_S) -> Score:
+def score_clip(
+    labels: Sequence[str],
+    raw: Sequence[str],
+    command: Sequence[str],
+    fps: float = 30.0,
+    grace_s: float = GRACE_S,
+) -> Score:
     """Score one clip; the three sequences are aligned by frame (shorter ones padded)."""
     n = len(labels)
     raw = list(raw[:n]) + ["none"] * max(0, n - len(raw))

@@ -91,32 +91,53 @@ class GestureLogic:
         self.seq_det += 1
         h, w = img.shape[:2]
         det = Detection(
-            seq=self.seq_det, stamp_ns=now_ns, cam=self.cam, frame_seq=frame.seq,
-            frame_stamp_ns=frame.stamp_ns, found=r.found,
+            seq=self.seq_det,
+            stamp_ns=now_ns,
+            cam=self.cam,
+            frame_seq=frame.seq,
+            frame_stamp_ns=frame.stamp_ns,
+            found=r.found,
             x=float(np.clip(r.x, -1.0, w)) if r.found else -1.0,
             y=float(np.clip(r.y, -1.0, h)) if r.found else -1.0,
-            area=max(r.area, 0.0), raw=r.raw, score=float(np.clip(r.score, 0.0, 1.0)),
-            latency_ms=float(np.clip((now_ns - frame.stamp_ns) / 1e6, 0.0, 1e6)))
+            area=max(r.area, 0.0),
+            raw=r.raw,
+            score=float(np.clip(r.score, 0.0, 1.0)),
+            latency_ms=float(np.clip((now_ns - frame.stamp_ns) / 1e6, 0.0, 1e6)),
+        )
         out = Outputs(det)
         if step.publish is not None:
             self.seq_cmd += 1
             out.command = GestureCommand(
-                seq=self.seq_cmd, stamp_ns=now_ns, uav=self.uav, cam=self.cam,
-                gesture=step.publish.gesture, confidence=step.publish.confidence,
-                origin_stamp_ns=frame.stamp_ns, heartbeat=step.publish.heartbeat)
+                seq=self.seq_cmd,
+                stamp_ns=now_ns,
+                uav=self.uav,
+                cam=self.cam,
+                gesture=step.publish.gesture,
+                confidence=step.publish.confidence,
+                origin_stamp_ns=frame.stamp_ns,
+                heartbeat=step.publish.heartbeat,
+            )
             self.last_command = step.publish.gesture
-        if self.preview and (self.last_preview_ns is None
-                             or now_ns - self.last_preview_ns >= 1e9 / PREVIEW_MAX_HZ):
+        if self.preview and (
+            self.last_preview_ns is None or now_ns - self.last_preview_ns >= 1e9 / PREVIEW_MAX_HZ
+        ):
             self.last_preview_ns = now_ns
             out.preview = self._preview(img, step.result, frame)
         return out
 
     def _preview(self, img: Image, result: FrameResult, frame: Frame) -> Frame | None:
-        ok, buf = cv2.imencode(".jpg", annotate(img, result, self.last_command),
-                               [cv2.IMWRITE_JPEG_QUALITY, 70])
+        ok, buf = cv2.imencode(
+            ".jpg", annotate(img, result, self.last_command), [cv2.IMWRITE_JPEG_QUALITY, 70]
+        )
         if not ok:
             return None
         self.seq_prev += 1
-        return Frame(seq=self.seq_prev, stamp_ns=frame.stamp_ns, cam=self.cam,
-                     width=img.shape[1], height=img.shape[0], encoding="jpeg",
-                     data=buf.tobytes())
+        return Frame(
+            seq=self.seq_prev,
+            stamp_ns=frame.stamp_ns,
+            cam=self.cam,
+            width=img.shape[1],
+            height=img.shape[0],
+            encoding="jpeg",
+            data=buf.tobytes(),
+        )
