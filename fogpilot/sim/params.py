@@ -37,6 +37,11 @@ class CrazyflieParams:
     rotor_drag_xy: float = 9.2e-7  # N / (rad/s * m/s)
     rotor_drag_z: float = 9.2e-7  # N / (rad/s * m/s)
     rotor_plane_height_m: float = 0.017  # above the body origin
+    # Floor contact (fogpilot.sim.contact): feet under the motors a few mm below the frame
+    # centre, motor tops above it; plastic on a hard floor.
+    foot_depth_m: float = 0.010
+    top_height_m: float = 0.020
+    floor_friction: float = 0.5
     battery_capacity_mah: float = 250.0
     battery_resistance_ohm: float = 0.12
     battery_full_v: float = 4.15

@@ -39,7 +39,7 @@ class ParamVariable:
 def log_variables(v: VirtualCrazyflie) -> dict[str, LogVariable]:
     """Every log variable of ``v`` by full name."""
     fw, phys = v.firmware, v.physics
-    est, ctl, imu, st = fw.estimate, fw.control, fw, phys.state
+    est, ctl, imu = fw.estimate, fw.control, fw
 
     def f(get: Getter) -> LogVariable:
         return LogVariable("float", get)
@@ -89,7 +89,9 @@ def log_variables(v: VirtualCrazyflie) -> dict[str, LogVariable]:
             "controller.rollRate": f(lambda: fw.attitude.rate_roll_desired),
             "controller.pitchRate": f(lambda: fw.attitude.rate_pitch_desired),
             "controller.yawRate": f(lambda: fw.attitude.rate_yaw_desired),
-            "range.zrange": LogVariable("uint16_t", lambda: max(0.0, st.z) * 1000.0),
+            "range.zrange": LogVariable(
+                "uint16_t", lambda: max(0.0, phys.deck_height_m()) * 1000.0
+            ),
             "supervisor.info": LogVariable("uint16_t", lambda: float(fw.supervisor_bits(v.flying))),
         }
     )

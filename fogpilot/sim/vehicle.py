@@ -145,7 +145,9 @@ class VirtualCrazyflie:
             self.imu.drift(_DRIFT_EVERY * TICK_S)
         g, e = self._rng.gauss, self.firmware.estimate
         pn, vn = self._pos_noise, self._vel_noise
-        e.x, e.y, e.z = s.x + pn * g(0.0, 1.0), s.y + pn * g(0.0, 1.0), s.z + pn * g(0.0, 1.0)
+        # Height as a flow deck measures it: from the frame's underside (0 on the floor).
+        deck_z = self.physics.deck_height_m()
+        e.x, e.y, e.z = s.x + pn * g(0.0, 1.0), s.y + pn * g(0.0, 1.0), deck_z + pn * g(0.0, 1.0)
         e.vx = s.vx + vn * g(0.0, 1.0)
         e.vy = s.vy + vn * g(0.0, 1.0)
         e.vz = s.vz + vn * g(0.0, 1.0)

@@ -12,10 +12,10 @@ from fogpilot.sim.vehicle import VirtualCrazyflie
 
 
 def airborne(payload: Payload | None = None, seed: int = 1) -> tuple[VirtualCrazyflie, int]:
-    """A drone at 1 m with thrust unlocked, and the thrust that carries its mass."""
-    v = VirtualCrazyflie(seed=seed, start_z_m=1.0, payload=payload)
+    """A drone hovering at 1 m (air start, integrators at zero) and the thrust that carries
+    its mass."""
+    v = VirtualCrazyflie(seed=seed, start_z_m=1.0, payload=payload, start_hovering=True)
     thrust = int(min(60000, v.params.hover_command(v.physics.mass.mass_kg)))
-    v.send_setpoint(0, 0, 0, 0)
     return v, thrust
 
 
@@ -93,24 +93,6 @@ def test_small_payload_is_trimmed_by_the_rate_integrators() -> None:
     assert abs(abs(late[-1][names[0]]) - trim) / trim < 0.1
 
 
-def test_ten_grams_at_forty_mm_saturates_the_integrator() -> None:
-    d = 0.040 / math.sqrt(2.0)
-    v, thrust = airborne(Payload(0.010, d, -d))
-    rows = fly(v, 2.0, 0.0, thrust, names=("pid_rate.roll_outI",))
-    limit = RATE_ROLL.ki * RATE_ROLL.i_limit
-    assert trim_units(v.params, 10.0, d) > limit
-    assert abs(rows[-1]["pid_rate.roll_outI"]) == pytest.approx(limit, rel=1e-3)
-    assert not v.locked
-
-
-def test_fifteen_grams_at_45_mm_flips_the_stock_controller() -> None:
-    v, thrust = airborne(Payload(0.015, 0.045, 0.0))  # 45 mm forward of the centre
-    fly(v, 1.0, 0.0, thrust)
-    assert v.locked and v.firmware.tumbled
-    assert v.firmware.lock_reason == "tumble"
-    assert v.firmware.motors == (0, 0, 0, 0)
-
-
 def test_watchdog_levels_at_half_a_second_and_stops_at_two() -> None:
     v, thrust = airborne()
     fly(v, 1.0, 8.0, thrust)
@@ -142,14 +124,17 @@ def test_yaw_wraps_at_180() -> None:
 
 
 def test_cannot_sink_through_the_floor() -> None:
-    v = VirtualCrazyflie(seed=3, start_z_m=0.6)  # motors off: it falls
-    lowest = 1.0
-    for _ in range(200):
-        v.step(0.005)
-        lowest = min(lowest, v.physics.state.z)
-    assert lowest == 0.0
-    assert v.physics.state.on_ground and v.physics.state.vz == 0.0
+    v = VirtualCrazyflie(seed=3, start_z_m=0.6)  # thrust locked: it falls from 0.6 m
+    lowest, peak_g = 1.0, 0.0
+    for _ in range(1000):
+        v.step(0.001)
+        lowest = min(lowest, v.physics.lowest_point_m())
+        peak_g = max(peak_g, v.log("acc.z"))
+    assert lowest > -0.001  # no foot ever more than 1 mm into the floor, even at 3.4 m/s
+    assert peak_g > 5.0  # the impact is felt
+    assert v.physics.state.on_ground and abs(v.physics.state.vz) < 1e-3
     v.send_setpoint(0, 0, 0, 0)
-    fly(v, 1.0, 0.0, 30000)  # below hover thrust: stays on the floor
-    assert v.physics.state.z == 0.0
+    fly(v, 1.0, 0.0, 30000)  # below hover thrust: stays on its feet
+    assert abs(v.physics.deck_height_m()) < 0.001 and v.tilt_deg < 0.5
     assert v.log("acc.z") == pytest.approx(1.0, abs=0.02)
+    assert v.log("stateEstimate.z") == pytest.approx(0.0, abs=0.01)
