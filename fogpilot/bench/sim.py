@@ -1,7 +1,8 @@
 """Benchmark the virtual Crazyflie; writes JSON.
 
 1. physics + firmware at the 1 kHz tick, in-process, one core: simulated seconds per CPU
-   second (target >= 20x real time), calm air and with wind + gusts + payload.
+   second (target >= 20x real time): take-off and hover in calm air and with wind + gusts
+   + payload, and the floor contact's worst case (standing on four feet, rotors spinning).
 2. the UDP server as a separate process, against a real cflib client streaming two log
    blocks at 100 Hz while it sends setpoints at 100 Hz: the server's CPU (utime + stime from
    /proc) as a fraction of one core (target < 10 %), and the rates actually seen.
@@ -22,6 +23,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 from fogpilot.sim.params import Payload
@@ -50,17 +52,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def bench_physics(seconds: float, windy: bool) -> dict[str, Any]:
-    """Hover via hover setpoints at 100 Hz (as a Monte-Carlo loop would drive it)."""
+    """Take-off and hover via hover setpoints at 100 Hz (as a Monte-Carlo loop drives it)."""
     wind = WindConfig(mean_ms=1.5, sigma_ms=0.5, random_gusts=True) if windy else None
     payload = Payload(0.005, 0.02, -0.02) if windy else None
     v = VirtualCrazyflie(seed=1, wind=wind, payload=payload)
+    name = "wind 1.5 m/s sigma 0.5, gusts, 5 g payload" if windy else "calm"
+    return _timed(v, seconds, name, lambda: v.send_hover_setpoint(0.0, 0.0, 0.0, 0.5))
+
+
+def bench_ground(seconds: float) -> dict[str, Any]:
+    """Worst case for the floor contact: standing on four feet with the rotors at half the
+    hover thrust (every step solves four contacts; a drone at rest with the rotors stopped
+    skips the solver)."""
+    v = VirtualCrazyflie(seed=1)
+    v.send_setpoint(0.0, 0.0, 0.0, 0)
+    thrust = int(v.params.hover_command() / 2)
+    return _timed(
+        v, seconds, "on the floor, rotors at half hover thrust",
+        lambda: v.send_setpoint(0.0, 0.0, 0.0, thrust),
+    )  # fmt: skip
+
+
+def _timed(
+    v: VirtualCrazyflie, seconds: float, name: str, send: Callable[[], None]
+) -> dict[str, Any]:
     cpu0, wall0 = time.process_time(), time.perf_counter()
     while v.time_s < seconds:
-        v.send_hover_setpoint(0.0, 0.0, 0.0, 0.5)
+        send()
         v.step(0.01)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     return {
-        "scenario": "wind 1.5 m/s sigma 0.5, gusts, 5 g payload" if windy else "calm",
+        "scenario": name,
         "simulated_s": round(v.time_s, 3),
         "cpu_s": round(cpu, 3),
         "wall_s": round(wall, 3),
@@ -179,14 +201,16 @@ def bench_server(seconds: float) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     calm = bench_physics(args.physics_seconds, windy=False)
     windy = bench_physics(args.physics_seconds, windy=True)
+    ground = bench_ground(min(args.physics_seconds, 10.0))
+    runs = (calm, windy, ground)
     result: dict[str, Any] = {
         "physics": {
             "tick_hz": 1000,
             "calm": calm,
             "windy": windy,
+            "ground_contact": ground,
             "target_realtime_factor": PHYSICS_TARGET_X,
-            "meets_target": min(calm["realtime_factor_cpu"], windy["realtime_factor_cpu"])
-            >= PHYSICS_TARGET_X,
+            "meets_target": min(r["realtime_factor_cpu"] for r in runs) >= PHYSICS_TARGET_X,
         },
         "python": sys.version.split()[0],
     }
