@@ -15,7 +15,9 @@ written against cflib drives the model unchanged:
 
 Log values (``log(name)``) use the firmware's names and units; ``stabilizer.pitch`` is in
 the firmware's legacy convention (nose up positive), so a steady ``send_setpoint`` pitch of
-+5 shows as ``stabilizer.pitch`` of -5. ``fogsim.*`` are ground-truth extras.
++5 shows as ``stabilizer.pitch`` of -5. ``stateEstimate.z`` is the flow deck's height of the
+frame's underside (0 standing on the floor); ``fogsim.*`` are ground-truth extras
+(``fogsim.z`` is the centre of mass).
 """
 
 from __future__ import annotations
