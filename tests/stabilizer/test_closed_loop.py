@@ -33,19 +33,25 @@ def test_hover_altitude_and_heading_steps() -> None:
     assert run.samples[-1].z < 0.1  # landed
 
 
-def test_heavy_onaxis_payload_trim_relieves_the_saturated_integrator() -> None:
-    """5 g at 45 mm: the stock rate integral saturates; trim raises ki and it does not."""
-    payload = Payload.from_grams_mm(5.0, 45.0 * math.cos(-0.3), 45.0 * math.sin(-0.3))
+@pytest.mark.slow
+def test_heavy_forward_payload_trim_adds_rate_authority() -> None:
+    """8 g at 45 mm forward (busiest motor ~94 %): both onboard integrals run out, trim
+    ramps pitch ki up (small steps) and the rate integral spends less time clamped; at
+    5 g at 30 mm (onboard copes) trim changes nothing: same trace as off."""
+    heavy = Payload.from_grams_mm(8.0, 45.0, 0.0)
+    light = Payload.from_grams_mm(5.0, 30.0 * math.cos(-0.8), 30.0 * math.sin(-0.8))
     result = {}
-    for mode in ("off", "trim"):
-        run = simulate(
-            Scenario(StabilizerConfig(correction=mode), SCRIPT[:2], 6.0, payload=payload, seed=4)
-        )
-        result[mode] = (metrics(run), run.params)
-    assert not result["off"][0]["flipped"] and not result["trim"][0]["flipped"]
-    assert result["off"][1] == []
-    assert any(name.startswith("pid_rate.") for _, name, _ in result["trim"][1])
-    assert result["trim"][0]["saturation_s"] < result["off"][0]["saturation_s"]
+    for name, payload in (("heavy", heavy), ("light", light)):
+        for mode in ("off", "trim"):
+            config = StabilizerConfig(correction=mode)
+            run = simulate(Scenario(config, SCRIPT, 12.5, payload=payload, seed=3))
+            result[name, mode] = (metrics(run), run.params)
+    assert not any(m["flipped"] for m, _ in result.values())
+    assert result["heavy", "off"][1] == []
+    raises = [v for _, n, v in result["heavy", "trim"][1] if n == "pid_rate.pitch_ki"]
+    assert raises and raises[0] <= 530.0 and max(raises) > 600.0
+    assert result["heavy", "trim"][0]["saturation_s"] < result["heavy", "off"][0]["saturation_s"]
+    assert result["light", "trim"] == result["light", "off"]
 
 
 def test_feasibility_by_statics() -> None:

@@ -9,9 +9,9 @@ from filterpy.kalman import KalmanFilter
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fogpilot.schemas import Control, GestureCommand, Telemetry
+from fogpilot.schemas import Control, GestureCommand, ParamResult, Telemetry
 from fogpilot.services.stabilizer.config import RATE_I_LIMIT, StabilizerConfig
-from fogpilot.services.stabilizer.correction import paper_delta
+from fogpilot.services.stabilizer.correction import ParamRequest, TrimCorrection, paper_delta
 from fogpilot.services.stabilizer.envelope import Envelope
 from fogpilot.services.stabilizer.filters import AttitudeAxisFilter, unwrap_near, wrap_deg
 from fogpilot.services.stabilizer.flight import Command
@@ -173,24 +173,98 @@ def test_tilt_beyond_60_deg_stops() -> None:
     assert "tilt" in s.flight.reason
 
 
-def test_trim_raises_ki_near_the_limit_and_restores_on_landing() -> None:
+def _saturated(
+    s: Stabilizer, t: float, steps: int, seq0: int, refuse: bool = False
+) -> list[ParamRequest]:
+    """Feed telemetry with both onboard roll integrals near their limits; the requests
+    (each refused by the "radio" at once when ``refuse``)."""
+    near = 0.9 * 500.0 * RATE_I_LIMIT
+    params: list[ParamRequest] = []
+    for k in range(1, steps):
+        tk = t + 0.01 * k
+        s.on_telemetry(
+            tel(seq0 + k, tk, z=0.5, roll=-2.0, rate_roll_outi=near, att_roll_outi=55.0), tk
+        )
+        if k % 2 == 0:
+            out = s.tick(tk).params
+            params += out
+            for p in out if refuse else []:
+                s.on_param_result(_result(p.name, p.value, ok=False))
+    return params
+
+
+def test_trim_ramps_ki_smoothly_when_onboard_runs_out_and_restores_on_landing() -> None:
+    s, t = flying()
+    params = _saturated(s, t, 100, 6000)
+    raised = [p.value for p in params if p.name == "pid_rate.roll_ki"]
+    assert raised and 500.0 < raised[0] <= 530.0  # a small first increment, not a step
+    assert all(
+        b > a and b - a <= 0.2 * 150.0 + 0.1 for a, b in zip(raised, raised[1:], strict=False)
+    )
+    assert raised[-1] <= 1200.0
+    assert not [p for p in params if p.name == "pid_rate.pitch_ki"]
+    s.on_control(ctl("stop", 2), t + 1.0)
+    restored = s.tick(t + 1.02).params
+    assert any(p.name == "pid_rate.roll_ki" and p.value == 500.0 for p in restored)
+
+
+def test_trim_leaves_ki_alone_while_the_attitude_integral_has_room() -> None:
     s, t = flying()
     near = 0.9 * 500.0 * RATE_I_LIMIT
     params = []
     for k in range(1, 100):
         tk = t + 0.01 * k
-        s.on_telemetry(
-            tel(6000 + k, tk, z=0.5, roll=-2.0, rate_roll_outi=near, rate_pitch_outi=0.0), tk
+        s.on_telemetry(tel(6000 + k, tk, z=0.5, rate_roll_outi=near, att_roll_outi=10.0), tk)
+        params += s.tick(tk).params if k % 2 == 0 else []
+    assert params == [] and s.correction.trim == (0.0, 0.0)
+
+
+def _result(name: str, requested: float, ok: bool) -> ParamResult:
+    return ParamResult(
+        uav=UAV,
+        seq=1,
+        stamp_ns=1,
+        name=name,
+        requested=requested,
+        ok=ok,
+        applied=requested if ok else None,
+        error="" if ok else "refused",
+    )
+
+
+def test_refused_gain_reverts_retries_then_gives_up() -> None:
+    s, t = flying()
+    correction = s.correction
+    assert isinstance(correction, TrimCorrection)
+    axis = correction.gains.axes["roll"]
+    params = _saturated(s, t, 30, 6000)
+    first = next(p for p in params if p.name == "pid_rate.roll_ki")
+    s.on_param_result(_result(first.name, first.value, ok=False))
+    assert axis.ki == 500.0  # the drone still runs the stock gain
+    params = _saturated(s, t + 0.3, 200, 7000, refuse=True)
+    retries = [p for p in params if p.name == "pid_rate.roll_ki"]
+    assert len(retries) == 2  # two retries, then no more writes
+    assert axis.given_up and axis.ki == 500.0
+
+
+def test_confirmed_gain_is_what_the_drone_echoed() -> None:
+    s, t = flying()
+    correction = s.correction
+    assert isinstance(correction, TrimCorrection)
+    params = _saturated(s, t, 30, 6000)
+    first = next(p for p in params if p.name == "pid_rate.roll_ki")
+    s.on_param_result(
+        ParamResult(
+            uav=UAV,
+            seq=1,
+            stamp_ns=1,
+            name=first.name,
+            requested=first.value,
+            ok=True,
+            applied=first.value - 1.0,
         )
-        if k % 2 == 0:
-            params += s.tick(tk).params
-    raised = [p for p in params if p.name == "pid_rate.roll_ki"]
-    assert raised and 500.0 < raised[0].value <= 1200.0
-    assert not [p for p in params if p.name == "pid_rate.pitch_ki"]
-    assert s.correction.trim[0] > 0.0  # onboard at its limit and still short: trim
-    s.on_control(ctl("stop", 2), t + 1.0)
-    restored = s.tick(t + 1.02).params
-    assert any(p.name == "pid_rate.roll_ki" and p.value == 500.0 for p in restored)
+    )
+    assert correction.gains.axes["roll"].confirmed == first.value - 1.0
 
 
 def test_off_mode_passes_the_flight_command_through() -> None:

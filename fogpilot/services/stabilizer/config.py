@@ -36,7 +36,7 @@ class FlightConfig:
     yaw_target_rate_dps: float = 90.0  # heading target slew, deg/s
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
-    hover_thrust: float = 40000.0  # initial hover-thrust estimate, units; learnt in flight
+    hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt
     z_kp: float = 60000.0  # units per m
     z_kd: float = 28000.0  # units per m/s
     z_ki: float = 30000.0  # units per m s, adapts the hover-thrust estimate
@@ -71,10 +71,14 @@ class TrimConfig:
     """Outer trim estimator and rate-gain adaptation (mode ``trim``)."""
 
     saturation_fraction: float = 0.7  # |integral| / limit that counts as "near the limit"
-    saturation_hold_s: float = 0.15  # near the limit this long before raising ki
-    ki_step: float = 1.4  # multiply ki by this per raise
+    lookahead_s: float = 0.3  # predict the integral this far from its slope (early raise)
+    ki_target_fraction: float = 0.7  # raise ki until the onboard torque sits here
+    att_fraction: float = 0.8  # attitude integral output / its 60 deg/s limit: running out
+    ki_ramp_per_s: float = 150.0  # ki slew: at the clamp the output rises <= 5,000 units/s
+    ki_send_every_s: float = 0.1  # at most one write per axis this often while ramping
     ki_max: float = 1200.0  # 1200 x 33.3 = 40,000 > the +-32,767 rate output range
-    ki_raise_interval_s: float = 0.4
+    param_retries: int = 2  # a refused gain write is retried this often, then given up
+    param_retry_s: float = 0.2
     trim_gain_per_s: float = 1.5  # deg of trim per deg s of attitude error
     trim_max_deg: float = 12.0  # anti-windup clamp
     trim_leak_s: float = 3.0  # decay time constant while the onboard has room

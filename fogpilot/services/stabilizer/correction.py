@@ -25,9 +25,11 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from fogpilot.services.stabilizer.config import (
+    ATT_I_LIMIT,
+    ATT_KI,
     ATT_KP,
     RATE_I_LIMIT,
     RATE_KI_DEFAULT,
@@ -36,15 +38,9 @@ from fogpilot.services.stabilizer.config import (
     TrimConfig,
 )
 from fogpilot.services.stabilizer.estimate import Estimate
+from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
 
-
-@dataclass(frozen=True, slots=True)
-class ParamRequest:
-    """One firmware parameter write the fog asks for."""
-
-    name: str  # group.name
-    value: float
-    reason: str = ""
+__all__ = ["Attitude", "Correction", "ParamRequest", "make_correction", "paper_delta"]
 
 
 @dataclass(slots=True)
@@ -113,15 +109,11 @@ class PaperCorrection(Correction):
 class AxisTrim:
     """Trim state of one axis (roll or pitch)."""
 
-    param: str  # pid_rate.roll_ki
-    ki: float = RATE_KI_DEFAULT  # what the drone runs now, units per deg
+    name: str  # roll | pitch
     integral_deg: float = 0.0  # saturation trim, deg
     feedforward_deg: float = 0.0  # learnt trim right after take-off, deg
     torque_units: float = 0.0  # low-passed onboard output at hover, motor units
-    near_since: float | None = None
-    last_raise_t: float = -math.inf
     error_lpf_deg: float = 0.0
-    history: list[float] = field(default_factory=list)
 
     @property
     def total_deg(self) -> float:
@@ -135,7 +127,8 @@ class TrimCorrection(Correction):
 
     def __init__(self, config: StabilizerConfig) -> None:
         super().__init__(config)
-        self.axes = {"roll": AxisTrim("pid_rate.roll_ki"), "pitch": AxisTrim("pid_rate.pitch_ki")}
+        self.axes = {"roll": AxisTrim("roll"), "pitch": AxisTrim("pitch")}
+        self.gains = GainAdapter(config.trim)
         self._last_t: float | None = None
 
     @property
@@ -176,8 +169,15 @@ class TrimCorrection(Correction):
         if rate_outi is not None:
             torque = rate_outi + RATE_KP * (ATT_KP * (sent - angle) + (att_outi or 0.0))
             axis.torque_units += (torque - axis.torque_units) * min(1.0, dt / cfg.torque_lpf_s)
-            fraction = abs(rate_outi) / (axis.ki * RATE_I_LIMIT)
-            near = fraction > cfg.saturation_fraction
+            self.gains.step(axis.name, rate_outi, att_outi, t)
+            gain = self.gains.axes[axis.name]
+            fraction = abs(rate_outi) / (gain.ki * RATE_I_LIMIT)
+            att_full = abs(att_outi or 0.0) >= 0.9 * ATT_KI * ATT_I_LIMIT
+            # The outer trim is a last resort: only when the onboard has no authority left
+            # (rate integral clamped at the highest gain we may set, attitude integral
+            # clamped too); otherwise it fights the onboard integrators and tilts.
+            no_gain_left = gain.ki >= cfg.ki_max - 0.5 or gain.given_up
+            near = fraction > cfg.saturation_fraction and no_gain_left and att_full
             roomy = fraction < cfg.saturation_fraction - 0.2
         else:
             near = abs(axis.error_lpf_deg) > cfg.error_deadband_deg
@@ -189,53 +189,33 @@ class TrimCorrection(Correction):
             axis.integral_deg *= math.exp(-dt / cfg.trim_leak_s)
         limit = cfg.trim_max_deg
         axis.integral_deg = max(-limit, min(limit, axis.integral_deg))
-        self._adapt_gain(axis, near and rate_outi is not None, t)
-
-    def _adapt_gain(self, axis: AxisTrim, near: bool, t: float) -> None:
-        cfg = self.config.trim
-        if not near:
-            axis.near_since = None
-            return
-        if axis.near_since is None:
-            axis.near_since = t
-        held = t - axis.near_since >= cfg.saturation_hold_s
-        if held and axis.ki < cfg.ki_max and t - axis.last_raise_t >= cfg.ki_raise_interval_s:
-            self._set_ki(axis, min(cfg.ki_max, axis.ki * cfg.ki_step), "rate integral near limit")
-            axis.last_raise_t = t
-
-    def _set_ki(self, axis: AxisTrim, value: float, reason: str) -> None:
-        axis.ki = value
-        axis.history.append(value)
-        self.requests.append(ParamRequest(axis.param, round(value, 1), reason))
 
     def on_takeoff(self, t: float) -> None:
         cfg = self.config.trim
         for axis in self.axes.values():
             axis.integral_deg = 0.0
-            axis.near_since = None
-            axis.last_raise_t = -math.inf
             axis.feedforward_deg = max(
                 -cfg.trim_max_deg, min(cfg.trim_max_deg, axis.torque_units / (RATE_KP * ATT_KP))
             )
-            # A trim learnt beyond the stock integral range: raise ki before it is needed.
-            needed = abs(axis.torque_units) / (cfg.saturation_fraction * RATE_I_LIMIT)
+            # A trim learnt in an earlier flight beyond the stock integral range: raise ki
+            # before lift-off, while the integrals are still zero.
+            needed = abs(axis.torque_units) / (cfg.ki_target_fraction * RATE_I_LIMIT)
             if needed > RATE_KI_DEFAULT:
-                self._set_ki(axis, min(cfg.ki_max, needed), "learnt trim beyond stock range")
+                self.gains.preload(axis.name, needed, t)
         self._last_t = t
 
     def on_ground(self, t: float) -> None:
         for axis in self.axes.values():
             axis.integral_deg = 0.0
             axis.feedforward_deg = 0.0
-            axis.near_since = None
-            if axis.ki != RATE_KI_DEFAULT:
-                self._set_ki(axis, RATE_KI_DEFAULT, "restore stock gain on the ground")
+        self.gains.restore(t)
         self._last_t = None
 
     def on_param_result(self, name: str, ok: bool, applied: float | None) -> None:
-        for axis in self.axes.values():
-            if axis.param == name and ok and applied is not None:
-                axis.ki = applied
+        self.gains.on_result(name, ok, applied)
+
+    def take_requests(self) -> list[ParamRequest]:
+        return self.gains.take_requests()
 
 
 def make_correction(config: StabilizerConfig) -> Correction:

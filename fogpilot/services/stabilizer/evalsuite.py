@@ -24,7 +24,8 @@ from fogpilot.sim.wind import WindConfig
 HOVER_M = 0.5
 UP_AT_S, LEFT_AT_S, LAND_AT_S, END_S = 4.0, 7.0, 10.5, 12.5
 ALT_STEP_M, YAW_STEP_DEG = 0.2, 30.0
-FEASIBLE_FRACTION = 0.9  # the busiest motor may use this much of its thrust at hover
+FEASIBLE_FRACTION = 1.0  # static hover with the busiest motor at most at full thrust
+HEAVY_GRAMS = 8.0  # "the heavy end": onboard rate integral clamps (27 g drone)
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,8 @@ CONDITIONS: tuple[Condition, ...] = (
     Condition("5 g @ 20-30 mm, still air", 5.0, (20.0, 30.0)),
     Condition("5 g @ 30 mm, wind 0.5-2 m/s", 5.0, (30.0, 30.0), (0.5, 2.0)),
     Condition("5 g @ 40-45 mm, still air", 5.0, (40.0, 45.0)),
-    Condition("10 g @ 20-30 mm, still air", 10.0, (20.0, 30.0)),
+    Condition("8 g @ 30-45 mm, still air", 8.0, (30.0, 45.0)),
+    Condition("10 g @ 20-30 mm, wind 0-2 m/s", 10.0, (20.0, 30.0), (0.0, 2.0)),
     Condition("10 g @ 40 mm, wind 0-2 m/s", 10.0, (40.0, 40.0), (0.0, 2.0)),
     Condition("15 g @ 45 mm, still air", 15.0, (45.0, 45.0)),
     Condition("20 g @ 20-45 mm, still air", 20.0, (20.0, 45.0)),

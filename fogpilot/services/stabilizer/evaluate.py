@@ -8,7 +8,8 @@ stock firmware PID, mixer, tumble rule); the fog is the live service's own logic
 by simulated time. Runs are spread over the CPU cores.
 
 Each payload is also checked by statics: "feasible" means four motors can hold it in a
-torque-free hover with the busiest one at <= 90 % of its maximum thrust. Targets on
+torque-free hover (roll, pitch and yaw) with the busiest one at <= 100 % of its maximum
+thrust; the per-condition range of that fraction is the margin. Targets on
 flips and tilt apply to feasible runs only.
 
 writes to DIR: results.json (every run, per-condition summary, target checks),
@@ -35,7 +36,14 @@ from typing import Any
 from tqdm import tqdm
 
 from fogpilot.services.stabilizer.config import CORRECTION_MODES, CorrectionMode
-from fogpilot.services.stabilizer.evalsuite import CONDITIONS, Draw, draw, fly, metrics
+from fogpilot.services.stabilizer.evalsuite import (
+    CONDITIONS,
+    HEAVY_GRAMS,
+    Draw,
+    draw,
+    fly,
+    metrics,
+)
 
 Metrics = dict[str, float | bool | None]
 
@@ -85,9 +93,12 @@ def summarise(
         group = [(d, m) for d, m in rows if d.condition == cond.name]
         if not group:
             continue
+        fractions = [d.busiest_motor_fraction for d, _ in group]
         entry: dict[str, Any] = {
             "runs": len(group),
             "feasible_runs": sum(d.feasible for d, _ in group),
+            "busiest_motor_fraction_min": min(fractions),
+            "busiest_motor_fraction_max": max(fractions),
         }
         for mode in modes:
             ms = [m[mode] for _, m in group]
@@ -132,7 +143,8 @@ def _paired_reduction(group: list[tuple[Draw, dict[str, Metrics]]], mode: str) -
 def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
     """The issue's targets, checked on these runs (None: not measurable here)."""
     feasible = [m for d, m in rows if d.feasible]
-    heavy = [m for d, m in rows if d.grams >= 10.0]
+    heavy = [m for d, m in rows if d.grams >= HEAVY_GRAMS]
+    heavy_feasible = [(d, m) for d, m in rows if d.grams >= HEAVY_GRAMS and d.feasible]
     steps = (
         [m["trim"] for m in feasible if m["trim"]["lifted"]]
         if rows and "trim" in rows[0][1]
@@ -143,6 +155,10 @@ def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
         if feasible and "trim" in feasible[0]
         else None,
         "off_flips_at_heavy_end": any(m["off"]["flipped"] for m in heavy) if heavy else None,
+        "heavy_feasible_runs": len(heavy_feasible),
+        "heavy_feasible_peak_tilt_reduction": _paired_reduction(heavy_feasible, "trim")
+        if heavy_feasible and "trim" in rows[0][1] and "off" in rows[0][1]
+        else None,
         "alt_step_within_10pct_under_2s": all(
             m["alt_step_s"] is not None and m["alt_step_s"] < 2.0 for m in steps
         )
@@ -200,7 +216,7 @@ def format_table(report: dict[str, Any]) -> str:
     lines = [
         f"{report['runs']} paired runs, seed {report['seed']}, "
         f"{report['wall_s']:.1f} s wall on {report['workers']} workers\n",
-        f"{'condition':32} {'mode':5} {'feas':>4} {'lift':>5} {'flip':>5} {'peak':>6} "
+        f"{'condition':32} {'mode':5} {'motor':>9} {'feas':>4} {'lift':>5} {'flip':>5} {'peak':>6} "
         f"{'rms':>5} {'recov':>6} {'altS':>5} {'yawS':>5} {'drift':>6} {'sat':>5} "
         f"{'dPeak':>6}",
     ]
@@ -212,7 +228,10 @@ def format_table(report: dict[str, Any]) -> str:
         for mode in report["modes"]:
             s = entry[mode]
             lines.append(
-                f"{name[:32]:32} {mode:5} {entry['feasible_runs']:>2}/{entry['runs']:<2}"
+                f"{name[:32]:32} {mode:5} "
+                f"{entry['busiest_motor_fraction_min']:.2f}-"
+                f"{entry['busiest_motor_fraction_max']:.2f} "
+                f"{entry['feasible_runs']:>2}/{entry['runs']:<2}"
                 f"{f(s['lifted_rate'], '5.2f')} {f(s['flip_rate'], '5.2f')} "
                 f"{f(s['peak_tilt_deg'], '6.1f')} {f(s['rms_tilt_deg'], '5.2f')} "
                 f"{f(s['recovery_s'], '6.2f')} {f(s['alt_step_s'], '5.2f')} "

@@ -1,0 +1,150 @@
+"""Rate-gain adaptation of mode ``trim``: ``pid_rate.<axis>_ki`` raised smoothly, early.
+
+When: only when both onboard integrals run out (rate predicted past
+``saturation_fraction`` of its range, attitude integral past ``att_fraction`` of its 60
+deg/s): while the attitude integral has room the stock controller holds the load by
+itself (measured: 5-10 g at 30-45 mm, 27 g drone) and raising ki only trades one
+integral for the other through a tilt transient.
+
+Why smoothly: the firmware stores the rate integral in deg and outputs ki x integral, so a
+ki step at the clamp (33.3 deg) is an instant torque step (500 -> 700 adds 6,660 units),
+which tilts the drone. The gain therefore slews at ``ki_ramp_per_s`` and is written in
+small increments. Why early: the integral is predicted ``lookahead_s`` ahead from its slope,
+so the raise starts while it is still climbing (take-off), not after it has clamped.
+The target is the gain at which the torque the onboard integrators hold (rate integral
+plus the attitude integral through the rate kp) would sit at ``ki_target_fraction`` of
+the rate integral range. Gains are never lowered in flight (that is a torque step too);
+stock gains come back on the ground.
+
+Refusals: the radio answers every write with a ParamResult. A refused write reverts the
+belief to the last confirmed value, is retried ``param_retries`` times
+``param_retry_s`` apart, and then the axis gives up adapting (``given_up``), so the rest
+of the fog never computes with a gain the drone does not run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from fogpilot.services.stabilizer.config import (
+    ATT_I_LIMIT,
+    ATT_KI,
+    RATE_I_LIMIT,
+    RATE_KI_DEFAULT,
+    RATE_KP,
+    TrimConfig,
+)
+
+_SLOPE_LPF_S = 0.1  # low-pass of the integral's slope, s
+
+
+@dataclass(frozen=True, slots=True)
+class ParamRequest:
+    """One firmware parameter write the fog asks for."""
+
+    name: str  # group.name
+    value: float
+    reason: str = ""
+
+
+@dataclass
+class AxisGain:
+    """Gain state of one axis. ki values in motor units per deg."""
+
+    param: str  # pid_rate.roll_ki
+    ki: float = RATE_KI_DEFAULT  # what the drone runs, as far as we know
+    confirmed: float = RATE_KI_DEFAULT  # last value the radio confirmed (stock at boot)
+    target: float = RATE_KI_DEFAULT
+    sent: float = RATE_KI_DEFAULT  # last value written
+    last_send_t: float = -math.inf
+    last_outi: float | None = None
+    last_t: float | None = None
+    slope: float = 0.0  # units/s of the rate integral output
+    refusals: int = 0
+    given_up: bool = False
+    history: list[float] = field(default_factory=list)
+
+
+class GainAdapter:
+    """Both roll and pitch; feed ``step`` every tick, collect ``take_requests``."""
+
+    def __init__(self, config: TrimConfig) -> None:
+        self.config = config
+        self.axes = {"roll": AxisGain("pid_rate.roll_ki"), "pitch": AxisGain("pid_rate.pitch_ki")}
+        self.requests: list[ParamRequest] = []
+        self._t = 0.0
+
+    def _write(self, axis: AxisGain, value: float, reason: str, t: float) -> None:
+        value = round(value, 1)
+        axis.ki = axis.sent = value
+        axis.last_send_t = t
+        axis.history.append(value)
+        self.requests.append(ParamRequest(axis.param, value, reason))
+
+    def step(self, name: str, rate_outi: float, att_outi: float | None, t: float) -> None:
+        """One airborne sample of the onboard integral outputs (units; deg/s) at ``t``."""
+        cfg, axis = self.config, self.axes[name]
+        self._t = t
+        if axis.last_outi is not None and axis.last_t is not None and t > axis.last_t:
+            raw = (rate_outi - axis.last_outi) / (t - axis.last_t)
+            axis.slope += (raw - axis.slope) * min(1.0, (t - axis.last_t) / _SLOPE_LPF_S)
+        axis.last_outi, axis.last_t = rate_outi, t
+        if axis.given_up:
+            return
+        limit = axis.ki * RATE_I_LIMIT
+        ahead = abs(rate_outi + axis.slope * cfg.lookahead_s)
+        # Only once the attitude integral is running out too: while it has room the
+        # onboard still holds the load, and more rate authority would only displace it
+        # (its slow unwinding is a tilt of ~0.044 deg per ki/s of ramp).
+        att_short = abs(att_outi or 0.0) >= cfg.att_fraction * ATT_KI * ATT_I_LIMIT
+        if ahead > cfg.saturation_fraction * limit and att_short:
+            held = abs(rate_outi + RATE_KP * (att_outi or 0.0))
+            needed = max(held, ahead) / (cfg.ki_target_fraction * RATE_I_LIMIT)
+            axis.target = min(cfg.ki_max, max(axis.target, needed))
+        self._ramp(axis, t)
+
+    def _ramp(self, axis: AxisGain, t: float) -> None:
+        cfg = self.config
+        dt = t - axis.last_send_t
+        if axis.target <= axis.sent + 0.5 or dt < cfg.ki_send_every_s:
+            return
+        step = cfg.ki_ramp_per_s * min(dt, 2.0 * cfg.ki_send_every_s)
+        self._write(axis, min(axis.target, axis.sent + step), "rate integral near its limit", t)
+
+    def preload(self, name: str, ki: float, t: float) -> None:
+        """Before lift-off (integrals at zero, so a step is harmless): set ki at once."""
+        axis = self.axes[name]
+        ki = min(self.config.ki_max, ki)
+        if not axis.given_up and ki > axis.sent + 0.5:
+            axis.target = ki
+            self._write(axis, ki, "learnt trim beyond the stock range", t)
+
+    def restore(self, t: float) -> None:
+        """On the ground: stock gains back (also after a refusal: the drone may run it)."""
+        for axis in self.axes.values():
+            axis.target = RATE_KI_DEFAULT
+            axis.last_outi = axis.last_t = None
+            axis.slope, axis.refusals, axis.given_up = 0.0, 0, False
+            if axis.sent != RATE_KI_DEFAULT or axis.confirmed != RATE_KI_DEFAULT:
+                self._write(axis, RATE_KI_DEFAULT, "restore stock gain on the ground", t)
+
+    def on_result(self, name: str, ok: bool, applied: float | None) -> None:
+        """The radio's answer to a write of ``name``."""
+        for axis in self.axes.values():
+            if axis.param != name:
+                continue
+            if ok:
+                axis.confirmed = axis.ki = applied if applied is not None else axis.sent
+                axis.refusals = 0
+                continue
+            axis.refusals += 1
+            axis.ki = axis.sent = axis.confirmed  # the drone still runs the old gain
+            axis.last_send_t = self._t + self.config.param_retry_s - self.config.ki_send_every_s
+            if axis.refusals > self.config.param_retries:
+                axis.given_up = True
+                axis.target = axis.confirmed
+
+    def take_requests(self) -> list[ParamRequest]:
+        requests, self.requests = self.requests, []
+        return requests
