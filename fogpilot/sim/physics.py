@@ -4,7 +4,7 @@ Frames: world x, y horizontal, z up, origin on the floor; body x forward, y left
 attitude is the unit quaternion (w, x, y, z) that rotates body vectors into the world. The
 state origin is the centre of mass (which a payload moves off the frame centre), so on the
 floor ``state.z`` is the CoM height (10 mm standing, bare drone); ``deck_height_m`` is the
-height a flow deck reports (0 standing). The floor is a set of per-point unilateral
+height of the frame's underside (0 standing). The floor is a set of per-point unilateral
 contacts (:mod:`fogpilot.sim.contact`): the drone stands, pivots and tips on its feet.
 
 The hot path uses plain floats: on 3-vectors numpy costs more per call than the arithmetic.

@@ -15,9 +15,9 @@ written against cflib drives the model unchanged:
 
 Log values (``log(name)``) use the firmware's names and units; ``stabilizer.pitch`` is in
 the firmware's legacy convention (nose up positive), so a steady ``send_setpoint`` pitch of
-+5 shows as ``stabilizer.pitch`` of -5. ``stateEstimate.z`` is the flow deck's height of the
-frame's underside (0 standing on the floor); ``fogsim.*`` are ground-truth extras
-(``fogsim.z`` is the centre of mass).
++5 shows as ``stabilizer.pitch`` of -5. ``stateEstimate.z`` is the height of the centre of mass
+(10 mm standing on the floor, like ``fogsim.z``); ``range.zrange`` is the range from the
+frame's underside (0 standing). ``fogsim.*`` are ground-truth extras.
 """
 
 from __future__ import annotations
@@ -147,9 +147,9 @@ class VirtualCrazyflie:
             self.imu.drift(_DRIFT_EVERY * TICK_S)
         g, e = self._rng.gauss, self.firmware.estimate
         pn, vn = self._pos_noise, self._vel_noise
-        # Height as a flow deck measures it: from the frame's underside (0 on the floor).
-        deck_z = self.physics.deck_height_m()
-        e.x, e.y, e.z = s.x + pn * g(0.0, 1.0), s.y + pn * g(0.0, 1.0), deck_z + pn * g(0.0, 1.0)
+        # The estimate follows the CoM (as fogsim.z), so truth and estimate share a datum;
+        # standing on the floor that reads the CoM height (10 mm for the bare drone).
+        e.x, e.y, e.z = s.x + pn * g(0.0, 1.0), s.y + pn * g(0.0, 1.0), s.z + pn * g(0.0, 1.0)
         e.vx = s.vx + vn * g(0.0, 1.0)
         e.vy = s.vy + vn * g(0.0, 1.0)
         e.vz = s.vz + vn * g(0.0, 1.0)

@@ -137,4 +137,5 @@ def test_cannot_sink_through_the_floor() -> None:
     fly(v, 1.0, 0.0, 30000)  # below hover thrust: stays on its feet
     assert abs(v.physics.deck_height_m()) < 0.001 and v.tilt_deg < 0.5
     assert v.log("acc.z") == pytest.approx(1.0, abs=0.02)
-    assert v.log("stateEstimate.z") == pytest.approx(0.0, abs=0.01)
+    assert v.log("range.zrange") == pytest.approx(0.0, abs=1.0)  # mm, from the underside
+    assert v.log("stateEstimate.z") == pytest.approx(v.physics.state.z, abs=0.01)

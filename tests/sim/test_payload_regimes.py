@@ -90,7 +90,8 @@ def test_at_rest_it_stands_level_on_its_feet(payload: Payload | None) -> None:
     assert abs(v.physics.lowest_point_m()) < 1e-4 and v.physics.state.on_ground
     assert abs(v.log("stabilizer.roll")) < 0.5 and abs(v.log("stabilizer.pitch")) < 0.5
     assert v.log("acc.z") == pytest.approx(1.0, abs=0.02)
-    assert v.log("stateEstimate.z") == pytest.approx(0.0, abs=0.01)
+    assert v.log("range.zrange") == pytest.approx(0.0, abs=1.0)  # mm, from the underside
+    assert v.log("stateEstimate.z") == pytest.approx(v.physics.state.z, abs=0.01)
 
 
 def test_heavy_front_payload_tips_over_at_take_off() -> None:
