@@ -163,7 +163,11 @@ class Radio:
             self._link = None
             self.service.log.warning("link to %s lost: %s", cfg.uri, self._reason)
             self._publish_status("lost", self._reason, force=True)
-            link.close()
+            # Close on a throw-away thread, as for a failed connect: when the drone's port
+            # refuses packets (sim restarted, ICMP unreachable), cflib can deadlock inside
+            # close_link (a send error on one thread joins the ping thread, which waits for
+            # the send lock), and the supervisor would never reconnect nor obey SIGTERM.
+            threading.Thread(target=link.close, name="abandon-link", daemon=True).start()
         return True
 
     def _start_telemetry(self, link: CflibLink) -> None:
