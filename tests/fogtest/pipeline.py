@@ -358,6 +358,12 @@ class Pipeline:
         if probe.flight() == "idle":
             self.control("arm")
             self.wait_state(lambda s: s.flight == "armed", 5.0, "armed")
+        # The stabilizer refuses a take-off until it has altitude telemetry.
+        self.wait_state(
+            lambda s: s.z is not None and (s.telemetry_age_ms or 1e9) < 100.0,
+            10.0,
+            "with fresh altitude telemetry",
+        )
         self.control("takeoff", height)
         self.wait_state(lambda s: s.flight == "flying", timeout, "flying after take-off")
 
