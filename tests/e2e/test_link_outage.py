@@ -63,19 +63,23 @@ def test_outage_mid_flight_link_lost_then_connected_telemetry_resumes_drone_safe
     )  # fmt: skip
     at_tel, _ = probe.telemetry.wait_for(lambda t: True, 2.0, after=at_back, context=p.logs)
     assert at_back >= end - 0.1, "connected again while the outage was still on"
-    # Safe: level the whole time, and afterwards either still flying or down with the
-    # motors off (the firmware stops them after 2 s without setpoints).
+    # Safe: level the whole time, no fall, and afterwards either still flying or landed
+    # (the stabilizer descends while telemetry is stale).
     probe.telemetry.wait_for(lambda t: True, 5.0, after=at_tel + 2.0)
     window = probe.telemetry.since(begin - 0.5, at_tel + 2.0)
     worst = max(max(abs(t.roll), abs(t.pitch)) for _, t in window)
     assert worst < LEVEL_DEG, f"tilt {worst:.1f} deg around the outage\n{p.logs()}"
+    # No fall: the radio keeps a silent link and its setpoints flowing through a short
+    # fade, so the firmware's 2 s watchdog never cuts the motors (a fall from 0.5 m
+    # reaches 3 m/s; a controlled descent stays well under 1 m/s).
+    sink = min((t.vz or 0.0) for _, t in window)
+    assert sink > -1.0, f"fell at {sink:.2f} m/s during the outage\n{p.logs()}"
     after = probe.telemetry.latest()
     assert after is not None
     flying = (after.z or 0.0) > 0.3 and not landed(after)
     assert flying or landed(after), f"neither flying nor landed: {after}"
     for name in p.services:
         assert p.group.processes[name].alive(), f"{name} died\n{p.logs(name)}"
-    # No re-flight here: a gap of over 2 s latches the firmware's motor stop until reboot.
     print(
         f"outage at {begin - started:.0f} s: lost after {at_lost - begin:.3f} s ({lost.reason}),"
         f" connected {at_back - end:.3f} s after it ended, telemetry {at_tel - at_back:.3f} s "

@@ -73,7 +73,15 @@ def _link_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=0.5,
         metavar="S",
-        help="declare the link lost after this long without a packet",
+        help="report the link lost after this long without a packet (default: 0.5)",
+    )
+    group.add_argument(
+        "--reconnect-after",
+        type=float,
+        default=3.0,
+        metavar="S",
+        help="keep a silent link (setpoints still sent) this long before reconnecting "
+        "(default: 3; the firmware stops the motors after 2 s without setpoints)",
     )
     group.add_argument(
         "--backoff-max",
@@ -186,6 +194,7 @@ def build_config(args: argparse.Namespace) -> RadioConfig:
         connect_timeout_s=args.connect_timeout,
         answer_timeout_s=args.answer_timeout,
         link_timeout_s=args.link_timeout,
+        reconnect_after_s=args.reconnect_after,
         backoff_max_s=args.backoff_max,
         log_period_ms=args.log_period,
         setpoint_rate_hz=args.rate,

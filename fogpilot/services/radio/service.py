@@ -37,6 +37,10 @@ class RadioConfig:
     connect_timeout_s: float = 10.0  # whole connect incl. an uncached TOC download
     answer_timeout_s: float = 1.0  # the drone must answer at all within this
     link_timeout_s: float = 0.5  # no packet from the drone for this long -> lost
+    # A silent link is kept (setpoints still go out) this long before a full reconnect:
+    # a reconnect costs ~0.5 s and the firmware stops the motors after 2 s without a
+    # setpoint, so a short radio fade must not turn into a dropped drone.
+    reconnect_after_s: float = 3.0
     backoff_min_s: float = 0.2
     backoff_max_s: float = 5.0
     log_period_ms: int = 10
@@ -182,18 +186,27 @@ class Radio:
         )
 
     def _watch(self, link: CflibLink) -> None:
-        """Return when the link is lost (reason in ``self._reason``) or the service stops."""
+        """Return when the link is gone (reason in ``self._reason``) or the service stops.
+
+        Silence longer than ``link_timeout_s`` is reported as ``lost`` while the link
+        stays attached, so setpoints keep flowing if only the downlink fades; silence
+        beyond ``reconnect_after_s`` or a cflib link error ends the session.
+        """
         stop = self.service.stop
         while not stop.wait(WATCH_PERIOD_S):
+            self.service.heartbeat()
             silent = link.silent_for(time.monotonic())
             if link.lost:
                 self._reason = link.reason or "link error"
                 return
-            if silent > self.config.link_timeout_s:
+            if silent > self.config.reconnect_after_s:
                 self._reason = f"no packet from the drone for {silent * 1e3:.0f} ms"
                 return
-            self._publish_status("connected", "", quality=self._quality(link))
-            self.service.heartbeat()
+            if silent > self.config.link_timeout_s:
+                quiet = f"no packet from the drone for > {self.config.link_timeout_s:.1f} s"
+                self._publish_status("lost", quiet)
+            else:
+                self._publish_status("connected", "", quality=self._quality(link))
 
     def _quality(self, link: CflibLink) -> float:
         """cflib's radio link quality, else the share of expected telemetry that arrived."""
