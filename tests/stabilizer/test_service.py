@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import queue
 import time
 
@@ -74,6 +75,9 @@ def test_setpoints_at_50hz_takeoff_and_garbage_counted(harness) -> None:  # type
     while time.monotonic() < deadline and not thrust_seen:
         seq += 1
         telemetry.put(_telemetry(seq))
+        if seq % 25 == 0:  # a take-off that overtook the first telemetry was refused
+            control.put(encode(Control(uav="cf1", seq=seq, stamp_ns=1, action="arm")))
+            control.put(encode(Control(uav="cf1", seq=seq + 1, stamp_ns=1, action="takeoff")))
         try:
             _, sp = setpoints.get(timeout=0.05)
         except queue.Empty:
@@ -126,14 +130,16 @@ def test_gesture_publishes_at_once_with_its_origin_stamp(harness) -> None:  # ty
     telemetry = matched_publisher(session, KEYS.telemetry("cf1"))
     control = matched_publisher(session, KEYS.control("cf1"))
     gestures = matched_publisher(session, KEYS.gesture("cf1"))
-    telemetry.put(_hover_telemetry(1))
-    control.put(encode(Control(uav="cf1", seq=1, stamp_ns=1, action="arm")))
-    control.put(encode(Control(uav="cf1", seq=2, stamp_ns=1, action="takeoff")))
     seq, flight = 1, ""
     deadline = time.monotonic() + 15.0
     while flight != "flying" and time.monotonic() < deadline:
         seq += 1
         telemetry.put(_hover_telemetry(seq))  # "already at 0.5 m": take-off completes
+        if flight in ("", "idle", "armed") and seq % 25 == 2:
+            # Different keys are not ordered: a take-off that overtook the first
+            # telemetry is refused ("no altitude"), so ask again, as `fogpilot up` does.
+            control.put(encode(Control(uav="cf1", seq=seq, stamp_ns=1, action="arm")))
+            control.put(encode(Control(uav="cf1", seq=seq + 1, stamp_ns=1, action="takeoff")))
         try:
             flight = states.get(timeout=0.02).flight
         except queue.Empty:
@@ -160,4 +166,113 @@ def test_gesture_publishes_at_once_with_its_origin_stamp(harness) -> None:  # ty
     assert len(carrying) == 2 and carrying[1].seq == carrying[0].seq + 1
     assert carrying[0].yawrate < 0.0  # counter-clockwise turn requested (cflib sign)
     # Two in a row is the proof of the extra setpoint: a scheduled tick clears the origin.
+    token.undeclare()
+
+
+def _fly_service(harness) -> tuple[object, queue.Queue[StabilizerState], object, object]:  # type: ignore[no-untyped-def]
+    """Start the service, hover it on synthetic telemetry; returns the session, the state
+    queue and the telemetry and gesture publishers."""
+    harness.start("stab", "stabilizer", "--uav", "cf1", service="stabilizer")
+    session = harness.session
+    states: queue.Queue[StabilizerState] = queue.Queue()
+    session.declare_subscriber(
+        KEYS.state("cf1"), lambda s: states.put(decode(s.payload.to_bytes(), StabilizerState))
+    )
+    telemetry = matched_publisher(session, KEYS.telemetry("cf1"))
+    control = matched_publisher(session, KEYS.control("cf1"))
+    gestures = matched_publisher(session, KEYS.gesture("cf1"))
+    seq, flight = 1, ""
+    deadline = time.monotonic() + 15.0
+    while flight != "flying" and time.monotonic() < deadline:
+        seq += 1
+        telemetry.put(_hover_telemetry(seq))
+        if seq % 10 == 0:
+            gestures.put(_beat(seq))
+        if flight in ("", "idle", "armed") and seq % 25 == 2:  # see above: unordered keys
+            control.put(encode(Control(uav="cf1", seq=seq, stamp_ns=1, action="arm")))
+            control.put(encode(Control(uav="cf1", seq=seq + 1, stamp_ns=1, action="takeoff")))
+        with contextlib.suppress(queue.Empty):
+            flight = states.get(timeout=0.02).flight
+    assert flight == "flying"
+    return session, states, telemetry, gestures
+
+
+def _pump(
+    states: queue.Queue[StabilizerState],
+    until: object,
+    timeout: float,
+    feed: object,
+) -> StabilizerState:
+    """Call ``feed()`` every ~20 ms until a state satisfies ``until`` (or fail)."""
+    deadline = time.monotonic() + timeout
+    last: StabilizerState | None = None
+    while time.monotonic() < deadline:
+        feed()  # type: ignore[operator]
+        try:
+            last = states.get(timeout=0.02)
+        except queue.Empty:
+            continue
+        if until(last):  # type: ignore[operator]
+            return last
+    raise AssertionError(f"state not reached; last {last}")
+
+
+def _beat(seq: int) -> bytes:
+    return encode(
+        GestureCommand(
+            uav="cf1", cam="cam0", seq=seq, stamp_ns=time.time_ns(), gesture="none",
+            heartbeat=True,
+        )
+    )  # fmt: skip
+
+
+def test_radio_fade_of_1_5_s_resumes_the_flight(harness) -> None:  # type: ignore[no-untyped-def]
+    """Telemetry silent for 1.5 s: level and descend, then back to flying, not landing."""
+    session, states, telemetry, gestures = _fly_service(harness)
+    seq = [1]
+
+    def feed(tel: bool = True) -> None:
+        seq[0] += 1
+        if tel:
+            telemetry.put(_hover_telemetry(seq[0]))  # type: ignore[attr-defined]
+        if seq[0] % 10 == 0:
+            gestures.put(_beat(seq[0]))  # type: ignore[attr-defined]
+
+    fade_end = time.monotonic() + 1.5
+    blind = _pump(states, lambda s: "stale" in s.reason, 1.5, lambda: feed(tel=False))
+    assert blind.flight == "landing"
+    while time.monotonic() < fade_end:
+        feed(tel=False)
+        with contextlib.suppress(queue.Empty):
+            states.get(timeout=0.02)
+    back = _pump(states, lambda s: s.flight == "flying", 2.0, feed)
+    assert back.reason == "telemetry back"
+
+
+def test_gesture_service_gone_holds_then_lands(harness) -> None:  # type: ignore[no-untyped-def]
+    """Liveliness token gone: hold at once, landing ~2 s later, no take-off on return."""
+    session, states, telemetry, gestures = _fly_service(harness)
+    token = session.liveliness().declare_token(KEYS.alive("gesture", "test"))  # type: ignore[attr-defined]
+    seq = [1]
+
+    def feed(beat: bool = True) -> None:
+        seq[0] += 1
+        telemetry.put(_hover_telemetry(seq[0]))  # type: ignore[attr-defined]
+        if beat and seq[0] % 10 == 0:
+            gestures.put(_beat(seq[0]))  # type: ignore[attr-defined]
+
+    _pump(states, lambda s: s.gesture != "none" or s.gesture_age_ms is not None, 2.0, feed)
+    token.undeclare()
+    gone = time.monotonic()
+    held = _pump(states, lambda s: s.gesture == "none", 1.0, lambda: feed(beat=False))
+    assert held.flight == "flying" and time.monotonic() - gone < 1.0
+    landing = _pump(states, lambda s: s.flight == "landing", 4.0, lambda: feed(beat=False))
+    took = time.monotonic() - gone
+    assert 1.8 < took < 3.0 and "gesture" in landing.reason, took
+    token = session.liveliness().declare_token(KEYS.alive("gesture", "test"))  # type: ignore[attr-defined]
+    ends = time.monotonic() + 1.0
+    while time.monotonic() < ends:
+        feed()
+        with contextlib.suppress(queue.Empty):
+            assert states.get(timeout=0.02).flight != "flying"  # no take-off by itself
     token.undeclare()

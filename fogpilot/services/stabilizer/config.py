@@ -63,7 +63,11 @@ class EnvelopeConfig:
     gesture_stale_s: float = 1.0  # heartbeat is >= 3 Hz
     telemetry_stale_s: float = 0.3
     failsafe_descent_thrust: float = 2500.0  # below the hover estimate while blind, units
+    failsafe_descent_ms: float = 0.25  # blind: the deficit lasts until this sink rate, m/s
     failsafe_cut_s: float = 5.0  # blind for this long after going stale -> motors off
+    telemetry_resume_s: float = 3.0  # telemetry back within this (and airborne): resume
+    gesture_land_after_s: float = 2.0  # gesture input lost this long (after holding): land
+    failsafe_land_rate_ms: float = 0.4  # descent of the target in a failsafe landing, m/s
 
 
 @dataclass(frozen=True)

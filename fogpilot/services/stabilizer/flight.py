@@ -60,6 +60,7 @@ class FlightLogic:
         self._last_t: float | None = None
         self._target_z_rate = 0.0  # m/s, feed-forward of the slew
         self._target_yaw_rate = 0.0  # deg/s
+        self._land_rate: float | None = None  # m/s, a failsafe landing's faster descent
 
     @property
     def airborne(self) -> bool:
@@ -83,6 +84,7 @@ class FlightLogic:
                 return False
             self._takeoff_pending = height or self.config.hover_height_m
         elif action == "land" and self.state in ("takeoff", "flying"):
+            self._land_rate = None
             self._go("landing", "landing")
         else:
             self.reason = f"{action} ignored while {self.state}"
@@ -105,6 +107,21 @@ class FlightLogic:
             self.yaw_goal += cfg.heading_step_deg if left else -cfg.heading_step_deg
             return cfg.heading_step_deg != 0.0
         return False
+
+    def land(self, reason: str, rate_ms: float | None = None) -> None:
+        """Land now (a failsafe), the target descending at ``rate_ms`` (m/s) if given."""
+        if self.state in ("takeoff", "flying"):
+            self._land_rate = rate_ms
+            self._go("landing", reason)
+
+    def resume(self, state: FlightState, z_goal: float | None, est: Estimate, reason: str) -> None:
+        """Back to ``state`` (take-off or flying) after a blind spell: the targets restart
+        where the drone is and slew back to the goals it held before (``z_goal``, m)."""
+        self._land_rate = None
+        self.z_goal = z_goal if z_goal is not None else self.z_goal
+        self.z_target = est.z if est.z is not None else self.z_target
+        self.yaw_target = est.yaw
+        self._go(state, reason)
 
     def hold(self) -> None:
         """Freeze the goals where the targets are (stale gesture input)."""
@@ -130,7 +147,8 @@ class FlightLogic:
         if self.state == "landing":
             self.z_goal = 0.0
         z_rate = cfg.takeoff_climb_ms if self.state == "takeoff" else cfg.z_rate_ms
-        z_rate = cfg.land_rate_ms if self.state == "landing" else z_rate
+        if self.state == "landing":
+            z_rate = self._land_rate if self._land_rate is not None else cfg.land_rate_ms
         previous = self.z_target
         self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
         self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0

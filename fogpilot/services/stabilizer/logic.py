@@ -15,6 +15,7 @@ from fogpilot.services.stabilizer.config import StabilizerConfig
 from fogpilot.services.stabilizer.correction import Attitude, ParamRequest, make_correction
 from fogpilot.services.stabilizer.envelope import Envelope
 from fogpilot.services.stabilizer.estimate import Estimate, Estimator
+from fogpilot.services.stabilizer.failsafe import BlindDescent, GestureWatch
 from fogpilot.services.stabilizer.filters import wrap_deg
 from fogpilot.services.stabilizer.flight import YAWRATE_SIGN, Command, FlightLogic
 
@@ -66,7 +67,8 @@ class Stabilizer:
         self.gesture_alive = True
         self._gesture_seq: int | None = None
         self._holding = False
-        self._stale_since: float | None = None
+        self._blind: BlindDescent | None = None  # flying without telemetry
+        self._gestures = GestureWatch()
         self._last_tick: float | None = None
         self._was_airborne = False
         self._origin_ns = 0  # gesture capture time not yet reflected by a scheduled tick
@@ -117,30 +119,49 @@ class Stabilizer:
         airborne = self.flight.airborne
         if self._was_airborne and not airborne:
             self.correction.on_ground(t)
-            self._stale_since = None
+            self._blind = None
         self._was_airborne = airborne
 
     def _supervise(self, est: Estimate | None, t: float) -> None:
-        """Tumble, stale telemetry and stale gestures, before the flight logic runs."""
+        """Tumble, stale telemetry and lost gestures, before the flight logic runs."""
         flight = self.flight
         if est is not None and flight.airborne and self.envelope.tumbled(est):
             flight.control("stop", est, None)
             flight.reason = "tilt beyond the stop angle"
-        age = self.telemetry_age(t)
-        stale = age is None or age > self.config.envelope.telemetry_stale_s
-        if flight.airborne and stale:
-            if self._stale_since is None:
-                self._stale_since = t
-                flight.state, flight.reason = "landing", "telemetry stale: level and descend"
-            elif t - self._stale_since > self.config.envelope.failsafe_cut_s:
-                flight.control("stop", est, None)
-                flight.reason = "telemetry stale too long: motors stopped"
-        elif not stale:
-            self._stale_since = None
+        self._supervise_telemetry(est, t)
         holding = self._gesture_stale(t)
         if holding and not self._holding:
             flight.hold()
         self._holding = holding
+        self._gestures.update(flight.state in ("takeoff", "flying"), holding, t)
+        if self._gestures.land_due(self.config.envelope, t):
+            flight.land("gesture input lost: landing", self.config.envelope.failsafe_land_rate_ms)
+
+    def _supervise_telemetry(self, est: Estimate | None, t: float) -> None:
+        """Stale: level and descend blind; back soon while airborne: resume the flight."""
+        flight, cfg = self.flight, self.config.envelope
+        age = self.telemetry_age(t)
+        stale = age is None or age > cfg.telemetry_stale_s
+        blind = self._blind
+        if flight.airborne and stale:
+            if blind is None:
+                z0 = est.z if est else None
+                self._blind = BlindDescent(
+                    cfg, t, z0, flight.hover_thrust, flight.state, flight.z_goal
+                )
+                flight.state, flight.reason = "landing", "telemetry stale: level and descend"
+            elif blind.cut_due(t):
+                flight.control("stop", est, None)
+                flight.reason = "telemetry stale too long: motors stopped"
+        elif not stale and blind is not None:
+            self._blind = None
+            back = blind.resume_state in ("takeoff", "flying")
+            if est is None or not flight.airborne:
+                return
+            if back and blind.may_resume(t, est.z):
+                flight.resume(blind.resume_state, blind.resume_z_goal, est, "telemetry back")
+            else:  # keep landing, from where the drone is now (not where it went blind)
+                flight.resume("landing", 0.0, est, "telemetry back: landing")
 
     def tick(self, t: float, *, immediate: bool = False) -> TickOutput:
         """Compute the setpoint due at ``t`` (s). ``immediate``: an extra setpoint between
@@ -152,11 +173,8 @@ class Stabilizer:
         self._supervise(est, t)
         if est is not None and self.flight.begin_takeoff_if_ready(est):
             self.correction.on_takeoff(t)
-        if self._stale_since is not None and self.flight.airborne:
-            cmd = Command(
-                "attitude",
-                thrust=self.flight.hover_thrust - self.config.envelope.failsafe_descent_thrust,
-            )
+        if self._blind is not None and self.flight.airborne:
+            cmd = Command("attitude", thrust=self._blind.thrust(t))
         else:
             cmd = self._flight_command(est, t)
         self._after_transition(t)

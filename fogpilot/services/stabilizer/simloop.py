@@ -131,6 +131,10 @@ class Scenario:
     link_delay_s: float = 0.01  # fog -> drone, one telemetry period
     gesture_heartbeat_s: float = 0.3  # the gesture service repeats its command (>= 3 Hz)
     start_z_m: float = 0.0  # > 0: released in the air (hand launch, integrators at zero)
+    telemetry_gaps: tuple[tuple[float, float], ...] = ()  # (start s, length s): radio fade
+    gesture_dies_s: float | None = None  # gesture service dies (no heartbeat, token gone)
+    gesture_returns_s: float | None = None  # ... and comes back (liveliness, heartbeats)
+    payload_changes: tuple[tuple[float, Payload | None], ...] = ()  # (t s, payload) mid-run
 
 
 class _Link:
@@ -148,6 +152,53 @@ class _Link:
             self.queue.popleft()[1]()
 
 
+class _Inputs:
+    """The scripted world around the stabilizer: events, gesture heartbeats (and the
+    gesture service's death), telemetry fades and payload changes."""
+
+    def __init__(self, scenario: Scenario, vehicle: VirtualCrazyflie, stab: Stabilizer) -> None:
+        self.scenario, self.vehicle, self.stab = scenario, vehicle, stab
+        self.events = sorted(scenario.events, key=lambda e: e.t)
+        self.payloads = sorted(scenario.payload_changes, key=lambda c: c[0])
+        self.next_event = self.next_payload = self.seq = 0
+        self.next_beat = 0.0
+        self.last_gesture: Gesture = "none"
+
+    def gesture_alive(self, t: float) -> bool:
+        died, back = self.scenario.gesture_dies_s, self.scenario.gesture_returns_s
+        return died is None or t < died or (back is not None and t >= back)
+
+    def telemetry_fading(self, t: float) -> bool:
+        return any(start <= t < start + length for start, length in self.scenario.telemetry_gaps)
+
+    def step(self, t: float) -> None:
+        stab, stamp = self.stab, int(t * 1e9)
+        while self.next_payload < len(self.payloads) and self.payloads[self.next_payload][0] <= t:
+            self.vehicle.set_payload(self.payloads[self.next_payload][1])
+            self.next_payload += 1
+        self.seq += 1
+        if not self.telemetry_fading(t):
+            stab.on_telemetry(read_telemetry(self.vehicle, self.seq, stamp), t)
+        alive = self.gesture_alive(t)
+        stab.set_gesture_alive(alive)
+        while self.next_event < len(self.events) and self.events[self.next_event].t <= t:
+            message = _event_message(self.events[self.next_event], self.seq, stamp)
+            if isinstance(message, Control):
+                stab.on_control(message, t)
+            elif alive:
+                stab.on_gesture(message, t)
+                self.last_gesture = message.gesture
+            self.next_event += 1
+            self.seq += 1
+        if t >= self.next_beat and alive:
+            beat = GestureCommand(
+                uav=UAV, cam="cam0", seq=self.seq, stamp_ns=stamp, gesture=self.last_gesture,
+                heartbeat=True,
+            )  # fmt: skip
+            stab.on_gesture(beat, t)
+            self.next_beat = t + self.scenario.gesture_heartbeat_s
+
+
 def simulate(
     scenario: Scenario, observer: Callable[[float, Stabilizer], None] | None = None
 ) -> Run:
@@ -161,39 +212,13 @@ def simulate(
     stab = Stabilizer(scenario.config)
     run = Run()
     link = _Link(vehicle, scenario.link_delay_s, run)
-    events = sorted(scenario.events, key=lambda e: e.t)
-    next_event, seq, next_beat = 0, 0, 0.0
-    last_gesture: Gesture = "none"
+    inputs = _Inputs(scenario, vehicle, stab)
     steps = int(round(scenario.duration_s / TELEMETRY_PERIOD_S))
     for k in range(steps + 1):
         t = k * TELEMETRY_PERIOD_S
         vehicle.advance(t)
         link.deliver(t)
-        seq += 1
-        stamp = int(t * 1e9)
-        stab.on_telemetry(read_telemetry(vehicle, seq, stamp), t)
-        while next_event < len(events) and events[next_event].t <= t:
-            message = _event_message(events[next_event], seq, stamp)
-            if isinstance(message, Control):
-                stab.on_control(message, t)
-            else:
-                stab.on_gesture(message, t)
-                last_gesture = message.gesture
-            next_event += 1
-            seq += 1
-        if t >= next_beat:
-            stab.on_gesture(
-                GestureCommand(
-                    uav=UAV,
-                    cam="cam0",
-                    seq=seq,
-                    stamp_ns=stamp,
-                    gesture=last_gesture,
-                    heartbeat=True,
-                ),
-                t,
-            )
-            next_beat = t + scenario.gesture_heartbeat_s
+        inputs.step(t)
         if k % 2 == 0:
             _tick(stab, vehicle, link, run, t)
         if observer is not None:
