@@ -349,3 +349,26 @@ def test_steady_state_filter_matches_the_full_filterpy_filter() -> None:
     assert worst < 0.1  # deg (angle noise is 0.5 deg)
     fast.update(0.0, 10.5)  # a gap and no gyro: back to the full filter
     assert not fast.steady
+
+
+def test_target_profile_brakes_to_rest_at_the_goal() -> None:
+    from fogpilot.services.stabilizer.flight import profile
+
+    target, rate, peak, t = 0.0, 0.0, 0.0, 0.0
+    while (target, rate) != (30.0, 0.0):
+        target, rate = profile(target, rate, 30.0, 90.0, 180.0, 0.02)
+        peak, t = max(peak, rate), t + 0.02
+        assert target <= 30.0 and t < 2.0  # never past the goal
+    assert peak <= 90.0 and 0.8 <= t <= 1.0  # 2 sqrt(30 / 180) = 0.82 s
+
+
+def test_heading_hold_feeds_the_rate_forward_and_corrects_drift_only_at_rest() -> None:
+    s, t = flying()
+    s.on_gesture(gesture("left", 2000), t)
+    est = s.estimate
+    assert est is not None
+    moving = s.flight.command(est, t + 0.1)
+    assert moving.yawrate == -s.flight._target_yaw_rate  # pure feed-forward (cflib sign)
+    s.flight.yaw_goal = s.flight.yaw_target = est.yaw + 0.5  # inside the deadband
+    s.flight._target_yaw_rate = 0.0
+    assert s.flight.command(est, t + 0.12).yawrate == 0.0

@@ -34,13 +34,16 @@ class FlightConfig:
     max_height_m: float = 2.0
     z_rate_ms: float = 0.5  # altitude target slew, m/s
     yaw_target_rate_dps: float = 90.0  # heading target slew, deg/s
+    yaw_accel_dps2: float = 180.0  # heading target acceleration limit, deg/s^2
+    z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
     hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt
     z_kp: float = 60000.0  # units per m
     z_kd: float = 28000.0  # units per m/s
     z_ki: float = 30000.0  # units per m s, adapts the hover-thrust estimate
-    yaw_kp: float = 3.0  # deg/s per deg
+    yaw_kp: float = 0.5  # deg/s per deg beyond the deadband: heading drift correction
+    yaw_deadband_deg: float = 1.0  # heading error the drift correction leaves alone
     velocity_kp_deg: float = 6.0  # deg of tilt per m/s of horizontal speed (damping)
     velocity_tilt_max_deg: float = 8.0
     min_flying_thrust: float = 15000.0

@@ -19,6 +19,7 @@ from fogpilot.services.stabilizer.estimate import Estimate
 FlightState = Literal["idle", "armed", "takeoff", "flying", "landing", "stopped"]
 Kind = Literal["attitude", "stop"]
 AIRBORNE: frozenset[str] = frozenset({"takeoff", "flying", "landing"})
+GRAVITY_MS2 = 9.81
 YAWRATE_SIGN = -1.0  # firmware yaw rate = -(send_setpoint yawrate)
 # Tilt that accelerates the drone along +x / +y of its body (cflib convention): pitch
 # positive is nose down (forward), roll positive is right side down (toward -y).
@@ -42,6 +43,26 @@ def slew(current: float, goal: float, max_step: float) -> float:
     return current + max(-max_step, min(max_step, goal - current))
 
 
+def profile(
+    target: float, rate: float, goal: float, max_rate: float, max_accel: float, dt: float
+) -> tuple[float, float]:
+    """Move ``target`` toward ``goal`` with its rate limited to ``max_rate`` and its
+    change of rate to ``max_accel`` (units, units/s, units/s^2; s): the rate starts to fall
+    in time to arrive at rest, so the drone, which lags the target, does not overshoot
+    the way it does after a constant-rate slew that stops dead. Returns (target, rate)."""
+    if dt <= 0.0:
+        return target, rate
+    error = goal - target
+    # Braking distance reachable from here: the rate that still stops at the goal.
+    brake = math.sqrt(2.0 * max_accel * abs(error))
+    wanted = math.copysign(min(max_rate, brake), error)
+    rate = slew(rate, wanted, max_accel * dt)
+    step = rate * dt
+    if abs(step) >= abs(error) or abs(error) < 1e-6:
+        return goal, 0.0
+    return target + step, rate
+
+
 class FlightLogic:
     """State machine and hold loops. Call ``control``/``gesture`` on events and
     ``targets``/``command`` every tick."""
@@ -60,6 +81,7 @@ class FlightLogic:
         self._last_t: float | None = None
         self._target_z_rate = 0.0  # m/s, feed-forward of the slew
         self._target_yaw_rate = 0.0  # deg/s
+        self._last_z_rate = 0.0  # m/s, the target rate one tick ago
         self._land_rate: float | None = None  # m/s, a failsafe landing's faster descent
 
     @property
@@ -149,13 +171,23 @@ class FlightLogic:
         z_rate = cfg.takeoff_climb_ms if self.state == "takeoff" else cfg.z_rate_ms
         if self.state == "landing":
             z_rate = self._land_rate if self._land_rate is not None else cfg.land_rate_ms
-        previous = self.z_target
-        self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
-        self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0
+        if self.state == "flying":
+            self.z_target, self._target_z_rate = profile(
+                self.z_target, self._target_z_rate, self.z_goal, z_rate, cfg.z_accel_ms2, dt
+            )
+        else:  # take-off and landing: constant rate (the lift-off logic keys on it)
+            previous = self.z_target
+            self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
+            self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0
         if self.yaw_target is not None and self.yaw_goal is not None:
-            previous = self.yaw_target
-            self.yaw_target = slew(self.yaw_target, self.yaw_goal, cfg.yaw_target_rate_dps * dt)
-            self._target_yaw_rate = (self.yaw_target - previous) / dt if dt > 0 else 0.0
+            self.yaw_target, self._target_yaw_rate = profile(
+                self.yaw_target,
+                self._target_yaw_rate,
+                self.yaw_goal,
+                cfg.yaw_target_rate_dps,
+                cfg.yaw_accel_dps2,
+                dt,
+            )
         z = est.z if est.z is not None else self.z_target
         if self.state == "takeoff" and self.z_target == self.z_goal and abs(z - self.z_goal) < 0.1:
             self._go("flying", "hovering")
@@ -182,13 +214,19 @@ class FlightLogic:
         z = est.z if est.z is not None else z_target
         error = z_target - z
         rate_error = self._target_z_rate - (est.vz or 0.0)
-        if z > 0.03:  # on the floor the error says nothing about the hover thrust
+        accel = (self._target_z_rate - self._last_z_rate) / dt if dt > 0 else 0.0
+        self._last_z_rate = self._target_z_rate
+        # While a flying step moves the target the error is tracking lag, not a wrong hover
+        # estimate: learning from it winds the estimate up and overshoots the step.
+        stepping = self.state == "flying" and self._target_z_rate != 0.0
+        if z > 0.03 and not stepping:  # on the floor the error says nothing either
             self.hover_thrust += cfg.z_ki * error * dt
             self.hover_thrust = max(
                 0.5 * cfg.hover_thrust, min(1.6 * cfg.hover_thrust, self.hover_thrust)
             )
         tilt = math.cos(math.radians(est.roll)) * math.cos(math.radians(est.pitch))
-        raw = self.hover_thrust + cfg.z_kp * error + cfg.z_kd * rate_error
+        feedforward = self.hover_thrust * accel / GRAVITY_MS2  # the target's acceleration
+        raw = self.hover_thrust + feedforward + cfg.z_kp * error + cfg.z_kd * rate_error
         if self.state == "takeoff" and z < cfg.liftoff_height_m:
             # Leave the floor decisively: hovering on the legs lets an off-centre load tip
             # the drone onto one leg while the onboard integrators wind up.
@@ -200,8 +238,17 @@ class FlightLogic:
         return max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
 
     def _yawrate(self, est: Estimate) -> float:
+        """The heading target's rate, fed forward: the firmware integrates the yaw rate it
+        receives into its own yaw setpoint and holds that with its attitude PID, so the
+        rate alone moves its setpoint exactly with ours. Feedback on the measured heading
+        would integrate on top of the firmware's loop (overshoot: 30 deg steps went ~12 deg
+        past); it only removes a slow drift, with the target at rest, outside a deadband."""
+        cfg = self.config
         target = self.yaw_target if self.yaw_target is not None else est.yaw
-        rate = self._target_yaw_rate + self.config.yaw_kp * (target - est.yaw)
+        rate = self._target_yaw_rate
+        error = target - est.yaw
+        if rate == 0.0 and abs(error) > cfg.yaw_deadband_deg:
+            rate += cfg.yaw_kp * (error - math.copysign(cfg.yaw_deadband_deg, error))
         return YAWRATE_SIGN * rate
 
     def _velocity_damping(self, est: Estimate) -> tuple[float, float]:
