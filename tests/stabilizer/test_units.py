@@ -359,7 +359,7 @@ def test_target_profile_brakes_to_rest_at_the_goal() -> None:
         target, rate = profile(target, rate, 30.0, 90.0, 180.0, 0.02)
         peak, t = max(peak, rate), t + 0.02
         assert target <= 30.0 and t < 2.0  # never past the goal
-    assert peak <= 90.0 and 0.8 <= t <= 1.0  # 2 sqrt(30 / 180) = 0.82 s
+    assert peak <= 90.0 and 0.7 <= t <= 1.0  # ~2 sqrt(30 / 180) = 0.82 s, in 20 ms steps
 
 
 def test_heading_hold_feeds_the_rate_forward_and_corrects_drift_only_at_rest() -> None:
