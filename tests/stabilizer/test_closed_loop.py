@@ -3,14 +3,20 @@
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import pytest
 
 from fogpilot.cli import main
 from fogpilot.services.stabilizer.config import StabilizerConfig
-from fogpilot.services.stabilizer.evalsuite import draw, metrics, motor_fraction
+from fogpilot.services.stabilizer.evalsuite import (
+    NO_CLIMB_S,
+    climb_accel,
+    draw,
+    metrics,
+    motor_fraction,
+    step_min_s,
+)
 from fogpilot.services.stabilizer.simloop import Event, Scenario, simulate
 from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload
 
@@ -34,24 +40,28 @@ def test_hover_altitude_and_heading_steps() -> None:
 
 
 @pytest.mark.slow
-def test_heavy_forward_payload_trim_adds_rate_authority() -> None:
-    """8 g at 45 mm forward (busiest motor ~94 %): both onboard integrals run out, trim
-    ramps pitch ki up (small steps) and the rate integral spends less time clamped; at
-    5 g at 30 mm (onboard copes) trim changes nothing: same trace as off."""
+def test_off_centre_load_pivoting_on_the_floor_gets_rate_authority_before_lift_off() -> None:
+    """8 g at 45 mm forward: the frame pivots on its feet during the thrust ramp; trim
+    raises pitch ki before lift-off (the step acts on a wound integral, levelling), so
+    the take-off tilt and the time the rate integral sits clamped drop. Without a
+    payload nothing triggers: trim flies exactly like off."""
     heavy = Payload.from_grams_mm(8.0, 45.0, 0.0)
-    light = Payload.from_grams_mm(5.0, 30.0 * math.cos(-0.8), 30.0 * math.sin(-0.8))
     result = {}
-    for name, payload in (("heavy", heavy), ("light", light)):
+    for name, payload in (("heavy", heavy), ("bare", None)):
         for mode in ("off", "trim"):
             config = StabilizerConfig(correction=mode)
             run = simulate(Scenario(config, SCRIPT, 12.5, payload=payload, seed=3))
-            result[name, mode] = (metrics(run), run.params)
-    assert not any(m["flipped"] for m, _ in result.values())
+            result[name, mode] = (metrics(run), run.params, run)
+    assert not any(m["flipped"] for m, _, _ in result.values())
     assert result["heavy", "off"][1] == []
-    raises = [v for _, n, v in result["heavy", "trim"][1] if n == "pid_rate.pitch_ki"]
-    assert raises and raises[0] <= 530.0 and max(raises) > 600.0
-    assert result["heavy", "trim"][0]["saturation_s"] < result["heavy", "off"][0]["saturation_s"]
-    assert result["light", "trim"] == result["light", "off"]
+    raises = [(t, v) for t, n, v in result["heavy", "trim"][1] if n == "pid_rate.pitch_ki"]
+    liftoff = next(s.t for s in result["heavy", "trim"][2].samples if s.z > 0.1)
+    assert raises and raises[0][0] < liftoff and raises[0][1] == 1200.0
+    heavy_off, heavy_trim = result["heavy", "off"][0], result["heavy", "trim"][0]
+    assert heavy_trim["saturation_s"] < heavy_off["saturation_s"]
+    assert heavy_trim["takeoff_peak_tilt_deg"] < heavy_off["takeoff_peak_tilt_deg"]
+    assert result["bare", "trim"][0] == result["bare", "off"][0]
+    assert result["bare", "trim"][1] == []
 
 
 def test_feasibility_by_statics() -> None:
@@ -59,7 +69,11 @@ def test_feasibility_by_statics() -> None:
     hover = p.mass_kg * GRAVITY_MS2 / 4.0 / p.max_thrust_n
     assert motor_fraction(Payload()) == pytest.approx(hover, rel=1e-6)
     assert motor_fraction(Payload.from_grams_mm(20.0, 30.0, -30.0)) > 1.0
-    assert draw(0, 1).feasible and not draw(8, 1).feasible
+    assert draw(0, 1).feasible and not draw(10, 1).feasible  # 15 g @ 45 mm
+    # Climb margin: the bare drone has ~6.5 m/s^2 to spare, 10 g at 28 mm diagonal none.
+    assert climb_accel(None) == pytest.approx(GRAVITY_MS2 * (1.0 / hover - 1.0))
+    assert climb_accel(Payload.from_grams_mm(10.0, 28.3, -28.3)) < 0.0
+    assert step_min_s(-1.0) == NO_CLIMB_S and 0.25 < step_min_s(6.5) < 0.35
 
 
 @pytest.mark.slow

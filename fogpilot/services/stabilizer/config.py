@@ -36,6 +36,7 @@ class FlightConfig:
     yaw_target_rate_dps: float = 90.0  # heading target slew, deg/s
     yaw_accel_dps2: float = 180.0  # heading target acceleration limit, deg/s^2
     z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
+    z_accel_min_ms2: float = 0.1  # ... never below this, whatever the motor headroom
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
     hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt
@@ -91,6 +92,15 @@ class TrimConfig:
     trim_leak_s: float = 3.0  # decay time constant while the onboard has room
     error_deadband_deg: float = 2.0  # without integrator telemetry: "saturated" beyond this
     takeoff_ff_decay_s: float = 0.6  # learnt trim fed forward after take-off, decays
+    takeoff_ff_z_m: float = 0.03  # ... from when the centre of mass is this high, m
+    # Measured (tuning seeds): feeding the learnt trim forward after lift-off adds to what
+    # the integrators wound up on the floor and raised the take-off peak (8.0 -> 12.1
+    # deg at 8 g / 42 mm), so it is off; the learnt trim still preloads ki.
+    takeoff_ff_scale: float = 0.0  # fraction of the learnt trim fed forward
+    ground_tilt_deg: float = 1.5  # tilt on the floor during take-off: an off-centre load
+    ground_ki: float = 1200.0  # ... then rate ki at least this (0: no ground detection)
+    load_tilt_deg: float = 2.0  # in flight, a low-passed tilt error beyond this: a new load
+    load_ki: float = 1200.0  # ... then rate ki at least this
     torque_lpf_s: float = 1.0  # low-pass of the onboard output used to learn the trim
 
 

@@ -112,6 +112,7 @@ class AxisTrim:
     name: str  # roll | pitch
     integral_deg: float = 0.0  # saturation trim, deg
     feedforward_deg: float = 0.0  # learnt trim right after take-off, deg
+    pending_ff_deg: float = 0.0  # learnt trim waiting for lift-off, deg
     torque_units: float = 0.0  # low-passed onboard output at hover, motor units
     error_lpf_deg: float = 0.0
 
@@ -130,6 +131,7 @@ class TrimCorrection(Correction):
         self.axes = {"roll": AxisTrim("roll"), "pitch": AxisTrim("pitch")}
         self.gains = GainAdapter(config.trim)
         self._last_t: float | None = None
+        self._lifting = False  # take-off commanded, not yet off the floor
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -166,6 +168,21 @@ class TrimCorrection(Correction):
         error = cmd - angle
         axis.error_lpf_deg += (error - axis.error_lpf_deg) * min(1.0, dt / 0.3)
         axis.feedforward_deg *= math.exp(-dt / cfg.takeoff_ff_decay_s)
+        if self._lifting and est.z is not None and est.z < cfg.takeoff_ff_z_m:
+            # Pivoting on the floor during the thrust ramp: the load is off-centre. More
+            # rate-integral authority now (a ki step acts on a wound integral, so it is a
+            # torque step, in the direction that levels the frame).
+            if abs(angle) > cfg.ground_tilt_deg and cfg.ground_ki > RATE_KI_DEFAULT:
+                self.gains.preload(axis.name, cfg.load_ki, t)
+        elif est.z is not None:
+            self._lifting = False
+        load = not self._lifting and abs(axis.error_lpf_deg) > cfg.load_tilt_deg > 0.0
+        if load:
+            # In flight a sustained tilt error this large is a load that arrived or
+            # shifted (the stock integrators take ~1 s to wind up): the same early raise.
+            self.gains.preload(axis.name, cfg.load_ki, t)
+        if axis.pending_ff_deg and est.z is not None and est.z > cfg.takeoff_ff_z_m:
+            axis.feedforward_deg, axis.pending_ff_deg = axis.pending_ff_deg, 0.0
         if rate_outi is not None:
             torque = rate_outi + RATE_KP * (ATT_KP * (sent - angle) + (att_outi or 0.0))
             axis.torque_units += (torque - axis.torque_units) * min(1.0, dt / cfg.torque_lpf_s)
@@ -193,21 +210,23 @@ class TrimCorrection(Correction):
     def on_takeoff(self, t: float) -> None:
         cfg = self.config.trim
         for axis in self.axes.values():
-            axis.integral_deg = 0.0
-            axis.feedforward_deg = max(
-                -cfg.trim_max_deg, min(cfg.trim_max_deg, axis.torque_units / (RATE_KP * ATT_KP))
-            )
+            axis.integral_deg = axis.feedforward_deg = 0.0
+            # Fed forward only once off the floor: standing, the frame cannot follow the
+            # offset, so both onboard integrators wind up on it, the rate outputs saturate
+            # and the mixer's clipping takes the collective thrust below the weight (a
+            # heavy load never lifted off). Without altitude telemetry: not at all.
+            learnt = cfg.takeoff_ff_scale * axis.torque_units / (RATE_KP * ATT_KP)
+            axis.pending_ff_deg = max(-cfg.trim_max_deg, min(cfg.trim_max_deg, learnt))
             # A trim learnt in an earlier flight beyond the stock integral range: raise ki
             # before lift-off, while the integrals are still zero.
             needed = abs(axis.torque_units) / (cfg.ki_target_fraction * RATE_I_LIMIT)
             if needed > RATE_KI_DEFAULT:
                 self.gains.preload(axis.name, needed, t)
-        self._last_t = t
+        self._last_t, self._lifting = t, True
 
     def on_ground(self, t: float) -> None:
         for axis in self.axes.values():
-            axis.integral_deg = 0.0
-            axis.feedforward_deg = 0.0
+            axis.integral_deg = axis.feedforward_deg = axis.pending_ff_deg = 0.0
         self.gains.restore(t)
         self._last_t = None
 

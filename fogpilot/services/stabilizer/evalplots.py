@@ -22,6 +22,8 @@ _TRACE_DRAW = dict(
     wind_dir_deg=90.0,
     feasible=True,
     busiest_motor_fraction=0.0,
+    climb_accel_ms2=0.0,  # not used by a trace
+    alt_step_min_s=0.0,
 )
 
 

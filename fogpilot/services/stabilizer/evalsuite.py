@@ -22,10 +22,14 @@ from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload, mass_prop
 from fogpilot.sim.wind import WindConfig
 
 HOVER_M = 0.5
+TAKEOFF_AT_S = 0.1
 UP_AT_S, LEFT_AT_S, LAND_AT_S, END_S = 4.0, 7.0, 10.5, 12.5
 ALT_STEP_M, YAW_STEP_DEG = 0.2, 30.0
 FEASIBLE_FRACTION = 1.0  # static hover with the busiest motor at most at full thrust
 HEAVY_GRAMS = 8.0  # "the heavy end": onboard rate integral clamps (27 g drone)
+ATTACH_AT_S = 2.0  # mid-flight attachment, in hover before the altitude step
+CLIMB_DECEL_MS2 = GRAVITY_MS2  # best possible braking of a climb: motors off
+NO_CLIMB_S = 99.0  # step-time bound standing for "no thrust margin at all" (JSON has no inf)
 
 
 @dataclass(frozen=True)
@@ -36,6 +40,7 @@ class Condition:
     grams: float
     mm: tuple[float, float]  # distance from the centre, min..max
     wind_ms: tuple[float, float] = (0.0, 0.0)  # mean wind, min..max
+    attach: bool = False  # the payload is attached mid-flight (at ATTACH_AT_S), not carried
 
 
 CONDITIONS: tuple[Condition, ...] = (
@@ -47,6 +52,8 @@ CONDITIONS: tuple[Condition, ...] = (
     Condition("8 g @ 30-45 mm, still air", 8.0, (30.0, 45.0)),
     Condition("10 g @ 20-30 mm, wind 0-2 m/s", 10.0, (20.0, 30.0), (0.0, 2.0)),
     Condition("10 g @ 40 mm, wind 0-2 m/s", 10.0, (40.0, 40.0), (0.0, 2.0)),
+    Condition("8 g @ 40 mm attached in hover", 8.0, (40.0, 40.0), attach=True),
+    Condition("10 g @ 30 mm attached in hover", 10.0, (30.0, 30.0), attach=True),
     Condition("15 g @ 45 mm, still air", 15.0, (45.0, 45.0)),
     Condition("20 g @ 20-45 mm, still air", 20.0, (20.0, 45.0)),
 )
@@ -67,6 +74,9 @@ class Draw:
     sigma_ms: float
     feasible: bool
     busiest_motor_fraction: float  # of max thrust, at hover with zero torque
+    climb_accel_ms2: float  # best vertical acceleration with zero torque (motor margin)
+    alt_step_min_s: float  # bang-bang lower bound to climb 90 % of the step, s
+    attach: bool = False
 
 
 def motor_fraction(payload: Payload, params: CrazyflieParams | None = None) -> float:
@@ -98,6 +108,35 @@ def motor_fraction(payload: Payload, params: CrazyflieParams | None = None) -> f
     return float(result.x[4]) / p.max_thrust_n
 
 
+def climb_accel(payload: Payload | None, params: CrazyflieParams | None = None) -> float:
+    """Largest upward acceleration (m/s^2) four motors can give ``payload``'s drone with
+    zero roll, pitch and yaw torque (negative: it cannot even hover)."""
+    p = params or CrazyflieParams()
+    mp = mass_properties(p, payload)
+    a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
+    result = linprog(
+        [-1.0, -1.0, -1.0, -1.0],
+        A_eq=[
+            [-a - cy, -a - cy, a - cy, a - cy],
+            [-a + cx, a + cx, a + cx, -a + cx],
+            [c, -c, c, -c],
+        ],
+        b_eq=[0.0, 0.0, 0.0],
+        bounds=[(0.0, p.max_thrust_n)] * 4,
+    )
+    return float(-result.fun) / mp.mass_kg - GRAVITY_MS2 if result.success else -GRAVITY_MS2
+
+
+def step_min_s(accel: float, distance: float = 0.9 * ALT_STEP_M) -> float:
+    """Rest-to-rest time (s) over ``distance`` (m) accelerating at ``accel`` and braking at
+    ``CLIMB_DECEL_MS2``: no controller can climb the step faster (``NO_CLIMB_S``: it cannot
+    climb at all)."""
+    if accel <= 0.0:
+        return NO_CLIMB_S
+    bound = math.sqrt(2.0 * distance * (accel + CLIMB_DECEL_MS2) / (accel * CLIMB_DECEL_MS2))
+    return min(NO_CLIMB_S, bound)
+
+
 def draw(index: int, seed: int) -> Draw:
     """Run ``index``: its condition (round robin) and its random point (from the seed)."""
     cond = CONDITIONS[index % len(CONDITIONS)]
@@ -107,6 +146,7 @@ def draw(index: int, seed: int) -> Draw:
     wind = rng.uniform(*cond.wind_ms)
     payload = Payload.from_grams_mm(cond.grams, mm * math.cos(angle), mm * math.sin(angle))
     fraction = motor_fraction(payload) if cond.grams > 0 else motor_fraction(Payload())
+    accel = climb_accel(payload if cond.grams > 0 else None)
     return Draw(
         index=index,
         condition=cond.name,
@@ -119,6 +159,9 @@ def draw(index: int, seed: int) -> Draw:
         sigma_ms=rng.uniform(0.3, 1.0) if wind > 0 else 0.0,
         feasible=fraction <= FEASIBLE_FRACTION,
         busiest_motor_fraction=fraction,
+        climb_accel_ms2=accel,
+        alt_step_min_s=step_min_s(accel),
+        attach=cond.attach,
     )
 
 
@@ -126,7 +169,7 @@ def script() -> tuple[Event, ...]:
     """Arm, take off, one altitude step (up), one heading step (left), land."""
     return (
         Event(0.0, action="arm"),
-        Event(0.1, action="takeoff", height=HOVER_M),
+        Event(TAKEOFF_AT_S, action="takeoff", height=HOVER_M),
         Event(UP_AT_S, gesture="up"),
         Event(LEFT_AT_S, gesture="left"),
         Event(LAND_AT_S, action="land"),
@@ -145,6 +188,9 @@ def scenario(d: Draw, mode: CorrectionMode) -> Scenario:
             altitude_m=HOVER_M,
         )
     config = dataclasses.replace(StabilizerConfig(), correction=mode)
+    if d.attach:
+        changes = ((ATTACH_AT_S, payload),)
+        return Scenario(config, script(), END_S, wind=wind, seed=d.seed, payload_changes=changes)
     return Scenario(config, script(), END_S, payload=payload, wind=wind, seed=d.seed)
 
 
@@ -166,8 +212,8 @@ def _settle_time(
     return None
 
 
-def metrics(run: Run) -> dict[str, float | bool | None]:
-    """Per-run figures of merit (deg, m, s)."""
+def metrics(run: Run, attached: bool = False) -> dict[str, float | bool | None]:
+    """Per-run figures of merit (deg, m, s); ``attached``: the payload came mid-flight."""
     samples = run.samples
     lifted = [s for s in samples if s.z > 0.1]
     liftoff = lifted[0].t if lifted else None
@@ -188,6 +234,8 @@ def metrics(run: Run) -> dict[str, float | bool | None]:
         or abs(s.rate_pitch_outi) >= 0.95 * s.ki_pitch * RATE_I_LIMIT
     )
     return {
+        **_takeoff_metrics(samples, liftoff),
+        **_attach_metrics(samples if attached else []),
         "lifted": liftoff is not None and len(air) > 100,
         "flipped": flipped,
         "peak_tilt_deg": max(tilts),
@@ -205,6 +253,30 @@ def metrics(run: Run) -> dict[str, float | bool | None]:
         "drift_m": max(math.hypot(s.x - origin.x, s.y - origin.y) for s in air) if air else 0.0,
         "saturation_s": saturated,
     }
+
+
+def _takeoff_metrics(samples: list[Sample], liftoff: float | None) -> dict[str, float | None]:
+    """Peak tilt (deg) from the take-off command to 1.5 s after lift-off, the floor phase
+    included (a loaded drone pivots on its feet there), and on the floor alone."""
+    end = (liftoff if liftoff is not None else UP_AT_S) + 1.5
+    window = [s for s in samples if TAKEOFF_AT_S <= s.t < min(end, UP_AT_S)]
+    ground = [s.tilt for s in window if s.on_ground]
+    return {
+        "takeoff_peak_tilt_deg": max((s.tilt for s in window), default=0.0),
+        "ground_peak_tilt_deg": max(ground, default=0.0),
+    }
+
+
+def _attach_metrics(samples: list[Sample]) -> dict[str, float | None]:
+    """After a mid-flight attachment: peak tilt (deg) until the altitude step and the time
+    (s) until the tilt stays under 2 deg for 0.5 s (None: no attachment, or never before
+    the landing)."""
+    window = [s for s in samples if ATTACH_AT_S <= s.t < UP_AT_S]
+    if not window or window[0].z < 0.1:
+        return {"attach_peak_tilt_deg": None, "attach_recovery_s": None}
+    later = [s for s in samples if ATTACH_AT_S <= s.t < LAND_AT_S]
+    recovery = _settle_time(later, ATTACH_AT_S, "tilt", 0.0, 2.0)
+    return {"attach_peak_tilt_deg": max(s.tilt for s in window), "attach_recovery_s": recovery}
 
 
 def _rms(values: list[float]) -> float:

@@ -20,6 +20,7 @@ FlightState = Literal["idle", "armed", "takeoff", "flying", "landing", "stopped"
 Kind = Literal["attitude", "stop"]
 AIRBORNE: frozenset[str] = frozenset({"takeoff", "flying", "landing"})
 GRAVITY_MS2 = 9.81
+MOTOR_FULL = 65535.0  # motor command at full thrust
 YAWRATE_SIGN = -1.0  # firmware yaw rate = -(send_setpoint yawrate)
 # Tilt that accelerates the drone along +x / +y of its body (cflib convention): pitch
 # positive is nose down (forward), roll positive is right side down (toward -y).
@@ -172,8 +173,9 @@ class FlightLogic:
         if self.state == "landing":
             z_rate = self._land_rate if self._land_rate is not None else cfg.land_rate_ms
         if self.state == "flying":
+            accel = min(cfg.z_accel_ms2, self.climb_headroom_ms2(est))
             self.z_target, self._target_z_rate = profile(
-                self.z_target, self._target_z_rate, self.z_goal, z_rate, cfg.z_accel_ms2, dt
+                self.z_target, self._target_z_rate, self.z_goal, z_rate, accel, dt
             )
         else:  # take-off and landing: constant rate (the lift-off logic keys on it)
             previous = self.z_target
@@ -193,6 +195,16 @@ class FlightLogic:
             self._go("flying", "hovering")
         elif self.state == "landing" and z < cfg.landed_height_m:
             self._go("armed", "landed")
+
+    def climb_headroom_ms2(self, est: Estimate) -> float:
+        """Half the vertical acceleration (m/s^2) the busiest motor still leaves: hover
+        thrust plus half of each trim torque the onboard integrators hold (the mixer's
+        r/2 and p/2), against the motor's full command. A step profiled faster than the
+        motors can climb saturates them, and the lagging climb then overshoots."""
+        trim = 0.5 * (abs(est.rate_roll_outi or 0.0) + abs(est.rate_pitch_outi or 0.0))
+        headroom = MOTOR_FULL - (self.hover_thrust + trim)
+        floor = self.config.z_accel_min_ms2
+        return max(floor, 0.5 * GRAVITY_MS2 * headroom / max(self.hover_thrust, 1.0))
 
     def command(self, est: Estimate | None, t: float) -> Command:
         """The setpoint this tick wants before correction and envelope."""

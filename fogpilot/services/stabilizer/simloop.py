@@ -76,6 +76,7 @@ class Sample:
     ki_pitch: float
     flight: str
     locked: bool
+    on_ground: bool = True  # some foot or motor top touches the floor
     yaw_unwrapped: float = 0.0  # deg, true, continuous across +-180
 
 
@@ -261,4 +262,5 @@ def _sample(vehicle: VirtualCrazyflie, stab: Stabilizer, t: float) -> Sample:
         ki_pitch=vehicle.param("pid_rate.pitch_ki"),
         flight=stab.flight.state,
         locked=vehicle.locked,
+        on_ground=s.on_ground,
     )
