@@ -5,15 +5,20 @@ back to the full frame):
 
 1. segmentation (:mod:`.segment`): exposure gain, white balance, adaptive colour model,
    value and chroma floors, opening;
-2. a motion cue (grey frame difference) and connected components, used only to acquire
-   a track and to notice a still track that sits on a blue object while the hand moves;
+2. a motion cue (grey frame difference, corrected for a global brightness change such
+   as flicker) and connected components, used to acquire a track (never a blob more
+   than ``size_gate`` times the last settled hand's area: a passing person or car), to
+   notice a still track that sits on a blue object while the hand moves, and to follow
+   a glove merged with a still object;
 3. one track (alpha-beta, constant velocity). Its measurement is a mean shift of a
    hand-sized window over the mask, started at the prediction, so the arm, a fragment of
    noise or a blue object touching the glove pulls the centre only as far as it reaches
    into that window. When the connected components under the window add up to much
-   more than the hand's own area (a blue object merged with the glove) the frame is
-   ``ambiguous``: the track holds its position instead of following the merged mass,
-   and reports no direction (emitting nothing beats emitting a wrong command);
+   more than the hand's own area (a blue object merged with the glove), the track
+   follows only the blue pixels that moved, in the same window; their direction is
+   trusted when the rest of the merged mass is still (a book, a flag), otherwise the
+   frame is ``ambiguous`` and reports no direction (emitting nothing beats emitting a
+   wrong command). A track ambiguous for ``max_hold`` frames is dropped;
 4. direction from the measured displacement over two frames relative to the hand size,
    with onset/release hysteresis (:mod:`.track`).
 """
@@ -30,6 +35,8 @@ from fogpilot.services.gesture.segment import SegmentConfig, Segmenter
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
 
+_DILATE = np.ones((3, 3), np.uint8)  # one px of slack around the frame difference
+
 
 @dataclass(frozen=True)
 class RobustConfig:
@@ -43,6 +50,14 @@ class RobustConfig:
     min_fill: float = 0.3  # window mask area / track area below which the glove is lost
     motion_thr: int = 14  # grey levels of frame difference counted as motion
     learn_every: int = 3  # frames between colour-model updates from the tracked glove
+    size_gate: float = 3.0  # acquire no blob > this x the last confirmed hand area (0: off)
+    forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
+    flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
+    merged_follow: bool = True  # a glove merged with a still object: follow its moving pixels
+    merged_min: float = 0.15  # moving mask area / track area needed to follow a merged glove
+    merged_still: float = 0.02  # moving fraction of a merged object's rest: still below it
+    merged_max_frac: float = 0.3  # merged mass above this image fraction is never "still"
+    max_hold: int = 15  # consecutive ambiguous frames after which the track drops (0: never)
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -124,6 +139,8 @@ class RobustDetector:
         self.track: Track | None = None
         self.prev_grey: Image | None = None
         self.frames = 0
+        self.hand_area: float | None = None  # px^2 (analysis) of the last confirmed hand
+        self.untracked = 0  # frames since a confirmed track was last measured
 
     @property
     def colour(self) -> ColourModel:
@@ -153,6 +170,9 @@ class RobustDetector:
         hh, ww = shape
         if motion is None or b.area / (hh * ww) > self.cfg.max_area_frac:
             return 0.0
+        gate = self.cfg.size_gate
+        if gate > 0 and self.hand_area is not None and b.area > gate * self.hand_area:
+            return 0.0  # a passing person or car is several times the known hand's size
         fill = b.area / max(b.w * b.h, 1)
         boxy = 1.0 if fill < 0.8 else max(0.0, 1.0 - (fill - 0.8) * 4.0)  # books, flags
         border = 0.5 if (b.x0 == 0 or b.y0 == 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh) else 1.0
@@ -190,12 +210,70 @@ class RobustDetector:
         prev, self.prev_grey = self.prev_grey, grey
         if prev is None or prev.shape != grey.shape:
             return None
+        if self.cfg.flicker_comp:
+            # Flicker and auto-exposure scale the whole frame; uncorrected, every bright
+            # still pixel (a blue flag) would count as moving.
+            gain = (float(cv2.mean(grey)[0]) + 1.0) / (float(cv2.mean(prev)[0]) + 1.0)
+            prev = cv2.convertScaleAbs(prev, alpha=gain)
         _, moving = cv2.threshold(
             cv2.absdiff(grey, prev), self.cfg.motion_thr, 255, cv2.THRESH_BINARY
         )
         return moving
 
-    def _follow(self, mask: Image, comps: _Components, t: Track) -> tuple[_Window | None, bool]:
+    def _remember_size(self, t: Track | None, ambiguous: bool) -> None:
+        """Keep the hand's area from settled tracks; forget it after ~3 s without one."""
+        if t is not None and not ambiguous and t.age >= self.cfg.track.warmup and not t.missed:
+            a = t.area
+            self.hand_area = a if self.hand_area is None else 0.9 * self.hand_area + 0.1 * a
+            self.untracked = 0
+            return
+        self.untracked += 1
+        if self.untracked > self.cfg.forget_size:
+            self.hand_area = None
+
+    def _follow_merged(
+        self, mask: Image, motion: Image | None, comps: _Components, t: Track, half: float
+    ) -> tuple[_Window | None, bool]:
+        """Measure a glove merged with a blue object from its moving pixels only.
+
+        The hand-sized window starts at the prediction and settles on the blue pixels
+        that changed since the last frame. A still object contributes none of them, so
+        when the merged mass outside the window does not move, the window's motion is the
+        hand's and its direction is trusted; otherwise the frame stays ambiguous.
+        """
+        # A fragment (fingertips entering the view) merging with the rest of the hand is
+        # not a distractor: only a track of the known hand's size is followed this way.
+        known = self.hand_area is not None and t.area >= 0.5 * self.hand_area
+        if not self.cfg.merged_follow or motion is None or not known:
+            t.hold()
+            return None, True
+        moving = cv2.bitwise_and(mask, cv2.dilate(motion, _DILATE))
+        px, py = t.predict()
+        win = mean_shift(moving, px, py, half)
+        if win.area < self.cfg.merged_min * t.area:
+            t.hold()
+            return None, True
+        t.update(win.x, win.y, t.area, size_ok=False)
+        return win, not self._merged_is_still(moving, comps, win)
+
+    def _merged_is_still(self, moving: Image, comps: _Components, win: _Window) -> bool:
+        """True when the merged components hardly move outside the hand's window."""
+        ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
+        st = comps.stats[ids[ids > 0]]
+        if len(st) == 0:
+            return False
+        x0, y0 = int(st[:, 0].min()), int(st[:, 1].min())
+        x1, y1 = int((st[:, 0] + st[:, 2]).max()), int((st[:, 1] + st[:, 3]).max())
+        total = float(st[:, 4].sum())
+        if total > self.cfg.merged_max_frac * moving.shape[0] * moving.shape[1]:
+            return False  # a blue sky or wall: its edges shimmer, nothing is "still"
+        out_moving = np.count_nonzero(moving[y0:y1, x0:x1]) - win.area
+        out_area = total - win.area
+        return bool(out_moving < self.cfg.merged_still * max(out_area, 1.0))
+
+    def _follow(
+        self, mask: Image, comps: _Components, t: Track, motion: Image | None = None
+    ) -> tuple[_Window | None, bool]:
         """Measure the tracked glove; returns its window (None: lost) and ``ambiguous``.
 
         The hand's size is the area of the connected components the window settled on,
@@ -211,8 +289,9 @@ class RobustDetector:
         ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         area = float(comps.stats[ids[ids > 0], cv2.CC_STAT_AREA].sum())
         if area > self.cfg.grow * t.area:
-            t.hold()  # a blue object touches the glove: do not follow the merged mass
-            return win, True
+            # a blue object touches the glove: do not follow the merged mass
+            mwin, ambiguous = self._follow_merged(mask, motion, comps, t, half)
+            return (win if mwin is None else mwin), ambiguous
         t.update(win.x, win.y, area, size_ok=True)
         return win, False
 
@@ -223,8 +302,11 @@ class RobustDetector:
         blobs = self._blobs(comps, shape)
         t = self.track
         if t is not None:
-            win, ambiguous = self._follow(mask, comps, t)
-            if t.missed > self.cfg.track.max_missed or self._challenged(blobs, t, shape, motion):
+            win, ambiguous = self._follow(mask, comps, t, motion)
+            t.held = t.held + 1 if ambiguous else 0
+            # an ambiguous track held for ever (acquired on a merged mass) never lets go
+            lost = t.missed > self.cfg.track.max_missed or 0 < self.cfg.max_hold < t.held
+            if lost or self._challenged(blobs, t, shape, motion):
                 self.track = None
             else:
                 return win, ambiguous
@@ -247,6 +329,7 @@ class RobustDetector:
         win, ambiguous = self._step_track(seg.mask, self._motion(small))
         self.frames += 1
         t = self.track
+        self._remember_size(t, ambiguous)
         if win is None or t is None:
             return FrameResult(mask=seg.mask, scale=scale)
         raw = "none" if ambiguous else t.classify(allow_onset=True)

@@ -48,6 +48,7 @@ class Track:
         self.peak = 0.0  # fastest speed along the current direction (px/frame)
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
         self.challenger = 0  # frames another blob has looked more like the hand
+        self.held = 0  # consecutive frames without a trustworthy (unambiguous) measurement
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy
