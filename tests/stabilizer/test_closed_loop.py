@@ -58,8 +58,10 @@ def test_off_centre_load_pivoting_on_the_floor_gets_rate_authority_before_lift_o
     liftoff = next(s.t for s in result["heavy", "trim"][2].samples if s.z > 0.1)
     assert raises and raises[0][0] < liftoff and raises[0][1] == 1200.0
     heavy_off, heavy_trim = result["heavy", "off"][0], result["heavy", "trim"][0]
-    assert heavy_trim["saturation_s"] < heavy_off["saturation_s"]
-    assert heavy_trim["takeoff_peak_tilt_deg"] < heavy_off["takeoff_peak_tilt_deg"]
+    assert float(heavy_trim["saturation_s"] or 0.0) < float(heavy_off["saturation_s"] or 0.0)
+    assert float(heavy_trim["takeoff_peak_tilt_deg"] or 0.0) < float(
+        heavy_off["takeoff_peak_tilt_deg"] or 0.0
+    )
     assert result["bare", "trim"][0] == result["bare", "off"][0]
     assert result["bare", "trim"][1] == []
 
@@ -70,8 +72,9 @@ def test_feasibility_by_statics() -> None:
     assert motor_fraction(Payload()) == pytest.approx(hover, rel=1e-6)
     assert motor_fraction(Payload.from_grams_mm(20.0, 30.0, -30.0)) > 1.0
     assert draw(0, 1).feasible and not draw(10, 1).feasible  # 15 g @ 45 mm
-    # Climb margin: the bare drone has ~6.5 m/s^2 to spare, 10 g at 28 mm diagonal none.
-    assert climb_accel(None) == pytest.approx(GRAVITY_MS2 * (1.0 / hover - 1.0))
+    # Climb margin: the bare drone has ~6.5 m/s^2 to spare (the 60000 thrust cap binds
+    # before the motors' full thrust), 10 g at 28 mm diagonal none.
+    assert climb_accel(None) == pytest.approx(GRAVITY_MS2 * (60000 / 65535 / hover - 1.0))
     assert climb_accel(Payload.from_grams_mm(10.0, 28.3, -28.3)) < 0.0
     assert step_min_s(-1.0) == NO_CLIMB_S and 0.25 < step_min_s(6.5) < 0.35
 

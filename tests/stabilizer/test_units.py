@@ -79,6 +79,7 @@ def test_yaw_filter_never_jumps_across_the_wrap(start: float, rate: float) -> No
         if previous is not None:
             assert abs(estimate - previous) < 10.0
         previous = estimate
+    assert previous is not None
     assert abs(wrap_deg(previous - (start + rate * 3.99 * 10.0))) < 3.0
 
 
@@ -127,6 +128,7 @@ def test_takeoff_refused_without_altitude() -> None:
 def test_gestures_step_targets_once_and_heartbeats_do_not() -> None:
     s, t = flying()
     z0, yaw0 = s.flight.z_goal, s.flight.yaw_goal
+    assert z0 is not None and yaw0 is not None
     s.on_gesture(gesture("up", 1000), t)
     s.on_gesture(gesture("up", 1001, heartbeat=True), t)
     s.on_gesture(gesture("left", 1002), t)
@@ -136,6 +138,7 @@ def test_gestures_step_targets_once_and_heartbeats_do_not() -> None:
     before = s.flight.z_target
     s.on_telemetry(tel(2000, t + 0.01, z=0.5), t + 0.01)
     s.tick(t + 0.02)
+    assert before is not None and s.flight.z_target is not None
     assert 0 < s.flight.z_target - before <= 0.5 * 0.04 + 1e-9
 
 
@@ -160,7 +163,7 @@ def test_stale_telemetry_levels_descends_then_stops() -> None:
     assert s.flight.state == "landing"
     for k in range(1, 400):
         s.tick(t + 0.5 + 0.02 * k)
-    assert s.flight.state == "stopped"
+    assert str(s.flight.state) == "stopped"
     assert s.tick(t + 9.0).command.kind == "stop"
 
 

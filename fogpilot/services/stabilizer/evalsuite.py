@@ -16,7 +16,12 @@ from dataclasses import dataclass
 
 from scipy.optimize import linprog
 
-from fogpilot.services.stabilizer.config import RATE_I_LIMIT, CorrectionMode, StabilizerConfig
+from fogpilot.services.stabilizer.config import (
+    RATE_I_LIMIT,
+    THRUST_CAP,
+    CorrectionMode,
+    StabilizerConfig,
+)
 from fogpilot.services.stabilizer.simloop import Event, Run, Sample, Scenario, simulate
 from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload, mass_properties
 from fogpilot.sim.wind import WindConfig
@@ -110,12 +115,15 @@ def motor_fraction(payload: Payload, params: CrazyflieParams | None = None) -> f
 
 def climb_accel(payload: Payload | None, params: CrazyflieParams | None = None) -> float:
     """Largest upward acceleration (m/s^2) four motors can give ``payload``'s drone with
-    zero roll, pitch and yaw torque (negative: it cannot even hover)."""
+    zero roll, pitch and yaw torque, each motor at most at full thrust and their mean at
+    most the firmware's 60000 thrust cap (negative: it cannot even hover)."""
     p = params or CrazyflieParams()
     mp = mass_properties(p, payload)
     a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
     result = linprog(
         [-1.0, -1.0, -1.0, -1.0],
+        A_ub=[[1.0, 1.0, 1.0, 1.0]],
+        b_ub=[4.0 * p.max_thrust_n * THRUST_CAP / 65535.0],
         A_eq=[
             [-a - cy, -a - cy, a - cy, a - cy],
             [-a + cx, a + cx, a + cx, -a + cx],

@@ -10,7 +10,15 @@ by simulated time. Runs are spread over the CPU cores.
 Each payload is also checked by statics: "feasible" means four motors can hold it in a
 torque-free hover (roll, pitch and yaw) with the busiest one at <= 100 % of its maximum
 thrust; the per-condition range of that fraction is the margin. Targets on
-flips and tilt apply to feasible runs only.
+flips and tilt apply to feasible runs only. The thrust margin is also reported as the
+best vertical acceleration with zero torque (``climb``, m/s^2) and its bang-bang bound on
+the altitude step: the 2 s altitude target is judged only where that bound is <= 1 s.
+
+Tilt is measured three ways: ``peak`` in the air (lift-off to landing), ``toPk`` over
+the take-off including the floor phase (a loaded drone pivots on its feet there, and
+that is where it can turn turtle), ``gnd`` on the floor alone. Two conditions attach
+the payload mid-flight (at 2 s, in hover): ``atPk`` peak tilt until the altitude step,
+``atRec`` time until the tilt stays under 2 deg for 0.5 s.
 
 writes to DIR: results.json (every run, per-condition summary, target checks),
 peak_tilt.png, traces_indoor_outdoor.png (the paper's Fig. 5/6: left gesture,

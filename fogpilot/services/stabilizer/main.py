@@ -15,8 +15,14 @@ correction modes:
           restored on the ground
 
 safety: commanded tilt, yaw rate, thrust and slew are clamped; a measured tilt beyond
-60 deg stops the motors; a stale gesture stream (or the gesture service's liveliness
-token gone) holds the targets; stale telemetry levels and descends, then stops.
+60 deg stops the motors. Gesture input lost (stream stale, or the gesture service's
+liveliness token gone) holds the targets at once and, if it had been present in this
+flight and does not return within --gesture-land-after (2 s), lands at 0.4 m/s (from
+0.5 m: on the floor ~3.3 s after the loss); a stream that returns during that landing
+does not take off again (the operator must). Stale telemetry (> 0.3 s) levels and
+descends open-loop at a limited sink rate (0.25 m/s); telemetry back within 3 s while
+still airborne resumes the interrupted flight (a radio fade does not end it); otherwise
+the motors stop once the drone should be on the floor (at most 5 s).
 
 gestures (image directions): up/down change the altitude target by --altitude-step,
 left/right the heading by --heading-step (left = counter-clockwise, --mirror swaps).
@@ -93,6 +99,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--mirror", action="store_true", help="swap left/right (camera facing the user)"
     )
     parser.add_argument(
+        "--gesture-land-after",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="land when gesture input stays lost this long after the hold (default: 2 s)",
+    )
+    parser.add_argument(
         "--gesture-service",
         default="gesture",
         help="service name whose liveliness tokens gate gestures",
@@ -109,7 +122,8 @@ def config_from_args(args: argparse.Namespace) -> StabilizerConfig:
         heading_step_deg=args.heading_step,
         mirror=args.mirror,
     )
-    return dataclasses.replace(base, correction=args.correction, flight=flight)
+    envelope = dataclasses.replace(base.envelope, gesture_land_after_s=args.gesture_land_after)
+    return dataclasses.replace(base, correction=args.correction, flight=flight, envelope=envelope)
 
 
 def to_setpoint(uav: str, cmd: Command, seq: int, stamp_ns: int, origin_ns: int = 0) -> Setpoint:
