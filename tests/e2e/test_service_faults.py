@@ -4,10 +4,11 @@ One pipeline (synthetic camera, as ``fogpilot up``) flies for the whole module; 
 puts the drone back in the air first. Times are measured from the event the test caused
 (the SIGKILL, the router being back) to what the drone or the bus shows:
 
-- camera / gesture dead: nothing can command the drone any more, and DESIGN.md says the
-  stabilizer then *holds* (a stale gesture stream, or the gesture service's liveliness
-  token gone, holds the targets): it must stay level and hold its targets until the
-  service returns, then gestures steer it again.
+- camera / gesture dead: nothing can command the drone any more. The stabilizer holds
+  its targets (DESIGN.md: a stale gesture stream, or the gesture service's liveliness
+  token gone, holds), then lands when the input does not come back (issue 7: landed
+  within 5 s if the service does not return). After the restart the operator takes off
+  again and gestures steer it.
 - stabilizer dead: the radio's failsafe levels (0.2 s), holds, descends and stops: level
   within 0.5 s, on the ground with motors off within 5 s.
 - radio dead: the firmware's watchdog levels at 500 ms and stops the motors at 2 s; seen
@@ -54,7 +55,6 @@ LEVEL_S = 0.5  # issue 7: level within 0.5 s of a kill
 LANDED_S = 5.0  # issue 7: landed within 5 s if the service does not return
 RESPONSE_S = 1.5  # issue 7: a gesture moves the drone within 1.5 s
 RECONNECT_S = 2.0  # issue 7: everyone reconnects within 2 s of a router restart
-HOLD_S = 3.0  # how long a dead input service is watched before it is restarted
 GESTURE_STALE_S = 1.0  # stabilizer default: a gesture stream older than this is stale
 
 
@@ -104,23 +104,31 @@ def assert_gestures_steer(p: Pipeline, after: float, timeout: float = 20.0) -> s
     return f"{command.gesture} {at - after:.1f} s after restart turned it in {took:.3f} s"
 
 
-def assert_holds(p: Pipeline, killed: float) -> str:
-    """Flying, level, targets frozen from when the gesture input went stale."""
+def assert_holds_then_lands(p: Pipeline, killed: float) -> str:
+    """Level within 0.5 s, targets frozen while holding, then landed within 5 s."""
     probe = p.require_probe()
-    until = killed + HOLD_S
-    report = assert_level_after(p, killed, until)
-    frozen = probe.state.since(killed + GESTURE_STALE_S + 0.4, until)  # + target slew
-    assert frozen, "no stabilizer state\n" + p.logs()
+    at_landing, _ = probe.state.wait_for(
+        lambda s: s.flight == "landing", LANDED_S, after=killed, what="landing",
+        context=p.logs,
+    )  # fmt: skip
+    at_landed, _ = probe.telemetry.wait_for(
+        landed, LANDED_S - (time.monotonic() - killed), after=at_landing, what="landed",
+        context=p.logs,
+    )  # fmt: skip
+    report = assert_level_after(p, killed, at_landed)
+    assert at_landing - killed >= GESTURE_STALE_S, "landed without holding first"
+    frozen = probe.state.since(killed + GESTURE_STALE_S + 0.4, at_landing - 0.05)
+    assert frozen, "no stabilizer state while holding\n" + p.logs()
     assert all(s.flight == "flying" for _, s in frozen), f"{frozen[-1]}\n{p.logs()}"
-    assert all(s.gesture == "none" for _, s in frozen), frozen[-1]
     yaws = [s.yaw_target or 0.0 for _, s in frozen]
     heights = [s.z_target or 0.0 for _, s in frozen]
     assert max(yaws) - min(yaws) < 0.5 and max(heights) - min(heights) < 0.01, frozen
     commands = [g for _, g in probe.gesture.since(killed + 0.2) if not g.heartbeat]
     assert not commands, f"gesture commands while dead: {commands}"
-    z = [t.z or 0.0 for _, t in probe.telemetry.since(killed + GESTURE_STALE_S + 0.4, until)]
-    assert abs(min(z) - heights[0]) < 0.1 and abs(max(z) - heights[0]) < 0.1, (heights, z)
-    return report
+    return (
+        f"{report}; held {at_landing - killed:.2f} s, landed {at_landed - killed:.2f} s "
+        "after the kill"
+    )
 
 
 def _packed(fields: dict[str, object], **overrides: object) -> bytes:
@@ -316,17 +324,18 @@ MALFORMED_BY_TOPIC = {k.rsplit("/", 1)[1]: v for k, v in MALFORMED.items()}
 
 
 @pytest.mark.parametrize("service", ["camera", "gesture"])
-def test_input_service_killed_drone_holds_level_then_gestures_steer_again(
+def test_input_service_killed_drone_holds_lands_then_flies_and_steers_again(
     pipeline: Pipeline, service: str
 ) -> None:
     p = pipeline
     ensure_running(p, "camera", "gesture", "stabilizer", "radio")
     p.fly(HEIGHT_M)
     killed = p.kill(service)
-    report = assert_holds(p, killed)
-    restarted = time.monotonic()
+    report = assert_holds_then_lands(p, killed)
     p.start_service(service)
-    report += "; " + assert_gestures_steer(p, restarted)
+    p.fly(HEIGHT_M)
+    # Strokes during the take-off are ignored by design: count from the hover on.
+    report += "; " + assert_gestures_steer(p, time.monotonic())
     print(f"{service} killed: {report}")
 
 
