@@ -1,21 +1,34 @@
-"""The live gesture service end to end: router, gesture and camera as real processes.
+"""The live gesture service end to end: router and gesture service as real processes.
 
-The gesture service starts first; the camera then plays a generated, labelled clip.
-Everything the test sees comes over Zenoh and is decoded with ``fogpilot.schemas``.
+For the clip test the test itself plays the camera (a labelled clip, JPEG at the
+camera's default quality, paced at 30 fps), so it knows which clip frame every
+``frame_seq`` is. Frames the intake sheds under load (newest-wins, drop QoS) change
+what the debouncer sees; the test therefore replays exactly the frames the service
+processed, in its order and with their stamps, through the offline pipeline and
+requires the same detections and commands, and separately that the offline pipeline
+turns the whole clip into its labelled strokes. Everything the test sees comes over
+Zenoh and is decoded with ``fogpilot.schemas``.
 """
 
 from __future__ import annotations
 
 import csv
 import os
+import threading
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 import zenoh
 
 from fogpilot.schemas.messages import Detection, Frame, GestureCommand, ServiceStats
+from fogpilot.services.gesture.detect import iter_video
+from fogpilot.services.gesture.pipeline import GesturePipeline
 from fogpilot.services.gesture.scoring import strokes
+from fogpilot.services.gesture.service import frame_image
 from fogpilot.synth.clips import write_clip
 from fogpilot.synth.scene import SceneSpec
 from fogtest.clients import matched_publisher, wait_for_stats
@@ -24,23 +37,95 @@ from fogtest.harness import Harness
 
 FRAME_KEY = "fogpilot/cam/cam0/frame"
 CLIP_SEED = 2100  # held out: the detector was tuned on seeds 0-99
+FPS = 30.0
+JPEG_QUALITY = 85  # the camera service's default
+STALE_S = 0.5  # after the last frame, no command may arrive later than this
 
 
-def _clip(tmp_path: Path) -> tuple[Path, list[str]]:
+@dataclass(frozen=True)
+class Clip:
+    jpegs: list[bytes]  # index = frame_seq
+    labels: list[str]
+
+
+def _clip(tmp_path: Path) -> Clip:
     video = tmp_path / "live.mp4"
     write_clip(SceneSpec("clean", CLIP_SEED), 150, video)
     with video.with_suffix(".csv").open(newline="") as fh:
         labels = [row["label"] for row in csv.DictReader(fh)]
-    return video, labels
+    params = [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY]
+    jpegs = [bytes(cv2.imencode(".jpg", f, params)[1].tobytes()) for _, f, _ in iter_video(video)]
+    return Clip(jpegs, labels)
 
 
-def _changes(commands: list[GestureCommand]) -> list[str]:
-    return [c.gesture for c in commands if not c.heartbeat and c.gesture != "none"]
+def _play(pub: zenoh.Publisher, clip: Clip) -> list[int]:
+    """Publish the clip at ``FPS`` on absolute deadlines; returns each frame's stamp (ns)."""
+    pace, start = threading.Event(), time.monotonic()
+    stamps: list[int] = []
+    for seq, data in enumerate(clip.jpegs):
+        pace.wait(max(0.0, start + seq / FPS - time.monotonic()))  # pacing, not sync
+        stamps.append(time.time_ns())
+        pub.put(frame_payload(seq, 640, 480, "jpeg", data, stamp_ns=stamps[-1]))
+    return stamps
+
+
+def _finish(
+    pub: zenoh.Publisher, clip: Clip, stamps: list[int], dets: Collector[Detection]
+) -> None:
+    """Resend the last frame (same payload) until it is processed (frames are drop-QoS)."""
+    last = len(clip.jpegs) - 1
+    payload = frame_payload(last, 640, 480, "jpeg", clip.jpegs[last], stamp_ns=stamps[last])
+    for _ in range(5):
+        if dets.wait_until(lambda d: any(x.frame_seq == last for x in d), 2.0):
+            return
+        pub.put(payload)
+    raise AssertionError(f"frame {last} never processed; last detection: {dets.messages()[-1:]}")
+
+
+Published = tuple[str, bool, int]  # gesture, heartbeat, origin stamp (ns)
+
+
+def _replay(
+    clip: Clip, stamps: list[int], processed: list[int]
+) -> tuple[list[str], list[Published]]:
+    """The offline pipeline over the frames ``processed`` (seqs, in order): raw labels
+    per frame and what it publishes."""
+    pipe = GesturePipeline("robust")
+    raws: list[str] = []
+    pubs: list[Published] = []
+    for seq in processed:
+        frame = Frame(
+            seq=seq,
+            stamp_ns=stamps[seq],
+            cam="cam0",
+            width=640,
+            height=480,
+            encoding="jpeg",
+            data=clip.jpegs[seq],
+        )
+        step = pipe.step(frame_image(frame), stamps[seq] / 1e9)  # the service's decoder
+        raws.append(step.result.raw)
+        if step.publish is not None:
+            pubs.append((step.publish.gesture, step.publish.heartbeat, stamps[seq]))
+    return raws, pubs
+
+
+def _changes(pubs: list[Published]) -> list[str]:
+    return [g for g, heartbeat, _ in pubs if not heartbeat and g != "none"]
+
+
+def _in_order(got: list[str], want: list[str]) -> bool:
+    """``got`` is ``want`` with some items left out (a subsequence)."""
+    rest = iter(want)
+    return all(g in rest for g in got)
 
 
 @pytest.mark.slow
 def test_strokes_of_a_clip_arrive_as_commands_in_order(harness: Harness, tmp_path: Path) -> None:
-    video, labels = _clip(tmp_path)
+    clip = _clip(tmp_path)
+    want = [s.label for s in strokes(clip.labels)]
+    all_stamps = [int(i * 1e9 / FPS) for i in range(len(clip.jpegs))]
+    assert _changes(_replay(clip, all_stamps, list(range(len(clip.jpegs))))[1]) == want
     harness.start(
         "gesture", "gesture", "--cam", "cam0", "--uav", "cf1", "--preview", service="gesture"
     )
@@ -48,22 +133,33 @@ def test_strokes_of_a_clip_arrive_as_commands_in_order(harness: Harness, tmp_pat
     harness.session.declare_subscriber("fogpilot/uav/cf1/gesture", cmds)
     harness.session.declare_subscriber("fogpilot/cam/cam0/detection", dets)
     harness.session.declare_subscriber("fogpilot/cam/cam0/preview", prev)
-    camera = harness.start("camera", "camera", "--source", f"file:{video}", "--cam", "cam0")
-    assert camera.wait(30) == 0, camera.log_text()  # the file ends, the camera exits
-    n = len(labels)
-    assert dets.wait_until(lambda d: any(x.frame_seq >= n - 1 for x in d), 10), (
-        f"last detection: {dets.messages()[-1:]}"
+    pub = matched_publisher(harness.session, FRAME_KEY)
+    stamps = _play(pub, clip)
+    _finish(pub, clip, stamps, dets)
+    detections = sorted(dets.messages(), key=lambda d: d.seq)
+    # one Detection per processed frame: none lost between the service and the test
+    assert [d.seq for d in detections] == list(range(1, len(detections) + 1))
+    processed = [d.frame_seq for d in detections]
+    assert len(set(processed)) >= 0.9 * len(clip.jpegs)  # few frames shed
+    assert all(d.frame_stamp_ns == stamps[d.frame_seq] and d.latency_ms < 500 for d in detections)
+    raws, expected = _replay(clip, stamps, processed)
+    assert [d.raw for d in detections] == raws
+    # commands: exactly what the pipeline publishes for the frames the service processed
+    last_det = max(t for t, _ in dets.items)
+    assert cmds.wait_until(lambda c: len(c) >= len(expected), 2.0)
+    commands = sorted(cmds.messages(), key=lambda c: c.seq)
+    assert [(c.gesture, c.heartbeat, c.origin_stamp_ns) for c in commands] == expected
+    if processed == list(range(len(clip.jpegs))):
+        assert _changes(expected) == want  # nothing shed: every stroke, in order
+    else:  # shed frames may cost a stroke, never add one or change the order
+        assert _in_order(_changes(expected), want), (_changes(expected), want)
+    origin = np.array([c.origin_stamp_ns for c in commands]) / 1e9
+    assert np.diff(origin).max() <= 1 / 3, "heartbeat below 3 Hz while frames flow"
+    # no frames, no heartbeats: the drone must see the gesture stream go stale
+    assert not cmds.wait_until(lambda c: len(c) > len(commands), 2 * STALE_S), (
+        "a command arrived after the frames stopped"
     )
-    detections = dets.messages()
-    assert len({d.frame_seq for d in detections}) >= 0.9 * n  # one per frame, few dropped
-    assert all(d.frame_stamp_ns > 0 and d.latency_ms < 500 for d in detections)
-    want = [s.label for s in strokes(labels)]
-    commands = cmds.messages()
-    assert _changes(commands) == want
-    frame_stamps = {d.frame_stamp_ns for d in detections}
-    assert all(c.origin_stamp_ns in frame_stamps for c in commands)
-    stamps = np.array([c.origin_stamp_ns for c in commands]) / 1e9
-    assert np.diff(stamps).max() <= 1 / 3, "heartbeat below 3 Hz while frames flow"
+    assert max(t for t, _ in cmds.items) <= last_det + STALE_S * 1e9
     previews = [p.stamp_ns for p in prev.messages()]
     assert len(previews) >= 3
     span = (previews[-1] - previews[0]) / 1e9

@@ -92,3 +92,17 @@ def test_zero_bytes_and_lying_raw_frames_never_reach_the_logic() -> None:
         )
     with pytest.raises(DecodeError):
         decode(b"", Frame)
+
+
+def test_heartbeats_follow_frames_and_stop_with_them(images: list[np.ndarray]) -> None:
+    """Heartbeats at >= 3 Hz while frames flow; garbage frames, like no frames, publish
+    nothing, so a dead camera shows up downstream as a stale gesture stream."""
+    logic = GestureLogic("cam0", "cf1")
+    period = 33_333_333
+    outs = [logic.handle(_jpeg(img, i + 1), (i + 1) * period) for i, img in enumerate(images)]
+    stamps = [o.command.origin_stamp_ns for o in outs if o is not None and o.command]
+    assert len(stamps) >= 2 and max(np.diff(stamps)) <= 1e9 / 3
+    garbage = _jpeg(images[0], 100).model_copy(update={"data": b"\xff\xd8garbage"})
+    late = (len(images) + 30) * period  # 1 s after the last good frame
+    assert logic.handle(garbage, late) is None
+    assert logic.rejected["corrupt_jpeg"] == 1

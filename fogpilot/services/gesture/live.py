@@ -1,4 +1,12 @@
-"""Zenoh wiring of the live service (uses :mod:`fogpilot.core` like every service)."""
+"""Zenoh wiring of the live service (uses :mod:`fogpilot.core` like every service).
+
+Heartbeat policy: a GestureCommand (change or heartbeat, >= 3 Hz) is only ever
+published in answer to a processed frame, never from a timer. When the camera dies or
+its frames stop arriving, the commands stop too (within one heartbeat period, 0.2 s),
+so the stabilizer sees the gesture stream go stale and holds, then lands if it does not
+come back (~2 s). Repeating the last command without frames would hide a dead camera.
+The service's own liveliness (``service.heartbeat()``) is separate and keeps going.
+"""
 
 from __future__ import annotations
 

@@ -4,6 +4,9 @@
 and returns the messages to publish. Image-level checks live here (the schema cannot
 see inside the bytes): a JPEG that does not decode, a decoded size that differs from the
 header, or a size other than the stream's are rejected and counted by reason.
+
+Commands come only out of :meth:`GestureLogic.handle`, i.e. only while frames arrive
+(a rejected frame publishes nothing): no frames, no heartbeats (see :mod:`.live`).
 """
 
 from __future__ import annotations
