@@ -37,6 +37,7 @@ class FlightConfig:
     yaw_accel_dps2: float = 180.0  # heading target acceleration limit, deg/s^2
     z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
     z_accel_min_ms2: float = 0.1  # ... never below this, whatever the motor headroom
+    z_headroom_use: float = 0.5  # fraction of the busiest motor's headroom a step may use
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
     hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from fogpilot.schemas.messages import Action, Gesture
-from fogpilot.services.stabilizer.config import FlightConfig
+from fogpilot.services.stabilizer.config import RATE_KP, FlightConfig
 from fogpilot.services.stabilizer.estimate import Estimate
 
 FlightState = Literal["idle", "armed", "takeoff", "flying", "landing", "stopped"]
@@ -197,14 +197,17 @@ class FlightLogic:
             self._go("armed", "landed")
 
     def climb_headroom_ms2(self, est: Estimate) -> float:
-        """Half the vertical acceleration (m/s^2) the busiest motor still leaves: hover
-        thrust plus half of each trim torque the onboard integrators hold (the mixer's
-        r/2 and p/2), against the motor's full command. A step profiled faster than the
-        motors can climb saturates them, and the lagging climb then overshoots."""
-        trim = 0.5 * (abs(est.rate_roll_outi or 0.0) + abs(est.rate_pitch_outi or 0.0))
-        headroom = MOTOR_FULL - (self.hover_thrust + trim)
-        floor = self.config.z_accel_min_ms2
-        return max(floor, 0.5 * GRAVITY_MS2 * headroom / max(self.hover_thrust, 1.0))
+        """Part (``z_headroom_use``) of the vertical acceleration (m/s^2) the busiest motor
+        still leaves: hover thrust plus half of each trim torque the onboard holds (rate
+        integral plus the attitude integral through the rate kp; the mixer's r/2, p/2),
+        against the motor's full command. A step profiled faster than the motors can
+        climb saturates them, and the lagging climb then overshoots."""
+        cfg = self.config
+        roll = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
+        pitch = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
+        headroom = MOTOR_FULL - (self.hover_thrust + 0.5 * (abs(roll) + abs(pitch)))
+        accel = cfg.z_headroom_use * GRAVITY_MS2 * headroom / max(self.hover_thrust, 1.0)
+        return max(cfg.z_accel_min_ms2, accel)
 
     def command(self, est: Estimate | None, t: float) -> Command:
         """The setpoint this tick wants before correction and envelope."""
