@@ -43,7 +43,7 @@ class RobustConfig:
     """Detector tuning (tuned on synth seeds 0-99 only). Fractions are of the image area."""
 
     work_width: int = 320  # px of the analysis image
-    min_area_frac: float = 0.00008  # smallest blob considered (~6 px at 320x240)
+    min_area_frac: float = 0.0005  # smallest blob considered (~38 px^2 at 320x240)
     max_area_frac: float = 0.12  # a blob bigger than this cannot be a hand alone
     window: float = 0.8  # half-side of the measurement window, hand sizes (sqrt area)
     grow: float = 2.0  # blob area / track area above which the glove is "merged"
@@ -51,12 +51,16 @@ class RobustConfig:
     motion_thr: int = 14  # grey levels of frame difference counted as motion
     learn_every: int = 3  # frames between colour-model updates from the tracked glove
     size_gate: float = 3.0  # acquire no blob > this x the last confirmed hand area (0: off)
+    size_confirm: float = 2.0  # no direction from a track > this x the hand (0: off)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
     merged_follow: bool = True  # a glove merged with a still object: follow its moving pixels
     merged_min: float = 0.15  # moving mask area / track area needed to follow a merged glove
     merged_still: float = 0.02  # moving fraction of a merged object's rest: still below it
+    merged_age: int = 60  # frames a still object's pixels have been blue (0: not used)
+    merged_old: float = 0.6  # fraction of the merged rest that must be that old
     merged_max_frac: float = 0.3  # merged mass above this image fraction is never "still"
+    drop_big: bool = True  # drop a track that grew beyond ``max_area_frac`` (not a hand)
     max_hold: int = 15  # consecutive ambiguous frames after which the track drops (0: never)
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
@@ -138,6 +142,7 @@ class RobustDetector:
         self.seg = Segmenter(self.glove, self.cfg.segment)
         self.track: Track | None = None
         self.prev_grey: Image | None = None
+        self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
         self.frames = 0
         self.hand_area: float | None = None  # px^2 (analysis) of the last confirmed hand
         self.untracked = 0  # frames since a confirmed track was last measured
@@ -222,7 +227,8 @@ class RobustDetector:
 
     def _remember_size(self, t: Track | None, ambiguous: bool) -> None:
         """Keep the hand's area from settled tracks; forget it after ~3 s without one."""
-        if t is not None and not ambiguous and t.age >= self.cfg.track.warmup and not t.missed:
+        settled = t is not None and not ambiguous and t.age >= self.cfg.track.warmup
+        if t is not None and settled and not t.missed and self._hand_sized(t):
             a = t.area
             self.hand_area = a if self.hand_area is None else 0.9 * self.hand_area + 0.1 * a
             self.untracked = 0
@@ -230,6 +236,11 @@ class RobustDetector:
         self.untracked += 1
         if self.untracked > self.cfg.forget_size:
             self.hand_area = None
+
+    def _hand_sized(self, t: Track) -> bool:
+        """Whether the track is no more than ``size_confirm`` x the remembered hand."""
+        k = self.cfg.size_confirm
+        return k <= 0 or self.hand_area is None or t.area <= k * self.hand_area
 
     def _follow_merged(
         self, mask: Image, motion: Image | None, comps: _Components, t: Track, half: float
@@ -257,7 +268,9 @@ class RobustDetector:
         return win, not self._merged_is_still(moving, comps, win)
 
     def _merged_is_still(self, moving: Image, comps: _Components, win: _Window) -> bool:
-        """True when the merged components hardly move outside the hand's window."""
+        """True when the merged components outside the hand's window hardly move now and
+        have mostly been blue for ``merged_age`` frames (a walker's pixels are not: a
+        uniformly coloured object changes only at its edges from one frame to the next)."""
         ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         st = comps.stats[ids[ids > 0]]
         if len(st) == 0:
@@ -268,8 +281,15 @@ class RobustDetector:
         if total > self.cfg.merged_max_frac * moving.shape[0] * moving.shape[1]:
             return False  # a blue sky or wall: its edges shimmer, nothing is "still"
         out_moving = np.count_nonzero(moving[y0:y1, x0:x1]) - win.area
-        out_area = total - win.area
-        return bool(out_moving < self.cfg.merged_still * max(out_area, 1.0))
+        out_area = max(total - win.area, 1.0)
+        still = out_moving < self.cfg.merged_still * out_area
+        if self.cfg.merged_age > 0 and self.blue_age is not None:
+            old = self.blue_age >= self.cfg.merged_age
+            n_old = np.count_nonzero(old[y0:y1, x0:x1])
+            n_old -= np.count_nonzero(old[win.y0 : win.y1, win.x0 : win.x1])
+            persistent = n_old >= self.cfg.merged_old * out_area
+            still = still and persistent
+        return bool(still)
 
     def _follow(
         self, mask: Image, comps: _Components, t: Track, motion: Image | None = None
@@ -306,6 +326,8 @@ class RobustDetector:
             t.held = t.held + 1 if ambiguous else 0
             # an ambiguous track held for ever (acquired on a merged mass) never lets go
             lost = t.missed > self.cfg.track.max_missed or 0 < self.cfg.max_hold < t.held
+            big = self.cfg.drop_big and t.area > self.cfg.max_area_frac * shape[0] * shape[1]
+            lost = lost or big
             if lost or self._challenged(blobs, t, shape, motion):
                 self.track = None
             else:
@@ -326,6 +348,10 @@ class RobustDetector:
         size = (int(round(w / scale)), int(round(h / scale)))
         small = cv2.resize(frame, size, interpolation=cv2.INTER_AREA) if scale > 1 else frame
         seg = self.seg.segment(small)
+        if self.cfg.merged_age > 0:
+            if self.blue_age is None or self.blue_age.shape != seg.mask.shape:
+                self.blue_age = np.zeros_like(seg.mask)
+            self.blue_age = cv2.bitwise_and(cv2.add(self.blue_age, 1), seg.mask)
         win, ambiguous = self._step_track(seg.mask, self._motion(small))
         self.frames += 1
         t = self.track
@@ -333,6 +359,8 @@ class RobustDetector:
         if win is None or t is None:
             return FrameResult(mask=seg.mask, scale=scale)
         raw = "none" if ambiguous else t.classify(allow_onset=True)
+        if not self._hand_sized(t):
+            raw = "none"  # a person or car followed after a loss: no command from it
         roi = (slice(win.y0, win.y1), slice(win.x0, win.x1))
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
