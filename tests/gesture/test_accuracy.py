@@ -19,7 +19,7 @@ def test_default_mode_beats_paper_mode_on_held_out_clips(held_out_clips: Path) -
     assert robust["stroke_recall"] > paper["stroke_recall"]
     assert robust["raw_accuracy"] >= 0.85  # measured 0.91
     assert robust["command_accuracy"] >= 0.9  # measured 1.0
-    assert robust["stroke_recall"] >= 0.55  # measured 0.68
+    assert robust["stroke_recall"] >= 0.6  # measured 0.77
     assert (
         robust["latency_median_ms"] is not None and robust["latency_median_ms"] <= 150
     )  # measured 67
