@@ -6,8 +6,10 @@ measures for ``--seconds`` after a warm-up:
 
   hops (p50/p99 ms)   capture->detection, detection->command, command->setpoint,
                       setpoint on the bus, setpoint->CRTP (the radio's own measure)
-  overhead            sum of the hop p99s: the pipeline's cost outside the gesture
-                      decision window (target p99 < 15 ms with 1 camera + 1 drone)
+  overhead            the pipeline's cost outside the gesture decision window: per stroke,
+                      capture of the confirming frame -> the setpoint reflecting it, plus
+                      the bus and CRTP hops after it (p99s added: an upper bound; target
+                      p99 < 15 ms with 1 camera + 1 drone); also the sum of every hop's p99
   rates               frames, detections, gestures, setpoints, telemetry per second
   backlog             capture->detection lag in the first vs last third of the window
                       (a growing backlog shows as a rising lag), frames shed by newest-
@@ -193,6 +195,11 @@ def _report(
     hops["setpoint_to_crtp"] = _crtp_hop(probe)
     p99s = [h.get("p99_ms") for h in hops.values()]
     overhead = sum(p for p in p99s if isinstance(p, float))
+    per_stroke = summarize_ms(probe.hops.get("capture_to_setpoint", []))
+    # Measured per stroke up to the setpoint's publication, then the two hops after it.
+    stroke_overhead = per_stroke["p99_ms"] + sum(
+        float(hops[h].get("p99_ms", 0.0)) for h in ("setpoint_bus", "setpoint_to_crtp")
+    )
     missing = [n for n, h in hops.items() if not h.get("count")]
     per_uav = len(fleet.uavs)
     rates = {
@@ -211,9 +218,11 @@ def _report(
         "drones": fleet.drones,
         "window_s": round(elapsed, 2),
         "hops": hops,
-        "overhead_p99_sum_ms": round(overhead, 3),
+        "capture_to_setpoint_per_stroke": per_stroke,
+        "overhead_p99_ms": round(stroke_overhead, 3),
+        "overhead_p99_sum_of_all_hops_ms": round(overhead, 3),
         "overhead_target_ms": OVERHEAD_TARGET_MS,
-        "overhead_meets_target": overhead < OVERHEAD_TARGET_MS and not missing,
+        "overhead_meets_target": stroke_overhead < OVERHEAD_TARGET_MS and not missing,
         "hops_without_samples": missing,
         "rates": rates,
         "backlog": _backlog(probe),

@@ -2,9 +2,10 @@
 
 capture -> detection   Detection.stamp_ns - Detection.frame_stamp_ns (gesture service)
 detection -> command   GestureCommand.stamp_ns - stamp of the Detection of its frame
-command -> setpoint    first Setpoint carrying the command's origin_stamp_ns - command stamp
+command -> setpoint    first Setpoint carrying a stroke command's origin_stamp_ns - its stamp
 setpoint on the bus    arrival here - Setpoint.stamp_ns (the router hop the radio also pays)
 setpoint -> CRTP       the radio's own ``setpoint_to_crtp`` series (ServiceStats)
+capture -> setpoint    per stroke: the first Setpoint reflecting it - its frame's capture
 
 All stamps are ``time.time_ns()`` of processes on this one machine.
 """
@@ -31,6 +32,7 @@ class HopProbe:
         self.stats: dict[str, ServiceStats] = {}
         self._detections: dict[tuple[str, int], int] = {}
         self._commands: dict[tuple[str, int], int] = {}
+        self._first_setpoint: dict[tuple[str, int], int] = {}
         bus.subscribe("fogpilot/cam/*/detection", Detection, self._on_detection)
         bus.subscribe("fogpilot/uav/*/gesture", GestureCommand, self._on_gesture)
         bus.subscribe("fogpilot/uav/*/setpoint", Setpoint, self._on_setpoint)
@@ -59,7 +61,10 @@ class HopProbe:
             self.counts["gesture"] += self.recording.is_set()
             if g.heartbeat or not g.origin_stamp_ns:
                 return
-            self._commands[(g.uav, g.origin_stamp_ns)] = g.stamp_ns
+            # Only strokes move a target; `none` (a stroke ended) changes no setpoint, so the
+            # stabilizer has nothing to send before its next tick.
+            if g.gesture != "none":
+                self._pair(command=(g.uav, g.origin_stamp_ns, g.stamp_ns))
             detected = self._detections.get((g.cam, g.origin_stamp_ns))
             if self.recording.is_set() and detected is not None:
                 self.hops["detection_to_command"].append((g.stamp_ns - detected) / 1e6)
@@ -71,9 +76,35 @@ class HopProbe:
                 return
             self.counts["setpoint"] += 1
             self.hops["setpoint_bus"].append((arrival - s.stamp_ns) / 1e6)
-            commanded = self._commands.pop((s.uav, s.origin_stamp_ns), None)
+            if s.origin_stamp_ns:
+                self._pair(setpoint=(s.uav, s.origin_stamp_ns, s.stamp_ns))
+
+    def _pair(
+        self,
+        *,
+        command: tuple[str, int, int] | None = None,
+        setpoint: tuple[str, int, int] | None = None,
+    ) -> None:
+        """Match a stroke command with the first setpoint carrying its origin stamp, in
+        whichever order the two subscriptions deliver them (caller holds the lock)."""
+        if command is not None:
+            uav, origin, stamp = command
+            first = self._first_setpoint.pop((uav, origin), None)
+            if first is None:
+                self._commands[(uav, origin)] = stamp
+            elif self.recording.is_set():
+                self.hops["command_to_setpoint"].append((first - stamp) / 1e6)
+                self.hops["capture_to_setpoint"].append((first - origin) / 1e6)
+        if setpoint is not None:
+            uav, origin, stamp = setpoint
+            commanded = self._commands.pop((uav, origin), None)
             if commanded is not None:
-                self.hops["command_to_setpoint"].append((s.stamp_ns - commanded) / 1e6)
+                self.hops["command_to_setpoint"].append((stamp - commanded) / 1e6)
+                self.hops["capture_to_setpoint"].append((stamp - origin) / 1e6)
+            elif (uav, origin) not in self._first_setpoint:
+                self._first_setpoint[(uav, origin)] = stamp
+                if len(self._first_setpoint) > 1000:
+                    self._first_setpoint.pop(next(iter(self._first_setpoint)))
 
     def _on_telemetry(self, _t: Telemetry) -> None:
         if self.recording.is_set():

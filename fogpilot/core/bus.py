@@ -44,8 +44,9 @@ QOS: dict[str, Qos] = {
     "frame": Qos(_DROP, _P.DATA_LOW, reliable=False),
     "preview": Qos(_DROP, _P.DATA_LOW, reliable=False),
     "detection": Qos(_DROP, _P.DATA, reliable=False),
-    "gesture": Qos(_BLOCK, _P.INTERACTIVE_HIGH, reliable=True),
-    "control": Qos(_BLOCK, _P.REAL_TIME, reliable=True),
+    # Express: a command must not wait in a batch for company (measured: ~5 ms otherwise).
+    "gesture": Qos(_BLOCK, _P.INTERACTIVE_HIGH, reliable=True, express=True),
+    "control": Qos(_BLOCK, _P.REAL_TIME, reliable=True, express=True),
     "setpoint": Qos(_DROP, _P.REAL_TIME, reliable=False, express=True),
     "telemetry": Qos(_DROP, _P.DATA_HIGH, reliable=False),
     "param": Qos(_BLOCK, _P.DATA, reliable=True),

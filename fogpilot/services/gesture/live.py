@@ -38,10 +38,23 @@ def serve(service: Service, logic: GestureLogic) -> None:
         if out is None:
             stats.rejected("frame", sum(logic.rejected.values()) - before)
             continue
-        pub_det.put(out.detection)
-        if out.command is not None:
-            pub_cmd.put(out.command)
+        detection, command = _stamped_at(out.detection, out.command, time.time_ns())
+        pub_det.put(detection)
+        if command is not None:
+            pub_cmd.put(command)
         if out.preview is not None and pub_prev is not None:
             pub_prev.put(out.preview)
         stats.latency("detect", (time.perf_counter() - started) * 1e3)
-        stats.latency("capture_to_detection", out.detection.latency_ms)
+        stats.latency("capture_to_detection", detection.latency_ms)
+
+
+def _stamped_at(
+    detection: Detection, command: GestureCommand | None, done_ns: int
+) -> tuple[Detection, GestureCommand | None]:
+    """Stamp what goes out with the time it goes out, so that capture -> detection
+    includes the decoding and the detector (the logic is stamped with its input time)."""
+    latency_ms = min(1e6, max(0.0, (done_ns - detection.frame_stamp_ns) / 1e6))
+    detection = detection.model_copy(update={"stamp_ns": done_ns, "latency_ms": latency_ms})
+    if command is not None:
+        command = command.model_copy(update={"stamp_ns": done_ns})
+    return detection, command

@@ -88,7 +88,9 @@ class Stabilizer:
         changed = False
         if fresh and msg.seq != self._gesture_seq and not self._gesture_stale(t):
             changed = self.flight.gesture(msg.gesture)
-            if msg.origin_stamp_ns and not msg.heartbeat:
+            # The origin marks the setpoint that first reflects the stroke; a stroke that
+            # moves no target (an altitude limit, not flying) is reflected by none.
+            if changed and msg.origin_stamp_ns and not msg.heartbeat:
                 self._origin_ns = msg.origin_stamp_ns
         self._gesture_seq = msg.seq
         return changed
