@@ -17,8 +17,9 @@ from typing import Any
 import pytest
 
 from fogpilot.core.processes import ManagedProcess, ProcessGroup
+from fogtest.clients import wait_until
 from fogtest.netns import Link, Netns, namespaces, netns_unavailable
-from fogtest.secure import auth_file, make_pki, shipped_config, wait_until
+from fogtest.secure import auth_file, make_pki, shipped_config
 
 pytestmark = pytest.mark.slow
 HOSTS = ("camera-box", "fog-server", "radio-host")

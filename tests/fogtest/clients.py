@@ -63,3 +63,14 @@ def wait_for_stats(
     finally:
         subscriber.undeclare()
     raise AssertionError(f"no matching stats from {service}/{instance}; last: {last}")
+
+
+def wait_until(predicate: Callable[[], bool], timeout: float, step: float = 0.02) -> bool:
+    """Poll a condition until it holds (True) or ``timeout`` s pass (False): not a sleep to
+    synchronise, it returns as soon as the condition is true."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(step)
+    return predicate()

@@ -41,6 +41,7 @@ from fogpilot.schemas import (
     encode,
 )
 from fogpilot.schemas.keys import Keys
+from fogtest.clients import wait_until
 
 M = TypeVar("M", bound=Message)
 
@@ -51,16 +52,6 @@ READY_TIMEOUT_S = 30.0  # 2 cores, six Python processes importing cv2/cflib/zeno
 LEVEL_DEG = 5.0  # |roll| and |pitch| below this count as level
 LANDED_Z_M = 0.1  # on the ground: below this height with every motor stopped
 SERVICES = ("radio", "stabilizer", "gesture", "camera")
-
-
-def wait_until(predicate: Callable[[], bool], timeout: float, step: float = 0.02) -> bool:
-    """Poll ``predicate`` until it holds (True) or ``timeout`` s pass (False)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(step)
-    return predicate()
 
 
 def level(t: Telemetry) -> bool:

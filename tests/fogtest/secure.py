@@ -114,16 +114,6 @@ def start_router(
     return group.start(name, args)
 
 
-def wait_until(predicate: Callable[[], bool], timeout: float, step: float = 0.02) -> bool:
-    """Poll a condition (not a sleep to synchronise: it returns as soon as it holds)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(step)
-    return predicate()
-
-
 def open_when_up(config_factory: Callable[[], zenoh.Config], timeout: float) -> zenoh.Session:
     """Open a session, retrying while the router is still starting."""
     deadline = time.monotonic() + timeout

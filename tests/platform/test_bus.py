@@ -16,7 +16,7 @@ from fogpilot.core.bus import AliveWatcher, Bus, LatestSlot, open_session
 from fogpilot.core.config import BusOptions
 from fogpilot.core.stats import StatsRecorder
 from fogpilot.schemas import Keys, Setpoint, encode
-from fogtest.clients import client_config, matched_publisher
+from fogtest.clients import client_config, matched_publisher, wait_until
 from fogtest.harness import Harness
 
 NOW = time.time_ns()
@@ -36,15 +36,6 @@ def bus(harness: Harness) -> Iterator[Bus]:
     yield bus
     bus.close()
     session.close()
-
-
-def wait_until(predicate: object, timeout: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():  # type: ignore[operator]
-            return True
-        time.sleep(0.01)
-    return False
 
 
 def test_garbage_is_counted_and_never_reaches_the_handler(harness: Harness, bus: Bus) -> None:
@@ -69,7 +60,7 @@ def test_garbage_is_counted_and_never_reaches_the_handler(harness: Harness, bus:
     first = received.get(timeout=10)
     second = received.get(timeout=10)
     assert (first.seq, second.seq) == (3, 3)  # the one valid sample, seen by both subscribers
-    assert wait_until(lambda: bus.stats.count("rejected", "setpoint") == 2 * 8)
+    assert wait_until(lambda: bus.stats.count("rejected", "setpoint") == 2 * 8, 10.0)
     assert received.empty()
 
 

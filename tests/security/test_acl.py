@@ -10,9 +10,9 @@ import pytest
 import zenoh
 
 from fogpilot.core.bus import AliveWatcher
-from fogtest.clients import matched_publisher
+from fogtest.clients import matched_publisher, wait_until
 from fogtest.deployment import Deployment
-from fogtest.secure import Inbox, subscriber, wait_until
+from fogtest.secure import Inbox, subscriber
 
 pytestmark = pytest.mark.slow
 SETPOINT = "fogpilot/uav/cf1/setpoint"

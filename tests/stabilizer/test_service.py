@@ -24,7 +24,8 @@ pytestmark = pytest.mark.slow
 KEYS = Keys()
 
 
-def _telemetry(seq: int) -> bytes:
+def _telemetry(seq: int, yaw: float = 179.5, thrust: float = 0.0, z: float = 0.0) -> bytes:
+    """A level drone's telemetry (on the ground by default)."""
     return encode(
         Telemetry(
             uav="cf1",
@@ -32,9 +33,9 @@ def _telemetry(seq: int) -> bytes:
             stamp_ns=time.time_ns(),
             roll=0.0,
             pitch=0.0,
-            yaw=179.5,
-            thrust=0.0,
-            z=0.0,
+            yaw=yaw,
+            thrust=thrust,
+            z=z,
             vz=0.0,
             drone_ms=seq * 10,
         )
@@ -97,20 +98,7 @@ def test_setpoints_at_50hz_takeoff_and_garbage_counted(harness) -> None:  # type
 
 
 def _hover_telemetry(seq: int) -> bytes:
-    return encode(
-        Telemetry(
-            uav="cf1",
-            seq=seq,
-            stamp_ns=time.time_ns(),
-            roll=0.0,
-            pitch=0.0,
-            yaw=10.0,
-            thrust=40000.0,
-            z=0.5,
-            vz=0.0,
-            drone_ms=seq * 10,
-        )
-    )
+    return _telemetry(seq, yaw=10.0, thrust=40000.0, z=0.5)
 
 
 def test_gesture_publishes_at_once_with_its_origin_stamp(harness) -> None:  # type: ignore[no-untyped-def]
