@@ -104,6 +104,28 @@ def await_message(
     return found[0]
 
 
+FOLLOW_TIMEOUT_S = 5.0  # a 30 deg heading or 0.3 m altitude step is flown in ~1-2 s
+
+
+def drone_follows(
+    probe: ManagedProcess, since: float, moved: dict[str, Any]
+) -> Callable[[dict[str, Any]], bool]:
+    """Telemetry predicate: the drone has gone half way from where it was at ``since``
+    toward the targets of ``moved`` (a StabilizerState)."""
+    before = [m for m in messages(probe, "telemetry") if m["t"] <= since]
+    assert before, "no telemetry before the gesture"
+    origin = before[-1]
+    if moved["yaw_target"] is not None and origin["yaw"] is not None:
+        wanted = (moved["yaw_target"] - origin["yaw"] + 180.0) % 360.0 - 180.0
+        if abs(wanted) > 5.0:
+            return lambda m: (
+                ((m["yaw"] - origin["yaw"] + 180.0) % 360.0 - 180.0) * wanted
+                > (wanted * wanted / 2)
+            )
+    wanted_z = moved["z_target"] - origin["z"]
+    return lambda m: m["z"] is not None and (m["z"] - origin["z"]) * wanted_z > wanted_z**2 / 4
+
+
 def start_all(hosts: Hosts) -> tuple[ManagedProcess, ManagedProcess]:
     for host in HOSTS:
         auth = auth_file(hosts.pki, host, f"router-{host}")
@@ -130,7 +152,7 @@ def start_all(hosts: Hosts) -> tuple[ManagedProcess, ManagedProcess]:
     hosts.start(
         "camera-box", "camera", "camera", "camera", "--cam", "cam0", "--source", "synthetic:3"
     )
-    fog = hosts.probe("fog-server", "--watch", "link,state", "--control", "arm,takeoff")
+    fog = hosts.probe("fog-server", "--watch", "link,state,telemetry", "--control", "arm,takeoff")
     radio = hosts.probe("radio-host", "--watch", "link")
     return fog, radio
 
@@ -143,15 +165,20 @@ def test_gesture_flies_and_a_cut_link_fails_safe(net: Netns, tmp_path: Path) -> 
         fog, radio = start_all(hosts)
         # Control crosses fog -> radio host; telemetry comes back; the stabilizer flies.
         flying = await_message(fog, "state", lambda m: m["flight"] == "flying", FLY_TIMEOUT_S)
-        # A gesture of the synthetic scene (camera box -> fog) moves a target.
+        # A gesture of the synthetic scene (camera box -> fog) moves a target, and the
+        # drone on the radio host follows it (its telemetry, back across both links).
         start = (flying["z_target"], flying["yaw_target"])
-        await_message(
+        moved = await_message(
             fog,
             "state",
             lambda m: m["flight"] == "flying" and (m["z_target"], m["yaw_target"]) != start,
             FLY_TIMEOUT_S,
             after=flying["t"],
         )
+        # Targets slew toward the new goal: judge against where they settle.
+        settled = await_message(fog, "state", lambda m: m["t"] > moved["t"] + 1.5, FOLLOW_TIMEOUT_S)
+        await_message(fog, "telemetry", drone_follows(fog, moved["t"], settled),
+                      FOLLOW_TIMEOUT_S, after=moved["t"])  # fmt: skip
         link: Link = net.links[1]
         link.set_up(False)
         cut = await_message(radio, "link", lambda m: m["failsafe"] != "none", FAILSAFE_TIMEOUT_S)
