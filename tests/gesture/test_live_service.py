@@ -103,7 +103,8 @@ def _replay(
             encoding="jpeg",
             data=clip.jpegs[seq],
         )
-        step = pipe.step(frame_image(frame), stamps[seq] / 1e9)  # the service's decoder
+        img, scale = frame_image(frame, reduce=pipe.reduction(frame.width))  # the service's
+        step = pipe.step(img, stamps[seq] / 1e9, scale)  # decoder and scale
         raws.append(step.result.raw)
         if step.publish is not None:
             pubs.append((step.publish.gesture, step.publish.heartbeat, stamps[seq]))

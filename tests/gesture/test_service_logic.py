@@ -11,7 +11,8 @@ from pydantic import ValidationError
 
 from fogpilot.schemas.codec import DecodeError, decode, encode
 from fogpilot.schemas.messages import Frame
-from fogpilot.services.gesture.service import GestureLogic
+from fogpilot.services.gesture.pipeline import GesturePipeline
+from fogpilot.services.gesture.service import BadFrame, GestureLogic, frame_image
 from fogpilot.synth.stream import synthetic_stream
 
 
@@ -106,3 +107,37 @@ def test_heartbeats_follow_frames_and_stop_with_them(images: list[np.ndarray]) -
     late = (len(images) + 30) * period  # 1 s after the last good frame
     assert logic.handle(garbage, late) is None
     assert logic.rejected["corrupt_jpeg"] == 1
+
+
+def test_jpeg_is_decoded_reduced_and_detections_stay_in_frame_coordinates(
+    images: list[np.ndarray],
+) -> None:
+    """640 px frames are decoded at half size (the detector works at 320 px anyway); the
+    detections match those of a full-size decode (the offline path), in full-res px."""
+    logic, offline = GestureLogic("cam0", "cf1"), GesturePipeline("robust")
+    assert logic.pipeline.reduction(640) == 2 and logic.pipeline.reduction(320) == 1
+    both = 0
+    for i, img in enumerate(images):
+        frame = _jpeg(img, i + 1)
+        out = logic.handle(frame, (i + 1) * 33_333_333)
+        full, one = frame_image(frame)
+        assert one == 1.0 and full.shape == (480, 640, 3)
+        ref = offline.step(full, frame.stamp_ns / 1e9).result
+        assert out is not None
+        det = out.detection
+        if det.found and ref.found:
+            both += 1
+            assert abs(det.x - ref.x) < 4 and abs(det.y - ref.y) < 4  # px, full resolution
+            assert det.area == pytest.approx(ref.area, rel=0.15)
+    assert both > len(images) // 2
+
+
+def test_reduced_decode_checks_the_header_of_odd_sizes() -> None:
+    img = np.full((481, 641, 3), 128, np.uint8)
+    frame = _jpeg(img, 1, 641, 481)
+    out, scale = frame_image(frame, reduce=2)
+    assert out.shape == (241, 321, 3) and scale == pytest.approx(641 / 321)
+    with pytest.raises(BadFrame):
+        frame_image(frame.model_copy(update={"width": 643}), reduce=2)
+    with pytest.raises(BadFrame):
+        frame_image(frame.model_copy(update={"height": 479}), reduce=2)

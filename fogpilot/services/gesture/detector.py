@@ -341,12 +341,22 @@ class RobustDetector:
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
-    def process(self, frame: Image) -> FrameResult:
-        """Detect the glove in one BGR frame and classify its motion."""
+    @property
+    def work_width(self) -> int:
+        """Width (px) of the analysis image; a wider frame is reduced to it."""
+        return self.cfg.work_width
+
+    def process(self, frame: Image, scale: float = 1.0) -> FrameResult:
+        """Detect the glove in one BGR frame and classify its motion.
+
+        ``scale``: full-resolution px per ``frame`` px (2 for a frame decoded at half
+        size); the result's coordinates and area are full-resolution either way.
+        """
         h, w = frame.shape[:2]
-        scale = w / self.cfg.work_width if w > self.cfg.work_width else 1.0
-        size = (int(round(w / scale)), int(round(h / scale)))
-        small = cv2.resize(frame, size, interpolation=cv2.INTER_AREA) if scale > 1 else frame
+        k = w / self.cfg.work_width if w > self.cfg.work_width else 1.0
+        size = (int(round(w / k)), int(round(h / k)))
+        small = cv2.resize(frame, size, interpolation=cv2.INTER_AREA) if k > 1 else frame
+        scale = scale * k
         seg = self.seg.segment(small)
         if self.cfg.merged_age > 0:
             if self.blue_age is None or self.blue_age.shape != seg.mask.shape:

@@ -110,7 +110,7 @@ class PaperDetector:
             return "left" if dx < 0 else "right"
         return "up" if dy < 0 else "down"
 
-    def process(self, frame: Image) -> FrameResult:
+    def process(self, frame: Image, scale: float = 1.0) -> FrameResult:
         binary = self.binary(frame)
         s = self.cfg.response_scale
         small = (
@@ -124,7 +124,7 @@ class PaperDetector:
         if m["m00"] < 1.0:  # no blue edge at all
             self.prev = None
             return FrameResult(mask=binary, scale=1.0)
-        x, y = m["m10"] / m["m00"] * s, m["m01"] / m["m00"] * s
-        area = float(cv2.countNonZero(binary))
+        x, y = m["m10"] / m["m00"] * s * scale, m["m01"] / m["m00"] * s * scale
+        area = float(cv2.countNonZero(binary)) * scale * scale
         raw = self._direction(x, y)
-        return FrameResult(True, float(x), float(y), area, raw, 1.0, False, binary, 1.0)
+        return FrameResult(True, float(x), float(y), area, raw, 1.0, False, binary, scale)

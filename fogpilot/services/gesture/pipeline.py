@@ -44,6 +44,14 @@ class GesturePipeline:
         else:
             raise ValueError(f"unknown mode {mode!r}; one of {MODES}")
 
-    def step(self, frame: Image, t_s: float) -> Step:
-        result = self.detector.process(frame)
+    def reduction(self, width: int) -> int:
+        """Factor (1 or 2) by which a frame ``width`` px wide may be decoded reduced: 2
+        when the detector analyses at half the width or less anyway."""
+        work = getattr(self.detector, "work_width", None)
+        return 2 if isinstance(work, int) and 2 * work <= width else 1
+
+    def step(self, frame: Image, t_s: float, scale: float = 1.0) -> Step:
+        """``scale``: full-resolution px per ``frame`` px (a reduced decode: 2); the
+        result's coordinates are in full-resolution px either way."""
+        result = self.detector.process(frame, scale)
         return Step(result, self.debouncer.update(result, t_s))

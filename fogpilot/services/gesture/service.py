@@ -34,25 +34,37 @@ class BadFrame(ValueError):
         self.reason = reason
 
 
-def frame_image(frame: Frame, expect: tuple[int, int] | None = None) -> Image:
-    """BGR image of ``frame``; raises :class:`BadFrame` for anything unusable."""
+def frame_image(
+    frame: Frame, expect: tuple[int, int] | None = None, reduce: int = 1
+) -> tuple[Image, float]:
+    """BGR image of ``frame`` and its scale (frame px per image px); raises
+    :class:`BadFrame` for anything unusable.
+
+    ``reduce=2`` decodes a JPEG at half size in the DCT domain (libjpeg's scaled IDCT:
+    about 0.5 ms instead of 1.0 ms for a full decode plus 0.1-0.7 ms of resizing). The
+    reduced image of a ``w x h`` JPEG is ``ceil(w/2) x ceil(h/2)``; anything else means the
+    header lies. Raw ``bgr8`` frames are never reduced here (the detector resizes them).
+    """
     if not frame.data:
         raise BadFrame("empty")
     if frame.encoding == "bgr8":
         if len(frame.data) != frame.width * frame.height * 3:
             raise BadFrame("size_mismatch")
         img: Image = np.frombuffer(frame.data, np.uint8).reshape(frame.height, frame.width, 3)
+        k = 1
     else:
+        k = 2 if reduce == 2 else 1
         buf = np.frombuffer(frame.data, np.uint8)
-        decoded = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+        decoded = cv2.imdecode(buf, cv2.IMREAD_REDUCED_COLOR_2 if k == 2 else cv2.IMREAD_COLOR)
         if decoded is None:
             raise BadFrame("corrupt_jpeg")
         img = decoded
-        if img.shape[1] != frame.width or img.shape[0] != frame.height:
+        want_w, want_h = -(-frame.width // k), -(-frame.height // k)
+        if img.shape[1] != want_w or img.shape[0] != want_h:
             raise BadFrame("size_mismatch")  # the header lies about the image
     if expect is not None and (frame.width, frame.height) != expect:
         raise BadFrame("wrong_size")
-    return img
+    return img, frame.width / img.shape[1]
 
 
 @dataclass
@@ -83,16 +95,16 @@ class GestureLogic:
     def handle(self, frame: Frame, now_ns: int) -> Outputs | None:
         """Process one frame; None (and a counted reason) when the frame is rejected."""
         try:
-            img = frame_image(frame, self.expect)
+            img, scale = frame_image(frame, self.expect, self.pipeline.reduction(frame.width))
         except BadFrame as exc:
             self.rejected[exc.reason] += 1
             return None
         if self.expect is None:
             self.expect = (frame.width, frame.height)
-        step = self.pipeline.step(img, frame.stamp_ns / 1e9)
+        step = self.pipeline.step(img, frame.stamp_ns / 1e9, scale)
         r = step.result
         self.seq_det += 1
-        h, w = img.shape[:2]
+        w, h = frame.width, frame.height
         det = Detection(
             seq=self.seq_det,
             stamp_ns=now_ns,
@@ -129,6 +141,9 @@ class GestureLogic:
         return out
 
     def _preview(self, img: Image, result: FrameResult, frame: Frame) -> Frame | None:
+        if img.shape[1] != frame.width or img.shape[0] != frame.height:
+            # a reduced decode: the preview is drawn at the frame's own size (<= 10 Hz)
+            img = cv2.resize(img, (frame.width, frame.height), interpolation=cv2.INTER_LINEAR)
         ok, buf = cv2.imencode(
             ".jpg", annotate(img, result, self.last_command), [cv2.IMWRITE_JPEG_QUALITY, 70]
         )

@@ -39,7 +39,9 @@ class Publish:
 class Detector(Protocol):
     """Per-frame glove detector; causal, keeps its own state between frames."""
 
-    def process(self, frame: Image) -> FrameResult: ...
+    def process(self, frame: Image, scale: float = 1.0) -> FrameResult:
+        """``scale``: full-resolution px per ``frame`` px; results are full-resolution."""
+        ...
 
     def reset(self) -> None: ...
 
