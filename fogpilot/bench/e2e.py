@@ -1,30 +1,37 @@
 """End-to-end pipeline benchmark: latency per hop, CPU and RSS per service, at two scales.
 
-Runs the real processes (router, per drone: virtual Crazyflie, radio, stabilizer; per
-camera: camera playing a generated gesture clip, gesture service), flies every drone, and
-measures for ``--seconds`` after a warm-up:
+Runs the real processes (router; per camera: camera playing a generated gesture clip,
+gesture service; the drones' virtual Crazyflies, radios and stabilizers in the --layout
+given: ``shared`` = one sim, one radio and one stabilizer process for all drones,
+``per-drone`` = the three per drone), flies every drone, and measures for ``--seconds``
+after a warm-up:
 
   hops (p50/p99 ms)   capture->detection, detection->command, command->setpoint,
                       setpoint on the bus, setpoint->CRTP (the radio's own measure)
-  overhead            the pipeline's cost outside the gesture decision window: per stroke,
-                      capture of the confirming frame -> the setpoint reflecting it, plus
-                      the bus and CRTP hops after it (p99s added: an upper bound; target
-                      p99 < 15 ms with 1 camera + 1 drone); also the sum of every hop's p99
-  rates               frames, detections, gestures, setpoints, telemetry per second
-  backlog             capture->detection lag in the first vs last third of the window
-                      (a growing backlog shows as a rising lag), frames shed by newest-
-                      wins, and setpoints published vs received (control is never shed)
-  resources           CPU % of one core and RSS (start/end) of every process
+  overhead            the pipeline's cost outside the gesture decision window, measured
+                      directly per stroke (see OVERHEAD_DEFINITION; target p99 < 15 ms
+                      with 1 camera + 1 drone); the sum of every hop's p99 for reference
+  rates               per key at its consumer, from the consumers' own counters: frames
+                      at each gesture service's input (and processed, and shed newest-
+                      wins), telemetry at the stabilizers, setpoints at the radios, per
+                      camera / per drone; also what this bench's own subscriber saw
+  backlog             capture->detection lag, telemetry and setpoint age in the first vs
+                      last third of the window (a growing backlog shows as a rising lag);
+                      gesture commands published vs received (control is never shed)
+  resources           CPU % of one core and RSS (start/end) of every process, summed per
+                      role, the processes per role, the bench's own CPU and the load
 
 examples:
   fogpilot bench e2e --out bench/results/e2e.json
   fogpilot bench e2e --scales 1x1 --seconds 60
   fogpilot bench e2e --scales 1x1 --seconds 600     # the 10-minute memory soak
+  fogpilot bench e2e --scales 4x8 --layout per-drone --telemetry float   # the old layout
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -41,10 +48,23 @@ from fogpilot.bench.procstat import sample, usage
 from fogpilot.core.bus import AliveWatcher, Bus, open_session
 from fogpilot.core.config import BusOptions
 from fogpilot.core.stats import StatsRecorder
-from fogpilot.schemas import Control, Keys, LinkStatus
+from fogpilot.schemas import Control, Keys, LinkStatus, ServiceStats
 from fogpilot.schemas.messages import Action
 
 OVERHEAD_TARGET_MS = 15.0
+OVERHEAD_DEFINITION = (
+    "Per stroke command: from the capture stamp (Frame.stamp_ns, set by the camera when it "
+    "grabs the frame) of the frame whose detection confirmed the stroke (the last frame of "
+    "the gesture decision window, GestureCommand.origin_stamp_ns) to the moment the radio's "
+    "send of the first CRTP setpoint packet reflecting the moved target returned (on "
+    "udp:// that datagram is then in the virtual Crazyflie's socket). The gesture decision "
+    "window is the span of frames the debouncer needs before it confirms a stroke (the "
+    "captures of the frames before the confirming one, and the waiting for them); it is "
+    "excluded by starting at the confirming frame's capture. Everything after that capture "
+    "is included: frame transport, JPEG decode, detection, debounce, command transport, "
+    "stabilizer, setpoint transport, radio envelope and cflib send. Measured by the radio "
+    "(ServiceStats series capture_to_crtp, every stroke since it started, warm-up included)."
+)
 HOPS = ("capture_to_detection", "detection_to_command", "command_to_setpoint", "setpoint_bus")
 
 
@@ -56,6 +76,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--scales", default="1x1,4x8", help="CAMERASxDRONES list (default: 1x1,4x8)"
     )
     parser.add_argument("--log-dir", type=Path, default=None, help="keep children's logs here")
+    parser.add_argument(
+        "--layout",
+        choices=("shared", "per-drone"),
+        default="shared",
+        help="drone processes: one sim/radio/stabilizer for all drones (shared, default) or "
+        "one of each per drone (per-drone, the old layout)",
+    )
+    parser.add_argument(
+        "--telemetry",
+        choices=("dense", "float"),
+        default="dense",
+        help="the radios' log block layout (default dense; float: the old 4 packets/10 ms)",
+    )
 
 
 def _clip(workdir: Path) -> Path:
@@ -115,27 +148,41 @@ def _control(bus: Bus, uavs: list[str], *actions: Action) -> None:
             )
 
 
+def _thirds(values: list[float]) -> dict[str, float | None]:
+    third = max(1, len(values) // 3)
+    first, last = values[:third], values[-third:]
+    return {
+        "first_third_median_ms": round(statistics.median(first), 3) if first else None,
+        "last_third_median_ms": round(statistics.median(last), 3) if last else None,
+    }
+
+
 def _backlog(probe: HopProbe) -> dict[str, Any]:
     trend = [lag for _t, lag in probe.lag_trend]
-    third = max(1, len(trend) // 3)
-    first, last = trend[:third], trend[-third:]
+    lag = _thirds(trend)
     shed = sum(
         s.dropped.get("frame", 0) for k, s in probe.stats.items() if k.startswith("gesture/")
     )
-    published = sum(
-        s.published.get("setpoint", 0)
-        for k, s in probe.stats.items()
-        if k.startswith("stabilizer/")
-    )
-    received = sum(
-        s.received.get("setpoint", 0) for k, s in probe.stats.items() if k.startswith("radio/")
-    )
+
+    def count(service: str, kind: str, topic: str) -> int:
+        return sum(
+            getattr(s, kind).get(topic, 0)
+            for k, s in probe.stats.items()
+            if k.startswith(f"{service}/")
+        )
+
     return {
-        "lag_first_third_median_ms": round(statistics.median(first), 3) if first else None,
-        "lag_last_third_median_ms": round(statistics.median(last), 3) if last else None,
+        "lag_first_third_median_ms": lag["first_third_median_ms"],
+        "lag_last_third_median_ms": lag["last_third_median_ms"],
+        "telemetry_age_at_bench": _thirds(probe.age_trend["telemetry"]),
+        "setpoint_age_at_bench": _thirds(probe.age_trend["setpoint"]),
         "frames_shed_by_gesture_services": shed,
-        "setpoints_published_by_stabilizers": published,
-        "setpoints_received_by_radios": received,
+        "setpoints_published_by_stabilizers": count("stabilizer", "published", "setpoint"),
+        "setpoints_received_by_radios": count("radio", "received", "setpoint"),
+        "gestures_published_by_gesture_services": count("gesture", "published", "gesture"),
+        "gestures_received_by_stabilizers": count("stabilizer", "received", "gesture"),
+        "note": "counts since each process started; gesture commands are reliable and "
+        "blocking (never shed): published == received while every process lives",
     }
 
 
@@ -152,6 +199,77 @@ def _crtp_hop(probe: HopProbe) -> dict[str, Any]:
         "p50_ms": round(max(r.p50 for r in radios), 4),
         "p99_ms": round(max(r.p99 for r in radios), 4),
         "note": "worst radio's recent-window summary from its ServiceStats",
+    }
+
+
+def _capture_to_crtp(probe: HopProbe) -> dict[str, Any]:
+    series = [
+        s.latency_ms["capture_to_crtp"]
+        for k, s in probe.stats.items()
+        if k.startswith("radio/") and "capture_to_crtp" in s.latency_ms
+    ]
+    if not series:
+        return {"count": 0}
+    return {
+        "count": sum(r.count for r in series),
+        "p50_ms": round(max(r.p50 for r in series), 4),
+        "p99_ms": round(max(r.p99 for r in series), 4),
+        "max_ms": round(max(r.max for r in series), 4),
+    }
+
+
+def _rate(
+    before: dict[str, ServiceStats],
+    after: dict[str, ServiceStats],
+    service: str,
+    kind: str,
+    topic: str,
+) -> float:
+    """Sum over the instances of ``service`` of one counter's rate, per s of their uptime."""
+    total = 0.0
+    for key, end in after.items():
+        start = before.get(key)
+        if not key.startswith(f"{service}/") or start is None:
+            continue
+        span = end.uptime_s - start.uptime_s
+        if span > 0:
+            count = getattr(end, kind).get(topic, 0) - getattr(start, kind).get(topic, 0)
+            total += count / span
+    return total
+
+
+def _consumer_rates(
+    fleet: Fleet, before: dict[str, ServiceStats], after: dict[str, ServiceStats]
+) -> dict[str, Any]:
+    """Per-key rates where each stream is consumed, from the consumers' ServiceStats."""
+    cams, drones = max(1, fleet.cameras), max(1, fleet.drones)
+
+    def rate(service: str, kind: str, topic: str, per: int) -> float:
+        return round(_rate(before, after, service, kind, topic) / per, 2)
+
+    return {
+        "frames_in_per_s_per_camera_at_gesture": rate("gesture", "received", "frame", cams),
+        "frames_shed_newest_wins_per_s_per_camera": rate("gesture", "dropped", "frame", cams),
+        "detections_out_per_s_per_camera": rate("gesture", "published", "detection", cams),
+        "frames_out_per_s_per_camera_at_camera": rate("camera", "published", "frame", cams),
+        "telemetry_out_per_s_per_drone_at_radio": rate("radio", "published", "telemetry", drones),
+        "telemetry_in_per_s_per_drone_at_stabilizer": rate(
+            "stabilizer", "received", "telemetry", drones
+        ),
+        "setpoints_out_per_s_per_drone_at_stabilizer": rate(
+            "stabilizer", "published", "setpoint", drones
+        ),
+        "setpoints_in_per_s_per_drone_at_radio": rate("radio", "received", "setpoint", drones),
+        "setpoint_ticks_missed_per_s_per_drone": rate("stabilizer", "dropped", "setpoint", drones),
+        "gestures_out_per_s": rate("gesture", "published", "gesture", 1),
+        "gestures_in_per_s_at_stabilizer": rate("stabilizer", "received", "gesture", 1),
+        "targets": {
+            "frames_per_s_per_camera": 30,
+            "telemetry_per_s_per_drone": 100,
+            "setpoints_per_s_per_drone": 50,
+        },
+        "note": "counter deltas over the window / the instances' own uptime deltas (1 Hz "
+        "ServiceStats, so each edge is within a second of the window's)",
     }
 
 
@@ -172,17 +290,27 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
         links.wait_connected(fleet.uavs, 120.0)
         _control(bus, fleet.uavs, "arm", "takeoff")
         time.sleep(warmup)
-        pids = fleet.pids()
+        pids = {**fleet.pids(), "bench": os.getpid()}
         before = {name: sample(pid) for name, pid in pids.items()}
+        stats_before = probe.snapshot_stats()
+        load_before = os.getloadavg()
         started = time.monotonic()
         probe.recording.set()
         time.sleep(seconds)
         probe.recording.clear()
         elapsed = time.monotonic() - started
         after = {name: sample(pid) for name, pid in pids.items()}
+        stats_after = probe.snapshot_stats()
+        load_after = os.getloadavg()
         time.sleep(1.2)  # one more ServiceStats period so the counters cover the window
         _control(bus, fleet.uavs, "land")
         result = _report(fleet, probe, usage(before, after, elapsed), elapsed)
+        result["rates_at_consumers"] = _consumer_rates(fleet, stats_before, stats_after)
+        result["machine_load"] = {
+            "load_avg_1m_start": round(load_before[0], 2),
+            "load_avg_1m_end": round(load_after[0], 2),
+            "load_avg_5m_end": round(load_after[1], 2),
+        }
         alive.close()
         bus.close()
     return result
@@ -212,21 +340,38 @@ def _report(
         "setpoints_per_s_per_drone": round(probe.counts["setpoint"] / elapsed / per_uav, 2),
         "telemetry_per_s_per_drone": round(probe.counts["telemetry"] / elapsed / per_uav, 2),
     }
+    bench = resources.pop("bench", None)
     total_cpu = sum(r["cpu_percent"] for r in resources.values())
+    per_role: dict[str, float] = {}
+    for name, r in resources.items():
+        role = name.split("-", 1)[0]
+        per_role[role] = round(per_role.get(role, 0.0) + r["cpu_percent"], 1)
+    direct = _capture_to_crtp(probe)
+    p99 = direct.get("p99_ms")
     return {
         "cameras": fleet.cameras,
         "drones": fleet.drones,
+        "layout": fleet.layout,
+        "telemetry_layout": fleet.telemetry,
+        "processes_per_role": fleet.processes_per_role(),
         "window_s": round(elapsed, 2),
+        "overhead": {
+            "definition": OVERHEAD_DEFINITION,
+            "capture_to_crtp_per_stroke": direct,
+            "p99_ms": p99,
+            "target_p99_ms": OVERHEAD_TARGET_MS,
+            "meets_target": isinstance(p99, float) and p99 < OVERHEAD_TARGET_MS,
+        },
         "hops": hops,
         "capture_to_setpoint_per_stroke": per_stroke,
-        "overhead_p99_ms": round(stroke_overhead, 3),
+        "overhead_p99_sum_of_stroke_bus_crtp_ms": round(stroke_overhead, 3),
         "overhead_p99_sum_of_all_hops_ms": round(overhead, 3),
-        "overhead_target_ms": OVERHEAD_TARGET_MS,
-        "overhead_meets_target": stroke_overhead < OVERHEAD_TARGET_MS and not missing,
         "hops_without_samples": missing,
-        "rates": rates,
+        "rates_at_bench_subscriber": rates,
         "backlog": _backlog(probe),
         "cpu_percent_total": round(total_cpu, 1),
+        "cpu_percent_per_role": per_role,
+        "cpu_percent_bench_itself": bench["cpu_percent"] if bench else None,
         "processes": resources,
     }
 
@@ -242,9 +387,11 @@ def run(args: argparse.Namespace) -> int:
         clip = _clip(workdir / "clip")
         for cams, drones in scales:
             log_dir = (args.log_dir or workdir) / f"{cams}x{drones}"
-            fleet = Fleet(cams, drones, clip, log_dir)
+            radio_args = ("--telemetry", args.telemetry)
+            fleet = Fleet(cams, drones, clip, log_dir, args.layout, radio_args)
             sys.stderr.write(
-                f"bench e2e: {cams} camera(s), {drones} drone(s), {args.seconds:.0f} s ...\n"
+                f"bench e2e: {cams} camera(s), {drones} drone(s), {args.layout} layout, "
+                f"{args.telemetry} telemetry, {args.seconds:.0f} s ...\n"
             )
             try:
                 result = _measure(fleet, args.seconds, args.warmup)

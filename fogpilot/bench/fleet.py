@@ -1,13 +1,20 @@
 """A fleet of cameras and drones as separate processes, for ``fogpilot bench e2e``.
 
 Camera ``cam<i>`` pairs with drone ``cf<i>``; drones beyond the number of cameras hover
-with no gesture input. Every drone has its own virtual Crazyflie, radio and stabilizer.
+with no gesture input. Every camera has its own camera and gesture process. The drones:
+
+  shared     (default) one ``fogpilot sim --drones N`` (N virtual Crazyflies, one UDP port
+             each), one ``fogpilot radio`` serving all N links, one ``fogpilot stabilizer``
+             hosting all N drones: named ``sim-cf0-cf7`` etc. (``sim-cf0`` for one drone)
+  per-drone  a virtual Crazyflie, radio and stabilizer process per drone (``sim-cf3``...)
 """
 
 from __future__ import annotations
 
+import re
 import socket
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,6 +31,14 @@ class Fleet:
     drones: int
     clip: Path
     log_dir: Path
+    layout: str = "shared"  # shared | per-drone
+    radio_args: tuple[str, ...] = ()  # extra flags for every radio (e.g. --telemetry float)
+
+    @property
+    def telemetry(self) -> str:
+        args = list(self.radio_args)
+        return args[args.index("--telemetry") + 1] if "--telemetry" in args else "dense"
+
     endpoint: str = field(default_factory=lambda: f"tcp/127.0.0.1:{free_port()}")
     group: ProcessGroup = field(init=False)
     alive_keys: list[str] = field(default_factory=list)
@@ -49,33 +64,13 @@ class Fleet:
         )
 
     def start_services(self, ready_timeout_s: float = 60.0) -> None:
-        for uav in self.uavs:
-            port = free_port(socket.SOCK_DGRAM)
-            sim = self.group.start(
-                f"sim-{uav}",
-                [
-                    "sim",
-                    "--listen",
-                    f"udp://127.0.0.1:{port}",
-                    "--uav",
-                    uav,
-                    "--log-level",
-                    "WARNING",
-                ],
-            )
-            if not sim.wait_for_log("ready", ready_timeout_s):
-                raise RuntimeError(f"sim for {uav} did not start:\n{sim.log_text()}")
-            self._service(
-                f"radio-{uav}",
-                "radio",
-                "--uri",
-                f"udp://127.0.0.1:{port}",
-                "--uav",
-                uav,
-                "--log-level",
-                "WARNING",
-            )
-            self._service(f"stabilizer-{uav}", "stabilizer", "--uav", uav, "--log-level", "WARNING")
+        if self.layout == "shared":
+            self._shared_drones(ready_timeout_s)
+        elif self.layout == "per-drone":
+            for uav in self.uavs:
+                self._drone_processes([uav], ready_timeout_s)
+        else:
+            raise ValueError(f"unknown layout {self.layout!r}")
         for cam, uav in zip(self.cams, self.uavs, strict=False):
             self._service(
                 f"gesture-{cam}", "gesture", "--cam", cam, "--uav", uav, "--log-level", "WARNING"
@@ -91,6 +86,58 @@ class Fleet:
                 "--log-level",
                 "WARNING",
             )
+
+    def _shared_drones(self, ready_timeout_s: float) -> None:
+        if self.uavs:
+            self._drone_processes(self.uavs, ready_timeout_s)
+
+    def _drone_processes(self, uavs: list[str], ready_timeout_s: float) -> None:
+        """One sim, one radio and one stabilizer process for the drones ``uavs``."""
+        suffix = uavs[0] if len(uavs) == 1 else f"{uavs[0]}-{uavs[-1]}"
+        if len(uavs) == 1:
+            listen = f"udp://127.0.0.1:{free_port(socket.SOCK_DGRAM)}"
+        else:
+            listen = "udp://127.0.0.1:0"  # every vehicle on a free port, read back below
+        sim = self.group.start(
+            f"sim-{suffix}",
+            [
+                "sim",
+                "--listen",
+                listen,
+                "--drones",
+                str(len(uavs)),
+                "--uav",
+                ",".join(uavs),
+                "--log-level",
+                "WARNING",
+            ],
+        )
+        if not sim.wait_for_log("ready", ready_timeout_s):
+            raise RuntimeError(f"sim for {suffix} did not start:\n{sim.log_text()}")
+        found = re.search(r"ready: listening on ((?:udp://\S+ ?)+)", sim.log_text())
+        uris = found.group(1).split() if found else []
+        if len(uris) != len(uavs):
+            raise RuntimeError(f"sim for {suffix}: expected {len(uavs)} URIs:\n{sim.log_text()}")
+        drones = (
+            ["--uri", uris[0], "--uav", uavs[0]]
+            if len(uavs) == 1
+            else [a for uav, uri in zip(uavs, uris, strict=True) for a in ("--uav", f"{uav}={uri}")]
+        )
+        self._service(
+            f"radio-{suffix}", "radio", *drones, *self.radio_args, "--log-level", "WARNING"
+        )
+        self._service(
+            f"stabilizer-{suffix}",
+            "stabilizer",
+            "--uav",
+            ",".join(uavs),
+            "--log-level",
+            "WARNING",
+        )
+
+    def processes_per_role(self) -> dict[str, int]:
+        """How many processes of each kind (router, sim, radio, ...) the fleet runs."""
+        return dict(Counter(name.split("-", 1)[0] for name in self.group.processes))
 
     def wait_alive(self, alive: AliveWatcher, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s

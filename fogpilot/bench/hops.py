@@ -29,6 +29,8 @@ class HopProbe:
         self.hops: dict[str, list[float]] = defaultdict(list)
         self.lag_trend: list[tuple[float, float]] = []  # (arrival s, capture->detection ms)
         self.counts: Counter[str] = Counter()
+        # arrival here - origin stamp (ms) of telemetry and setpoints, in arrival order
+        self.age_trend: dict[str, list[float]] = defaultdict(list)
         self.stats: dict[str, ServiceStats] = {}
         self._detections: dict[tuple[str, int], int] = {}
         self._commands: dict[tuple[str, int], int] = {}
@@ -76,6 +78,7 @@ class HopProbe:
                 return
             self.counts["setpoint"] += 1
             self.hops["setpoint_bus"].append((arrival - s.stamp_ns) / 1e6)
+            self.age_trend["setpoint"].append((arrival - s.stamp_ns) / 1e6)
             if s.origin_stamp_ns:
                 self._pair(setpoint=(s.uav, s.origin_stamp_ns, s.stamp_ns))
 
@@ -106,10 +109,17 @@ class HopProbe:
                 if len(self._first_setpoint) > 1000:
                     self._first_setpoint.pop(next(iter(self._first_setpoint)))
 
-    def _on_telemetry(self, _t: Telemetry) -> None:
+    def _on_telemetry(self, t: Telemetry) -> None:
         if self.recording.is_set():
+            arrival = time.time_ns()
             with self._lock:
                 self.counts["telemetry"] += 1
+                self.age_trend["telemetry"].append((arrival - t.stamp_ns) / 1e6)
+
+    def snapshot_stats(self) -> dict[str, ServiceStats]:
+        """The latest ServiceStats of every instance (a copy)."""
+        with self._lock:
+            return dict(self.stats)
 
     def _on_stats(self, s: ServiceStats) -> None:
         with self._lock:

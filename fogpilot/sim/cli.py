@@ -11,12 +11,19 @@ examples:
   fogpilot sim --wind 1.5,0.5 --gusts --seed 3   # 1.5 m/s mean, 0.5 m/s turbulence, gusts
   fogpilot sim --latency-ms 15 --jitter-ms 5 --loss 0.05 --outage 20:2 --outage 40:0.5
   fogpilot sim --scenario flight.json            # everything from a file; flags override
+  fogpilot sim --drones 8 --listen udp://127.0.0.1:19850 --uav cf0,cf1,cf2,cf3,cf4,cf5,cf6,cf7
+                                                 # a swarm: 8 Crazyflies on ports 19850-19857
 
 units: grams, millimetres (payload); m/s (wind, direction CCW from +x, where the air goes);
 milliseconds (latency, jitter); probability 0..1 (loss, streaming packets only); seconds
 since start (outages, START_S:DURATION_S, dropping everything both ways).
 
-Readiness: after binding, one line "ready: listening on udp://HOST:PORT" goes to stderr.
+swarm: --drones N serves N independent virtual Crazyflies from one process and one thread,
+each on its own UDP port (consecutive from the --listen port; with port 0 each gets any
+free port), as N separate drones would be; each has the scenario with seed SEED + i.
+
+Readiness: after binding, one line "ready: listening on udp://HOST:PORT" goes to stderr
+(with --drones N: the N URIs on that line, space-separated, in drone order).
 SIGTERM or SIGINT stops it (exit 0).
 """
 
@@ -33,7 +40,7 @@ from types import FrameType
 from fogpilot.sim.link import LinkFaults, Outage
 from fogpilot.sim.params import Payload
 from fogpilot.sim.scenario import Scenario, load_scenario
-from fogpilot.sim.server import SimServer, parse_udp_uri
+from fogpilot.sim.server import SimServer, parse_udp_uri, serve_swarm
 from fogpilot.sim.wind import Gust
 
 logger = logging.getLogger("fogpilot.sim")
@@ -126,7 +133,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="START_S:DURATION_S",
         help="link outage (repeatable)",
     )
-    parser.add_argument("--uav", default="cf1", help="label for logs (default %(default)s)")
+    parser.add_argument(
+        "--drones",
+        type=int,
+        default=1,
+        metavar="N",
+        help="virtual Crazyflies in this process, on consecutive UDP ports (default 1)",
+    )
+    parser.add_argument(
+        "--uav",
+        default="cf1",
+        help="label for logs, comma-separated with --drones (default %(default)s)",
+    )
     parser.add_argument("--log-level", default="INFO", help="logging level (default INFO)")
 
 
@@ -175,6 +193,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         scenario = build_scenario(args)
         address = parse_udp_uri(args.listen)
+        if not 1 <= args.drones <= 64:
+            raise ValueError("--drones must be 1..64")
     except (OSError, ValueError, TypeError) as exc:
         logger.error("bad configuration: %s", exc)
         return 2
@@ -185,32 +205,58 @@ def run(args: argparse.Namespace) -> int:
         stop.set()
 
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGTERM, signal.SIGINT)}
+    labels = _labels(args.uav, args.drones)
+    servers: list[SimServer] = []
     try:
-        server = SimServer(scenario.vehicle(), address, scenario.link, seed=scenario.seed)
+        for i in range(args.drones):
+            host, port = address
+            seed = scenario.seed + i
+            servers.append(
+                SimServer(
+                    dataclasses.replace(scenario, seed=seed).vehicle(),
+                    (host, port + i if port else 0),
+                    scenario.link,
+                    seed=seed,
+                )
+            )
     except OSError as exc:
-        logger.error("cannot listen on %s: %s", args.listen, exc)
+        logger.error("cannot listen on %s (+%d): %s", args.listen, len(servers), exc)
+        for server in servers:
+            server.close()
         return 1
     try:
-        logger.info(
-            "uav %s: payload %s, wind %s, link %s",
-            args.uav,
-            scenario.payload,
-            scenario.wind,
-            scenario.link,
-        )
-        status.info("ready: listening on %s", server.uri)
-        server.serve(stop)
+        for label, server in zip(labels, servers, strict=True):
+            logger.info(
+                "uav %s on %s: payload %s, wind %s, link %s",
+                label,
+                server.uri,
+                scenario.payload,
+                scenario.wind,
+                scenario.link,
+            )
+        status.info("ready: listening on %s", " ".join(server.uri for server in servers))
+        serve_swarm(servers, stop)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-        s = server.stats
-        status.info(
-            "stopped: received %d, sent %d, malformed %d, clients %d, lost %d, outage-dropped %d",
-            s.received,
-            s.sent,
-            s.malformed,
-            s.clients,
-            server.link.counters.lost,
-            server.link.counters.outage_dropped,
-        )
+        for label, server in zip(labels, servers, strict=True):
+            s = server.stats
+            status.info(
+                "stopped%s: received %d, sent %d, malformed %d, clients %d, lost %d, "
+                "outage-dropped %d",
+                f" {label}" if len(servers) > 1 else "",
+                s.received,
+                s.sent,
+                s.malformed,
+                s.clients,
+                server.link.counters.lost,
+                server.link.counters.outage_dropped,
+            )
     return 0
+
+
+def _labels(text: str, drones: int) -> list[str]:
+    """One log label per drone: the comma list, padded with ``<first>-<i>``."""
+    given = [label for label in text.split(",") if label]
+    base = given[0] if given else "cf"
+    return [given[i] if i < len(given) else f"{base}-{i}" for i in range(drones)]

@@ -7,6 +7,7 @@ are ``<cmd> <block> <errno>`` with only the error codes cflib knows (it looks th
 
 from __future__ import annotations
 
+import math
 import struct
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -18,6 +19,8 @@ CREATE, APPEND, DELETE, START, STOP, RESET, CREATE_V2, APPEND_V2 = range(8)
 ENOENT, E2BIG, ENOEXEC, ENOMEM, EEXIST = 2, 7, 8, 12, 17
 MAX_BLOCKS = 16
 MAX_VALUES_BYTES = 26
+GRID_S = 0.01  # log periods are whole 10 ms units
+_EPSILON_S = 1e-6  # grid times and 1 ms tick times are both floats
 
 
 @dataclass
@@ -77,8 +80,10 @@ class LogBlocks:
     def _configure(self, cmd: int, block_id: int, body: bytes) -> int:
         v2 = cmd in (CREATE_V2, APPEND_V2)
         width = 3 if v2 else 2
-        if len(body) % width:
-            raise MalformedPacket("log variable list of odd length")
+        # The firmware takes (size - 2) // width items and ignores a partial one: cflib
+        # leaves the type byte of the first item that did not fit at the end of a full
+        # create packet (10+ variables in one block) and sends that item again in the append.
+        body = body[: len(body) - len(body) % width]
         create = cmd in (CREATE, CREATE_V2)
         if create and block_id in self.blocks:
             return EEXIST
@@ -104,9 +109,11 @@ class LogBlocks:
         block = self.blocks.get(block_id)
         if block is None:
             return ENOENT
-        block.period_s = max(1, period_10ms) * 0.01
+        block.period_s = max(1, period_10ms) * GRID_S
         block.running = True
-        block.next_due_s = now_s + block.period_s
+        # On the 10 ms grid: blocks of one client (and of every vehicle of a swarm sim)
+        # fall due together, one wake-up and one burst instead of one per block.
+        block.next_due_s = (math.floor(now_s / GRID_S + 1e-6) + max(1, period_10ms)) * GRID_S
         return 0
 
     def _stop(self, block_id: int, delete: bool) -> int:
@@ -120,11 +127,13 @@ class LogBlocks:
         """Data payloads of every running block whose period has come."""
         out = []
         for block in self.blocks.values():
-            if block.running and now_s >= block.next_due_s:
+            if block.running and now_s + _EPSILON_S >= block.next_due_s:
                 out.append(block.payload(now_s))
-                block.next_due_s += block.period_s
-                if block.next_due_s <= now_s:  # fell behind: do not burst to catch up
-                    block.next_due_s = now_s + block.period_s
+                periods = round(block.period_s / GRID_S)
+                slot = round(block.next_due_s / GRID_S) + periods
+                if slot * GRID_S <= now_s + _EPSILON_S:  # fell behind: do not burst
+                    slot = math.floor(now_s / GRID_S + _EPSILON_S) + periods
+                block.next_due_s = slot * GRID_S
         return out
 
     def next_due_s(self) -> float | None:

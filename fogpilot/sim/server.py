@@ -1,9 +1,12 @@
 """The UDP CRTP server: the virtual Crazyflie in real time for an unmodified cflib.
 
-One thread, one socket. Each wake-up: advance the model to the wall clock, take in every
-waiting datagram (through the link fault model), answer, stream due log blocks, flush
-delayed packets, then sleep in ``select`` until the next packet or deadline. Simulated time
-is wall time since start, so log timestamps and outage schedules share one clock.
+One thread, one socket per vehicle. Each wake-up: advance the model to the wall clock,
+take in every waiting datagram (through the link fault model), answer, stream due log
+blocks, flush delayed packets, then sleep in ``select`` until the next packet or deadline.
+Simulated time is wall time since start, so log timestamps and outage schedules share one
+clock. :func:`serve_swarm` runs several vehicles (each on its own UDP port, as separate
+drones) in that same one thread: one ``select`` over every socket, one wake-up for all
+the log blocks that fall due together (their periods sit on a common 10 ms grid).
 """
 
 from __future__ import annotations
@@ -105,16 +108,18 @@ class SimServer:
 
     def serve(self, stop: threading.Event) -> None:
         """Run until ``stop`` is set (checked at least every 50 ms)."""
-        self._start = self._clock()
-        try:
-            while not stop.is_set():
-                self.poll(self._next_wake_s() - self.now_s())
-        finally:
-            self._sock.close()
+        serve_swarm([self], stop)
+
+    def fileno(self) -> int:
+        return self._sock.fileno()
 
     def poll(self, timeout_s: float) -> None:
         """One iteration: wait up to ``timeout_s`` for input, then do everything due."""
         readable, _, _ = select.select([self._sock], [], [], max(0.0, timeout_s))
+        self.process(bool(readable))
+
+    def process(self, readable: bool) -> None:
+        """Everything due now; ``readable``: datagrams are waiting on the socket."""
         now = self.now_s()
         self.vehicle.advance(now)
         while self._uplink and self._uplink[0].due_s <= now:
@@ -128,6 +133,10 @@ class SimServer:
             for packet in self.protocol.due_log_data():
                 self._send(packet, self._client, now)
         self._flush(now)
+
+    def next_wake(self) -> float:
+        """Clock time (``clock()``) of the next deadline of this vehicle."""
+        return self._start + self._next_wake_s()
 
     def _next_wake_s(self) -> float:
         now = self.now_s()
@@ -205,3 +214,28 @@ class SimServer:
 
     def close(self) -> None:
         self._sock.close()
+
+
+def serve_swarm(
+    servers: list[SimServer], stop: threading.Event, clock: Callable[[], float] = time.monotonic
+) -> None:
+    """Serve every vehicle of ``servers`` from this one thread until ``stop`` is set.
+
+    They share one start time (so their log grids coincide) and one ``select``; every
+    wake-up lets each vehicle catch up with the clock, which is what it would do on its
+    own wake-up anyway. The sockets are closed on the way out.
+    """
+    start = clock()
+    for server in servers:
+        server._start = start
+    by_fd = {server.fileno(): server for server in servers}
+    try:
+        while not stop.is_set():
+            wake = min(server.next_wake() for server in servers)
+            readable, _, _ = select.select(list(by_fd), [], [], max(0.0, wake - clock()))
+            ready = set(readable)
+            for fd, server in by_fd.items():
+                server.process(fd in ready)
+    finally:
+        for server in servers:
+            server.close()

@@ -127,13 +127,21 @@ class CflibLink:
         }
 
     def start_logging(
-        self, blocks: list[list[LogVar]], period_ms: int, on_sample: SampleHandler
+        self,
+        blocks: list[list[LogVar]],
+        period_ms: int,
+        on_sample: SampleHandler,
+        slow_blocks: list[list[LogVar]] | None = None,
+        slow_period_ms: int = 100,
     ) -> None:
-        """Create and start one log block per entry of ``blocks``, all at ``period_ms``."""
-        for index, variables in enumerate(blocks):
-            config = LogConfig(name=f"fogpilot{index}", period_in_ms=period_ms)
+        """Create and start one log block per entry of ``blocks``, all at ``period_ms``, then
+        the ``slow_blocks`` at ``slow_period_ms`` (numbered on after ``blocks``)."""
+        plan = [(variables, period_ms) for variables in blocks]
+        plan += [(variables, slow_period_ms) for variables in slow_blocks or []]
+        for index, (variables, period) in enumerate(plan):
+            config = LogConfig(name=f"fogpilot{index}", period_in_ms=period)
             for var in variables:
-                config.add_variable(var.name, var.ctype)
+                config.add_variable(var.name, var.fetch_as)
             self._cf.log.add_config(config)
 
             def deliver(timestamp: int, data: dict[str, float], _conf: Any, i: int = index) -> None:

@@ -24,10 +24,13 @@ DEFAULT_PERIOD_S = 0.01  # 100 Hz resend: twice the firmware's 50 Hz expectation
 
 @dataclass
 class Tick:
-    """What one tick sends, and the receipt time (s) of the newest setpoint among it."""
+    """What one tick sends, the receipt time (s) of the newest setpoint among it and the
+    origin stamp (ns, capture of the gesture's frame) of a moved target it is the first to
+    carry (0: none)."""
 
     commands: list[Command] = field(default_factory=list)
     receipt: float | None = None
+    origin_ns: int = 0
 
 
 @dataclass(frozen=True)
@@ -52,6 +55,7 @@ class SetpointSender:
         self._need_unlock = False
         self._urgent = False  # send at the next tick, not at the next period
         self._receipt: float | None = None
+        self._origin_ns = 0  # of an offered setpoint not sent yet
         self._last_sent = float("-inf")
 
     @property
@@ -77,6 +81,8 @@ class SetpointSender:
         if was_latched:
             self._need_unlock = True
         self._urgent, self._receipt = True, now
+        if setpoint.origin_stamp_ns:
+            self._origin_ns = setpoint.origin_stamp_ns
         return Offer(True, clamped)
 
     def control(self, action: str, now: float) -> None:
@@ -111,6 +117,7 @@ class SetpointSender:
             out.commands.append(command)
             if self.failsafe.state == "none":
                 out.receipt, self._receipt = self._receipt, None
+                out.origin_ns, self._origin_ns = self._origin_ns, 0
         # Advance even when nothing went out, or an idle stream would be due forever (spin).
         self._urgent, self._last_sent = False, now
         return out
@@ -120,7 +127,9 @@ class SenderLoop:
     """Runs a :class:`SetpointSender` on its own thread against whatever link is attached.
 
     Setpoints are sent as soon as they arrive (woken, not polled) and resent on the period;
-    the receipt-to-handoff latency of every new setpoint goes into ``stats`` in ms.
+    the receipt-to-handoff latency of every new setpoint goes into ``stats`` in ms
+    (``setpoint_to_crtp``), and so does, for the first packet carrying a moved target,
+    the time since the capture of the frame that moved it (``capture_to_crtp``).
     """
 
     def __init__(
@@ -194,6 +203,10 @@ class SenderLoop:
             self.sent += 1
         if tick.receipt is not None:
             self._stats.latency("setpoint_to_crtp", (self._clock() - tick.receipt) * 1e3)
+        if tick.origin_ns:
+            # The send has returned: on a UDP link the datagram is in the drone's (the
+            # virtual Crazyflie's) socket; on a radio link, in the Crazyradio's queue.
+            self._stats.latency("capture_to_crtp", (time.time_ns() - tick.origin_ns) / 1e6)
 
     def run(self, stop: threading.Event, idle_s: float = 0.05) -> None:
         """Send until ``stop`` is set."""

@@ -21,9 +21,14 @@ from fogpilot.services.radio.failsafe import Failsafe, FailsafeConfig
 from fogpilot.services.radio.link import CflibLink, LinkError
 from fogpilot.services.radio.params import ParamPolicy, ParamTarget, ParamWorker
 from fogpilot.services.radio.sender import SenderLoop, SetpointSender
-from fogpilot.services.radio.telemetry import TelemetryMerger, TelemetryPlanError, plan_blocks
+from fogpilot.services.radio.telemetry import TelemetryMerger, TelemetryPlanError, plan_telemetry
 
 STATUS_PERIOD_S = 1.0
+# Connection attempts in flight at once in one process (a radio serving several drones):
+# eight cflib handshakes at once starve each other of the GIL past the answer timeout, and
+# every abandoned attempt makes the drone see a new client. One at a time is ~0.1 s each
+# with a cached TOC.
+_CONNECTS = threading.BoundedSemaphore(2)
 WATCH_PERIOD_S = 0.05  # how often the supervisor looks at the link and the failsafe
 
 
@@ -44,6 +49,8 @@ class RadioConfig:
     backoff_min_s: float = 0.2
     backoff_max_s: float = 5.0
     log_period_ms: int = 10
+    slow_log_period_ms: int = 100  # the dense layout's slow block
+    telemetry_layout: str = "dense"  # dense | float (see services/radio/telemetry.py)
     setpoint_rate_hz: float = 100.0
     envelope: Envelope = field(default_factory=Envelope)
     failsafe: FailsafeConfig = field(default_factory=FailsafeConfig)
@@ -150,8 +157,9 @@ class Radio:
         self._publish_status("connecting", self._reason, force=True)
         link = CflibLink(cfg.uri, cfg.toc_cache)
         try:
-            link.connect(cfg.connect_timeout_s, stop, cfg.answer_timeout_s)
-            self._start_telemetry(link)
+            with _CONNECTS:
+                link.connect(cfg.connect_timeout_s, stop, cfg.answer_timeout_s)
+                self._start_telemetry(link)
         except (LinkError, TelemetryPlanError, KeyError, AttributeError) as exc:
             self._reason = f"connect: {exc}"
             self.service.log.warning("%s: %s", cfg.uri, self._reason)
@@ -175,14 +183,21 @@ class Radio:
         return True
 
     def _start_telemetry(self, link: CflibLink) -> None:
-        blocks = plan_blocks(link.log_toc())
+        cfg = self.config
+        plan = plan_telemetry(link.log_toc(), cfg.telemetry_layout)
         with self._merge_lock:
-            self._merger = TelemetryMerger(self.config.uav, len(blocks))
-        link.start_logging(blocks, self.config.log_period_ms, self._on_sample)
+            self._merger = TelemetryMerger(cfg.uav, len(plan.fast), len(plan.slow))
+        link.start_logging(
+            plan.fast, cfg.log_period_ms, self._on_sample, plan.slow, cfg.slow_log_period_ms
+        )
         self.service.log.info(
-            "telemetry: %d log blocks, %d variables",
-            len(blocks),
-            sum(len(b) for b in blocks),
+            "telemetry (%s): %d log blocks every %d ms, %d every %d ms, %d variables",
+            cfg.telemetry_layout,
+            len(plan.fast),
+            cfg.log_period_ms,
+            len(plan.slow),
+            cfg.slow_log_period_ms,
+            sum(len(b) for b in plan.fast + plan.slow),
         )
 
     def _watch(self, link: CflibLink) -> None:
@@ -213,7 +228,8 @@ class Radio:
         if link.quality is not None:
             return link.quality
         now = time.monotonic()
-        recent = sum(1 for t in self._telemetry_times if now - t <= 1.0)
+        # A copy first: the cflib thread appends while we count.
+        recent = sum(1 for t in tuple(self._telemetry_times) if now - t <= 1.0)
         expected = 1000.0 / self.config.log_period_ms
         return min(100.0, 100.0 * recent / expected)
 

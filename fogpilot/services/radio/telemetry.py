@@ -6,6 +6,18 @@ phases, so samples are merged by *round*: a Telemetry goes out once every block 
 delivered since the last one. A block that delivers twice before the round completes
 (a packet of another block was lost) closes the round early with what arrived, so the
 output rate follows the firmware's period whatever is lost.
+
+Two layouts (``--telemetry``):
+
+  float  every variable fetched as stored (floats), all at the log period: 4 packets per
+         10 ms from the virtual Crazyflie.
+  dense  (default) what the stabilizer filters at 100 Hz in 2 packets per 10 ms: roll,
+         pitch, yaw, thrust, z, vz as float; gyro, the rate/attitude integrals, vx, vy and
+         acc fetched as FP16 (log type 8, a firmware feature: 11 significant bits, e.g.
+         0.06 deg/s at 100 deg/s of gyro, 8 units of the 16,650 integral limit); x, y,
+         vbat, the yaw integral and the motors in a slow block every 100 ms. A slow value
+         is carried in every Telemetry until the next one arrives (at most one slow period
+         old), so consumers see the same fields as before.
 """
 
 from __future__ import annotations
@@ -75,16 +87,63 @@ class TelemetryPlanError(ValueError):
     """The drone's log TOC lacks what a Telemetry message cannot do without."""
 
 
+# Dense layout: fetched as float / as FP16 at the log period, and at the slow period.
+DENSE_FLOAT = (
+    "stabilizer.roll",
+    "stabilizer.pitch",
+    "stabilizer.yaw",
+    "stabilizer.thrust",
+    "stateEstimate.z",
+    "stateEstimate.vz",
+)
+DENSE_FP16 = (
+    "gyro.x",
+    "gyro.y",
+    "gyro.z",
+    "pid_rate.roll_outI",
+    "pid_rate.pitch_outI",
+    "pid_attitude.roll_outI",
+    "pid_attitude.pitch_outI",
+    "stateEstimate.vx",
+    "stateEstimate.vy",
+    "acc.x",
+    "acc.y",
+    "acc.z",
+)
+SLOW_FP16 = ("pm.vbat", "pid_rate.yaw_outI")  # the rest of the slow block: as stored
+LAYOUTS = ("dense", "float")
+_FLOATS = {"float", "FP16"}
+
+
 @dataclass(frozen=True)
 class LogVar:
-    """One TOC variable to log: ``group.name`` and its stored type."""
+    """One TOC variable to log: ``group.name``, its stored type and the type to fetch it
+    as (the stored type unless ``fetch`` names another; the firmware converts)."""
 
     name: str
     ctype: str
+    fetch: str | None = None
+
+    @property
+    def fetch_as(self) -> str:
+        return self.fetch or self.ctype
 
     @property
     def size(self) -> int:
-        return TYPE_SIZES[self.ctype]
+        return TYPE_SIZES[self.fetch_as]
+
+
+@dataclass(frozen=True)
+class TelemetryPlan:
+    """Log blocks at the log period (``fast``; they make a Telemetry round) and at the slow
+    period (``slow``; their latest values ride along)."""
+
+    fast: list[list[LogVar]]
+    slow: list[list[LogVar]]
+
+    @property
+    def packets_per_period(self) -> int:
+        return len(self.fast)
 
 
 def plan_blocks(toc: Mapping[str, str], max_bytes: int = MAX_BLOCK_BYTES) -> list[list[LogVar]]:
@@ -93,16 +152,46 @@ def plan_blocks(toc: Mapping[str, str], max_bytes: int = MAX_BLOCK_BYTES) -> lis
     The attitude block comes first; the rest are packed first-fit in declaration order,
     each block at most ``max_bytes`` of values. Variables absent from the TOC are skipped.
     """
+    _require(toc)
+    return _pack([LogVar(n, toc[n]) for n in FIELD_OF if toc.get(n) in TYPE_SIZES], max_bytes)
+
+
+def plan_telemetry(toc: Mapping[str, str], layout: str = "dense") -> TelemetryPlan:
+    """The log blocks of ``layout`` (see the module doc) for the variables in ``toc``.
+
+    Only float variables are fetched as FP16; a variable of the dense lists that the TOC
+    stores as an integer is fetched as stored. Variables absent from the TOC are skipped.
+    """
+    if layout == "float":
+        return TelemetryPlan(plan_blocks(toc), [])
+    if layout != "dense":
+        raise ValueError(f"unknown telemetry layout {layout!r}")
+    _require(toc)
+
+    def var(name: str, fp16: bool) -> LogVar | None:
+        ctype = toc.get(name)
+        if ctype not in TYPE_SIZES:
+            return None
+        return LogVar(name, ctype, "FP16" if fp16 and ctype in _FLOATS else None)
+
+    fast = [var(n, False) for n in DENSE_FLOAT] + [var(n, True) for n in DENSE_FP16]
+    listed = set(DENSE_FLOAT) | set(DENSE_FP16)
+    slow = [var(n, n in SLOW_FP16) for n in FIELD_OF if n not in listed]
+    return TelemetryPlan(
+        _pack([v for v in fast if v is not None]), _pack([v for v in slow if v is not None])
+    )
+
+
+def _require(toc: Mapping[str, str]) -> None:
     missing = [name for name in REQUIRED if name not in toc]
     if missing:
         raise TelemetryPlanError(f"log TOC lacks {', '.join(missing)}")
+
+
+def _pack(variables: list[LogVar], max_bytes: int = MAX_BLOCK_BYTES) -> list[list[LogVar]]:
     blocks: list[list[LogVar]] = []
     sizes: list[int] = []
-    for name in FIELD_OF:
-        ctype = toc.get(name)
-        if ctype is None or ctype not in TYPE_SIZES:
-            continue
-        var = LogVar(name, ctype)
+    for var in variables:
         slot = next((i for i, used in enumerate(sizes) if used + var.size <= max_bytes), None)
         if slot is None:
             blocks.append([])
@@ -145,16 +234,20 @@ def sanitize(values: Mapping[str, float]) -> dict[str, float] | None:
 
 
 class TelemetryMerger:
-    """Merges the samples of ``n_blocks`` log blocks into one Telemetry per round."""
+    """Merges the samples of ``n_blocks`` log blocks into one Telemetry per round; blocks
+    ``n_blocks`` .. ``n_blocks + n_slow - 1`` are slow: their latest values join every
+    round without taking part in it."""
 
-    def __init__(self, uav: str, n_blocks: int) -> None:
+    def __init__(self, uav: str, n_blocks: int, n_slow: int = 0) -> None:
         if n_blocks < 1:
             raise ValueError("need at least one block")
         self.uav = uav
         self.n_blocks = n_blocks
+        self.n_slow = n_slow
         self.seq = 0
         self.invalid = 0  # rounds that could not make a valid Telemetry
         self._round: dict[int, Mapping[str, float]] = {}
+        self._slow: dict[str, float] = {}
         self._drone_ms: int | None = None
 
     def add(
@@ -162,6 +255,9 @@ class TelemetryMerger:
     ) -> list[Telemetry]:
         """Take one block sample (``drone_ms`` firmware ms); return the messages completed."""
         out: list[Telemetry] = []
+        if block >= self.n_blocks:
+            self._slow.update(values)
+            return out
         if block in self._round:
             out.extend(self._flush(stamp_ns))
         self._round[block] = values
@@ -172,7 +268,7 @@ class TelemetryMerger:
         return out
 
     def _flush(self, stamp_ns: int | None) -> list[Telemetry]:
-        merged: dict[str, float] = {}
+        merged: dict[str, float] = dict(self._slow)
         for values in self._round.values():
             merged.update(values)
         self._round = {}

@@ -27,9 +27,15 @@ the motors stop once the drone should be on the floor (at most 5 s).
 gestures (image directions): up/down change the altitude target by --altitude-step,
 left/right the heading by --heading-step (left = counter-clockwise, --mirror swaps).
 
+several drones, one process: --uav is repeatable and takes comma lists (--uav cf0,cf1
+or --uav cf0 --uav cf1); each drone has its own filter, flight logic, keys and setpoint
+stream, all ticked by one 50 Hz timer (every drone's setpoint on the same deadline) and
+sharing one bus session, one liveliness token and one ServiceStats.
+
 examples:
   fogpilot stabilizer --uav cf1
   fogpilot stabilizer --uav cf1 --correction off --hover-height 0.8
+  fogpilot stabilizer --uav cf0,cf1,cf2,cf3,cf4,cf5,cf6,cf7
 """
 
 from __future__ import annotations
@@ -67,7 +73,13 @@ SWITCH_INTERVAL_S = 0.0005
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--uav", default="cf1", help="drone id in the keys (default: cf1)")
+    parser.add_argument(
+        "--uav",
+        action="append",
+        default=None,
+        metavar="UAV[,UAV...]",
+        help="drone id in the keys (default: cf1); repeatable, comma lists too",
+    )
     parser.add_argument(
         "--correction",
         choices=CORRECTION_MODES,
@@ -113,6 +125,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_bus_arguments(parser)
 
 
+def uavs_from_args(args: argparse.Namespace) -> list[str]:
+    """Every drone id of ``--uav`` in order (default cf1); ValueError on a repeat."""
+    uavs = [u for spec in (args.uav or ["cf1"]) for u in spec.split(",") if u]
+    if not uavs or len(set(uavs)) != len(uavs):
+        raise ValueError(f"--uav: expected distinct drone ids, got {uavs}")
+    return uavs
+
+
 def config_from_args(args: argparse.Namespace) -> StabilizerConfig:
     base = StabilizerConfig()
     flight = dataclasses.replace(
@@ -148,7 +168,12 @@ class StabilizerNode:
     and the gesture callback (which publishes at once when a target changes)."""
 
     def __init__(
-        self, service: Service, uav: str, config: StabilizerConfig, gesture_service: str
+        self,
+        service: Service,
+        uav: str,
+        config: StabilizerConfig,
+        gesture_service: str,
+        alive: AliveWatcher | None = None,
     ) -> None:
         self.service, self.uav = service, uav
         self.logic = Stabilizer(config)
@@ -157,7 +182,7 @@ class StabilizerNode:
         self.setpoints = bus.publisher(keys.setpoint(uav), Setpoint)
         self.states = bus.publisher(keys.state(uav), StabilizerState)
         self.params = bus.publisher(keys.param(uav), ParamUpdate)
-        self.alive = AliveWatcher(bus.session, keys.prefix)
+        self.alive = alive or AliveWatcher(bus.session, keys.prefix)
         self._gesture_alive_prefix = f"{keys.prefix}/alive/{gesture_service}/"
         self.seq = 0
         self.ticks = 0
@@ -253,7 +278,7 @@ class StabilizerNode:
             self.put_param(request, "stabilizer stopping")
 
 
-def serve(service: Service, node: StabilizerNode) -> None:
+def serve(service: Service, nodes: list[StabilizerNode]) -> None:
     """The 50 Hz loop on absolute deadlines (a late tick never shifts later ones), in its
     own thread so signal handlers and start-up work never run on it."""
     service.ready()
@@ -261,7 +286,7 @@ def serve(service: Service, node: StabilizerNode) -> None:
     # collector so a GC pass in the loop has little to walk.
     gc.collect()
     gc.freeze()
-    timer = threading.Thread(target=_timer_loop, args=(service, node), name="setpoint-timer")
+    timer = threading.Thread(target=_timer_loop, args=(service, nodes), name="setpoint-timer")
     timer.start()
     try:
         while timer.is_alive() and not service.stop.wait(0.5):
@@ -271,24 +296,27 @@ def serve(service: Service, node: StabilizerNode) -> None:
         timer.join()
 
 
-def _timer_loop(service: Service, node: StabilizerNode) -> None:
+def _timer_loop(service: Service, nodes: list[StabilizerNode]) -> None:
     stats = service.bus.stats
     deadline = time.monotonic()
     last: float | None = None
+    ticks = 0
     while not service.stop.is_set():
-        node.step()
+        for node in nodes:
+            node.step()
         now = time.monotonic()
         if last is not None:
             stats.latency("setpoint_jitter", abs(now - last - SETPOINT_PERIOD_S) * 1e3)
         last = now
-        if node.ticks % HEARTBEAT_EVERY == 0:
+        ticks += 1
+        if ticks % HEARTBEAT_EVERY == 0:
             service.heartbeat()
         deadline += SETPOINT_PERIOD_S
         wait = deadline - time.monotonic()
         if wait < -SETPOINT_PERIOD_S:  # fell behind by more than a tick: skip, don't burst
             missed = int(-wait // SETPOINT_PERIOD_S)
             deadline += missed * SETPOINT_PERIOD_S
-            stats.dropped("setpoint", missed)
+            stats.dropped("setpoint", missed * len(nodes))
             last = None
         elif wait > 0 and service.stop.wait(wait):
             break
@@ -296,17 +324,25 @@ def _timer_loop(service: Service, node: StabilizerNode) -> None:
 
 def run(args: argparse.Namespace) -> int:
     opts = bus_options(args)
+    try:
+        uavs = uavs_from_args(args)
+    except ValueError as exc:
+        sys.stderr.write(f"fogpilot stabilizer: {exc}\n")
+        return 2
     config = config_from_args(args)
     sys.setswitchinterval(SWITCH_INTERVAL_S)
 
     def body(service: Service) -> None:
-        node = StabilizerNode(service, args.uav, config, args.gesture_service)
-        service.log.info("stabilizing %s, correction %s", args.uav, config.correction)
+        alive = AliveWatcher(service.bus.session, service.keys.prefix)
+        nodes = [StabilizerNode(service, uav, config, args.gesture_service, alive) for uav in uavs]
+        service.log.info("stabilizing %s, correction %s", ",".join(uavs), config.correction)
         try:
-            serve(service, node)
+            serve(service, nodes)
         finally:
-            node.restore()
-            node.alive.close()
+            for node in nodes:
+                node.restore()
+            alive.close()
 
-    instance = opts.instance or default_instance(args.uav)
+    name = uavs[0] if len(uavs) == 1 else f"{uavs[0]}-{uavs[-1]}"
+    instance = opts.instance or default_instance(name)
     return run_service("stabilizer", opts, body, instance=instance)
