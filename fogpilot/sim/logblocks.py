@@ -21,6 +21,9 @@ MAX_BLOCKS = 16
 MAX_VALUES_BYTES = 26
 GRID_S = 0.01  # log periods are whole 10 ms units
 _EPSILON_S = 1e-6  # grid times and 1 ms tick times are both floats
+# A server that wakes late sends the missed samples (see SimServer._log_until) up to this
+# far back; beyond it the schedule restarts from now.
+MAX_CATCH_UP_S = 0.1
 
 
 @dataclass
@@ -131,7 +134,7 @@ class LogBlocks:
                 out.append(block.payload(now_s))
                 periods = round(block.period_s / GRID_S)
                 slot = round(block.next_due_s / GRID_S) + periods
-                if slot * GRID_S <= now_s + _EPSILON_S:  # fell behind: do not burst
+                if slot * GRID_S < now_s - MAX_CATCH_UP_S:  # far behind: skip, no burst
                     slot = math.floor(now_s / GRID_S + _EPSILON_S) + periods
                 block.next_due_s = slot * GRID_S
         return out

@@ -121,6 +121,7 @@ class SimServer:
     def process(self, readable: bool) -> None:
         """Everything due now; ``readable``: datagrams are waiting on the socket."""
         now = self.now_s()
+        self._log_until(now)
         self.vehicle.advance(now)
         while self._uplink and self._uplink[0].due_s <= now:
             item = heapq.heappop(self._uplink)
@@ -133,6 +134,21 @@ class SimServer:
             for packet in self.protocol.due_log_data():
                 self._send(packet, self._client, now)
         self._flush(now)
+
+    def _log_until(self, now: float) -> None:
+        """Log samples of every slot up to ``now``, each taken at its own time: a wake-up
+        that comes late (a loaded host) still streams every period, as the firmware's
+        timers would, rather than one sample for several periods."""
+        if self._client is None:
+            return
+        blocks = self.protocol.log_blocks
+        while (due := blocks.next_due_s()) is not None and due <= now + 1e-6:
+            self.vehicle.advance(due)
+            packets = self.protocol.due_log_data()
+            if not packets:
+                return
+            for packet in packets:
+                self._send(packet, self._client, now)
 
     def next_wake(self) -> float:
         """Clock time (``clock()``) of the next deadline of this vehicle."""
