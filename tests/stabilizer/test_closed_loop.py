@@ -10,27 +10,23 @@ import pytest
 from fogpilot.cli import main
 from fogpilot.services.stabilizer.config import StabilizerConfig
 from fogpilot.services.stabilizer.evalsuite import (
+    END_S,
     NO_CLIMB_S,
     climb_accel,
     draw,
     metrics,
     motor_fraction,
+    script,
     step_min_s,
 )
-from fogpilot.services.stabilizer.simloop import Event, Scenario, simulate
+from fogpilot.services.stabilizer.simloop import Scenario, simulate
 from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload
 
-SCRIPT = (
-    Event(0.0, action="arm"),
-    Event(0.1, action="takeoff", height=0.5),
-    Event(4.0, gesture="up"),
-    Event(7.0, gesture="left"),
-    Event(10.5, action="land"),
-)
+SCRIPT = script()  # arm, take off, up, left, land: the times metrics() measures from
 
 
 def test_hover_altitude_and_heading_steps() -> None:
-    run = simulate(Scenario(StabilizerConfig(), SCRIPT, 12.5, seed=2))
+    run = simulate(Scenario(StabilizerConfig(), SCRIPT, END_S, seed=2))
     m = metrics(run)
     assert m["lifted"] and not m["flipped"]
     assert m["alt_rms_m"] is not None and m["alt_rms_m"] < 0.08
@@ -40,30 +36,59 @@ def test_hover_altitude_and_heading_steps() -> None:
 
 
 @pytest.mark.slow
-def test_off_centre_load_pivoting_on_the_floor_gets_rate_authority_before_lift_off() -> None:
-    """8 g at 45 mm forward: the frame pivots on its feet during the thrust ramp; trim
-    raises pitch ki before lift-off (the step acts on a wound integral, levelling), so
-    the take-off tilt and the time the rate integral sits clamped drop. Without a
-    payload nothing triggers: trim flies exactly like off."""
+def test_off_centre_load_is_levelled_on_the_floor_before_lift_off() -> None:
+    """8 g at 45 mm forward (the motors hold it at 94 %): off lifts with the integrators at
+    zero and tips ~25 deg; trim presets rate ki on the floor and paces the thrust by the
+    pivot tilt, so the integrators hold the load when it lifts. A bare drone flies as
+    before (ki preset too), and the stock gains come back after landing."""
     heavy = Payload.from_grams_mm(8.0, 45.0, 0.0)
     result = {}
     for name, payload in (("heavy", heavy), ("bare", None)):
         for mode in ("off", "trim"):
             config = StabilizerConfig(correction=mode)
-            run = simulate(Scenario(config, SCRIPT, 12.5, payload=payload, seed=3))
+            run = simulate(Scenario(config, SCRIPT, END_S + 2.0, payload=payload, seed=3))
             result[name, mode] = (metrics(run), run.params, run)
     assert not any(m["flipped"] for m, _, _ in result.values())
-    assert result["heavy", "off"][1] == []
-    raises = [(t, v) for t, n, v in result["heavy", "trim"][1] if n == "pid_rate.pitch_ki"]
-    liftoff = next(s.t for s in result["heavy", "trim"][2].samples if s.z > 0.1)
-    assert raises and raises[0][0] < liftoff and raises[0][1] == 1200.0
+    assert all(m["lifted"] for m, _, _ in result.values())
+    assert result["heavy", "off"][1] == [] and result["bare", "off"][1] == []
+    for name in ("heavy", "bare"):
+        params, run = result[name, "trim"][1], result[name, "trim"][2]
+        pitch = [(t, v) for t, n, v in params if n == "pid_rate.pitch_ki"]
+        liftoff = next(s.t for s in run.samples if s.z > 0.1)
+        assert pitch[0][0] < liftoff and pitch[0][1] == 2000.0
+        assert pitch[-1][1] == 500.0 and run.samples[-1].ki_pitch == 500.0  # landed: stock
     heavy_off, heavy_trim = result["heavy", "off"][0], result["heavy", "trim"][0]
-    assert float(heavy_trim["saturation_s"] or 0.0) < float(heavy_off["saturation_s"] or 0.0)
-    assert float(heavy_trim["takeoff_peak_tilt_deg"] or 0.0) < float(
-        heavy_off["takeoff_peak_tilt_deg"] or 0.0
+    assert float(heavy_off["flight_peak_tilt_deg"] or 0.0) > 15.0
+    assert float(heavy_trim["flight_peak_tilt_deg"] or 0.0) < 0.3 * float(
+        heavy_off["flight_peak_tilt_deg"] or 0.0
     )
-    assert result["bare", "trim"][0] == result["bare", "off"][0]
-    assert result["bare", "trim"][1] == []
+    assert float(heavy_trim["saturation_s"] or 0.0) < float(heavy_off["saturation_s"] or 0.0)
+    bare_off, bare_trim = result["bare", "off"][0], result["bare", "trim"][0]
+    assert (
+        abs(
+            float(bare_trim["flight_peak_tilt_deg"] or 0.0)
+            - float(bare_off["flight_peak_tilt_deg"] or 0.0)
+        )
+        < 0.5
+    )
+
+
+@pytest.mark.slow
+def test_stock_flips_a_holdable_load_on_an_axis_the_fog_aborts_the_take_off() -> None:
+    """9 g at 45 mm forward: two motors at 99 % could hold it, the stock controller turns
+    it over on take-off; trim's spool-up sees it tip off the floor and stops the motors."""
+    payload = Payload.from_grams_mm(9.0, 45.0, 0.0)
+    assert motor_fraction(payload) < 1.0
+    runs = {
+        mode: simulate(
+            Scenario(StabilizerConfig(correction=mode), SCRIPT, 6.0, payload=payload, seed=5)
+        )
+        for mode in ("off", "trim")
+    }
+    assert metrics(runs["off"])["flipped"]
+    trim = metrics(runs["trim"])
+    assert not trim["flipped"] and max(s.tilt for s in runs["trim"].samples) < 20.0
+    assert runs["trim"].samples[-1].flight == "armed" and runs["trim"].samples[-1].z < 0.02
 
 
 def test_feasibility_by_statics() -> None:
@@ -71,7 +96,8 @@ def test_feasibility_by_statics() -> None:
     hover = p.mass_kg * GRAVITY_MS2 / 4.0 / p.max_thrust_n
     assert motor_fraction(Payload()) == pytest.approx(hover, rel=1e-6)
     assert motor_fraction(Payload.from_grams_mm(20.0, 30.0, -30.0)) > 1.0
-    assert draw(0, 1).feasible and not draw(10, 1).feasible  # 15 g @ 45 mm
+    assert draw(0, 1).feasible and not draw(11, 1).feasible  # 15 g @ 45 mm
+    assert draw(10, 1).feasible and draw(10, 1).busiest_motor_fraction > 0.98  # 9 g axis
     # Climb margin: the bare drone has ~6.5 m/s^2 to spare (the 60000 thrust cap binds
     # before the motors' full thrust), 10 g at 28 mm diagonal none.
     assert climb_accel(None) == pytest.approx(GRAVITY_MS2 * (60000 / 65535 / hover - 1.0))

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fogpilot.schemas import Control, GestureCommand, ParamResult, Telemetry
-from fogpilot.services.stabilizer.config import RATE_I_LIMIT, StabilizerConfig
+from fogpilot.services.stabilizer.config import RATE_I_LIMIT, StabilizerConfig, TrimConfig
 from fogpilot.services.stabilizer.correction import ParamRequest, TrimCorrection, paper_delta
 from fogpilot.services.stabilizer.envelope import Envelope
 from fogpilot.services.stabilizer.filters import AttitudeAxisFilter, unwrap_near, wrap_deg
@@ -197,7 +197,7 @@ def _saturated(
 
 
 def test_trim_ramps_ki_smoothly_when_onboard_runs_out_and_restores_on_landing() -> None:
-    s, t = flying()
+    s, t = flying(RAMP_ONLY)
     params = _saturated(s, t, 100, 6000)
     raised = [p.value for p in params if p.name == "pid_rate.roll_ki"]
     assert raised and 500.0 < raised[0] <= 530.0  # a small first increment, not a step
@@ -222,6 +222,10 @@ def test_trim_leaves_ki_alone_while_the_attitude_integral_has_room() -> None:
     assert params == [] and s.correction.trim == (0.0, 0.0)
 
 
+# The gain adapter's own ramp, without the take-off preset (which would already sit at ki_max).
+RAMP_ONLY = StabilizerConfig(trim=TrimConfig(takeoff_ki=0.0))
+
+
 def _result(name: str, requested: float, ok: bool) -> ParamResult:
     return ParamResult(
         uav=UAV,
@@ -236,7 +240,7 @@ def _result(name: str, requested: float, ok: bool) -> ParamResult:
 
 
 def test_refused_gain_reverts_retries_then_gives_up() -> None:
-    s, t = flying()
+    s, t = flying(RAMP_ONLY)
     correction = s.correction
     assert isinstance(correction, TrimCorrection)
     axis = correction.gains.axes["roll"]
@@ -251,7 +255,7 @@ def test_refused_gain_reverts_retries_then_gives_up() -> None:
 
 
 def test_confirmed_gain_is_what_the_drone_echoed() -> None:
-    s, t = flying()
+    s, t = flying(RAMP_ONLY)
     correction = s.correction
     assert isinstance(correction, TrimCorrection)
     params = _saturated(s, t, 30, 6000)

@@ -38,12 +38,14 @@ class FlightConfig:
     z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
     z_accel_min_ms2: float = 0.1  # ... never below this, whatever the motor headroom
     z_headroom_use: float = 0.5  # fraction of the busiest motor's headroom a step may use
+    z_brake_ms2: float = 1.5  # slowing a climb (thrust off) / speeding a descent, m/s^2
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
     hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt
     z_kp: float = 60000.0  # units per m
     z_kd: float = 28000.0  # units per m/s
     z_ki: float = 30000.0  # units per m s, adapts the hover-thrust estimate
+    hover_observer_rad_s: float = 3.0  # weight from the vertical speed (0: off), see hover
     yaw_kp: float = 0.5  # deg/s per deg beyond the deadband: heading drift correction
     yaw_deadband_deg: float = 1.0  # heading error the drift correction leaves alone
     velocity_kp_deg: float = 6.0  # deg of tilt per m/s of horizontal speed (damping)
@@ -85,7 +87,9 @@ class TrimConfig:
     att_fraction: float = 0.8  # attitude integral output / its 60 deg/s limit: running out
     ki_ramp_per_s: float = 150.0  # ki slew: at the clamp the output rises <= 5,000 units/s
     ki_send_every_s: float = 0.1  # at most one write per axis this often while ramping
-    ki_max: float = 1200.0  # 1200 x 33.3 = 40,000 > the +-32,767 rate output range
+    # The integral *range* stops growing at 1200 (1200 x 33.3 = 40,000 > the +-32,767 rate
+    # output range) but its wind-up speed does not: the radio allows up to 2000.
+    ki_max: float = 2000.0
     param_retries: int = 2  # a refused gain write is retried this often, then given up
     param_retry_s: float = 0.2
     trim_gain_per_s: float = 1.5  # deg of trim per deg s of attitude error
@@ -103,6 +107,22 @@ class TrimConfig:
     load_tilt_deg: float = 2.0  # in flight, a low-passed tilt error beyond this: a new load
     load_ki: float = 1200.0  # ... then rate ki at least this
     torque_lpf_s: float = 1.0  # low-pass of the onboard output used to learn the trim
+    # Take-off (see ``takeoff``): rate ki preset on the floor, where the integrals are zero
+    # and a gain step is harmless; restored on landing. A load arriving in flight is then
+    # caught 2.4x faster from its first millisecond (the fog needs >= 30 ms to react).
+    takeoff_ki: float = 2000.0  # 0: stock ki until a load is detected
+    spool: bool = True  # tilt-paced thrust ramp on the floor until lift-off
+    spool_fraction: float = 0.75  # fast spool to this x the hover estimate: no foot lifts
+    spool_rate_per_s: float = 30000.0  # ramp above it while level, units/s
+    spool_tilt_deg: float = 2.0  # pivot tilt at which the ramp stops (reverses beyond)
+    spool_floor_tilt_deg: float = 3.0  # resting tilt taken as the floor's, at most
+    spool_liftoff_m: float = 0.02  # centre of mass this far above its resting height: off
+    # (or a quarter of it while rising at > 3 cm/s); the weight is the thrust this long ago
+    spool_liftoff_lag_s: float = 0.15
+    spool_timeout_s: float = 8.0  # no lift-off by then (motors cannot level it): abort
+    spool_abort_tilt_deg: float = 12.0  # lifted but tipping this far near the floor: abort
+    spool_clear_m: float = 0.1  # ... until this high above the floor, m
+    spool_clear_s: float = 2.0  # ... or this long after lift-off
 
 
 @dataclass(frozen=True)

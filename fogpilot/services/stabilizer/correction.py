@@ -13,13 +13,23 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   both loops) brings the attitude to *whatever* setpoint it gets, so a constant fog bias
   only tilts the drone. Authority runs out only when the onboard integrators clamp: the
   rate integral outputs at most ki x 33.3 units (16,650 at stock ki = 500) and the
-  attitude integral at most 3 x 20 = 60 deg/s. So the fog (1) raises ``pid_rate.*_ki``
-  within bounds while the rate integral sits near its limit (the paper's "new PID
-  values": the integral range grows with ki, up to the +-32,767 output range), restored
-  on the ground; (2) integrates the remaining attitude error into a setpoint trim only
-  while the onboard is near its limit, clamped (anti-windup) and leaking back to zero
-  when the onboard has room; (3) learns the trim torque and feeds it forward right after
-  take-off, when the onboard integrators restart from zero.
+  attitude integral at most 3 x 20 = 60 deg/s. Where the heavy end's peak tilt comes from
+  (measured): the stock take-off lifts the drone with both integrators at zero -- on the
+  floor the frame is held level, so they learn nothing -- and the whole load torque tips
+  it until they wind up (8-10 deg at 8-10 g, a few mm off the floor); a load arriving in
+  hover does the same (~10 deg at 0.26 s). So the fog:
+  (1) presets ``pid_rate.*_ki`` (``takeoff_ki``, within the radio's bounds) on the floor
+  at take-off, where the integrals are zero and a gain step is harmless: the integral
+  range grows to the int16 output range and, above all, it winds up 4x faster (the
+  paper's "new PID values"); stock gains come back on landing;
+  (2) paces the take-off thrust by the pivot tilt (``takeoff.SpoolUp``): the onboard
+  integrators wind up against the load while the floor still holds the frame, the lift-off
+  thrust is a measurement of the weight, and a load that tips the frame off the floor is
+  a take-off aborted, not a flip;
+  (3) raises ki further (smoothly, ``gains``) while both onboard integrals run out in
+  flight, and integrates the remaining attitude error into a setpoint trim only when the
+  onboard has no authority left, clamped (anti-windup), leaking back when it has room;
+  (4) can feed the learnt trim forward after take-off (off by default: measured worse).
 """
 
 from __future__ import annotations
@@ -39,6 +49,7 @@ from fogpilot.services.stabilizer.config import (
 )
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
+from fogpilot.services.stabilizer.takeoff import SpoolOutput, SpoolUp
 
 __all__ = ["Attitude", "Correction", "ParamRequest", "make_correction", "paper_delta"]
 
@@ -71,6 +82,11 @@ class Correction:
 
     def on_takeoff(self, t: float) -> None:
         """Motors about to spin up: the onboard integrators restart from zero."""
+
+    def takeoff_thrust(self, est: Estimate, t: float, hover: float) -> SpoolOutput | None:
+        """During the take-off: the thrust to send instead of the flight logic's (None:
+        the flight logic's). ``hover`` is its hover-thrust estimate (units)."""
+        return None
 
     def on_ground(self, t: float) -> None:
         """Landed, stopped or disarmed: undo anything flight-specific."""
@@ -132,6 +148,8 @@ class TrimCorrection(Correction):
         self.gains = GainAdapter(config.trim)
         self._last_t: float | None = None
         self._lifting = False  # take-off commanded, not yet off the floor
+        self.spool = SpoolUp(config.trim, float(config.envelope.max_thrust))
+        self._spool_pending = False
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -220,11 +238,22 @@ class TrimCorrection(Correction):
             # A trim learnt in an earlier flight beyond the stock integral range: raise ki
             # before lift-off, while the integrals are still zero.
             needed = abs(axis.torque_units) / (cfg.ki_target_fraction * RATE_I_LIMIT)
+            needed = max(needed, cfg.takeoff_ki)
             if needed > RATE_KI_DEFAULT:
                 self.gains.preload(axis.name, needed, t)
         self._last_t, self._lifting = t, True
+        self._spool_pending = cfg.spool
+
+    def takeoff_thrust(self, est: Estimate, t: float, hover: float) -> SpoolOutput | None:
+        if self._spool_pending:
+            self._spool_pending = False
+            self.spool.start(est, hover, t)
+        if self.spool.state == "idle":
+            return None
+        return self.spool.step(est, t, self.config.envelope.thrust_slew_per_s)
 
     def on_ground(self, t: float) -> None:
+        self.spool.state, self._spool_pending = "idle", False
         for axis in self.axes.values():
             axis.integral_deg = axis.feedforward_deg = axis.pending_ff_deg = 0.0
         self.gains.restore(t)

@@ -28,11 +28,11 @@ from fogpilot.sim.wind import WindConfig
 
 HOVER_M = 0.5
 TAKEOFF_AT_S = 0.1
-UP_AT_S, LEFT_AT_S, LAND_AT_S, END_S = 4.0, 7.0, 10.5, 12.5
+UP_AT_S, LEFT_AT_S, LAND_AT_S, END_S = 5.0, 7.5, 10.5, 12.5
 ALT_STEP_M, YAW_STEP_DEG = 0.2, 30.0
 FEASIBLE_FRACTION = 1.0  # static hover with the busiest motor at most at full thrust
 HEAVY_GRAMS = 8.0  # "the heavy end": onboard rate integral clamps (27 g drone)
-ATTACH_AT_S = 2.0  # mid-flight attachment, in hover before the altitude step
+ATTACH_AT_S = 3.0  # mid-flight attachment, in hover before the altitude step
 CLIMB_DECEL_MS2 = GRAVITY_MS2  # best possible braking of a climb: motors off
 NO_CLIMB_S = 99.0  # step-time bound standing for "no thrust margin at all" (JSON has no inf)
 
@@ -46,6 +46,7 @@ class Condition:
     mm: tuple[float, float]  # distance from the centre, min..max
     wind_ms: tuple[float, float] = (0.0, 0.0)  # mean wind, min..max
     attach: bool = False  # the payload is attached mid-flight (at ATTACH_AT_S), not carried
+    axis: bool = False  # on the front or the right arm axis (else anywhere in the quadrant)
 
 
 CONDITIONS: tuple[Condition, ...] = (
@@ -59,6 +60,9 @@ CONDITIONS: tuple[Condition, ...] = (
     Condition("10 g @ 40 mm, wind 0-2 m/s", 10.0, (40.0, 40.0), (0.0, 2.0)),
     Condition("8 g @ 40 mm attached in hover", 8.0, (40.0, 40.0), attach=True),
     Condition("10 g @ 30 mm attached in hover", 10.0, (30.0, 30.0), attach=True),
+    # Two motors carry it at 99 %: holdable by the motors, and the stock controller turns
+    # it over on take-off (the pitch/roll command it needs is at the firmware's int16 clamp).
+    Condition("9 g @ 45 mm on an arm axis, still air", 9.0, (45.0, 45.0), axis=True),
     Condition("15 g @ 45 mm, still air", 15.0, (45.0, 45.0)),
     Condition("20 g @ 20-45 mm, still air", 20.0, (20.0, 45.0)),
 )
@@ -82,6 +86,9 @@ class Draw:
     climb_accel_ms2: float  # best vertical acceleration with zero torque (motor margin)
     alt_step_min_s: float  # bang-bang lower bound to climb 90 % of the step, s
     attach: bool = False
+    # the same bound using only half the climb margin (the rest kept for attitude control
+    # in turbulence): the altitude target is judged where this is <= 1 s (half of 2 s)
+    alt_step_reserve_s: float = 0.0
 
 
 def motor_fraction(payload: Payload, params: CrazyflieParams | None = None) -> float:
@@ -151,6 +158,8 @@ def draw(index: int, seed: int) -> Draw:
     rng = random.Random(seed * 1_000_003 + index)
     mm = rng.uniform(*cond.mm)
     angle = math.radians(rng.uniform(-90.0, 0.0))  # front-right quadrant: +x, -y
+    if cond.axis:
+        angle = 0.0 if angle > math.radians(-45.0) else math.radians(-90.0)
     wind = rng.uniform(*cond.wind_ms)
     payload = Payload.from_grams_mm(cond.grams, mm * math.cos(angle), mm * math.sin(angle))
     fraction = motor_fraction(payload) if cond.grams > 0 else motor_fraction(Payload())
@@ -170,6 +179,7 @@ def draw(index: int, seed: int) -> Draw:
         climb_accel_ms2=accel,
         alt_step_min_s=step_min_s(accel),
         attach=cond.attach,
+        alt_step_reserve_s=step_min_s(0.5 * accel),
     )
 
 
@@ -247,6 +257,9 @@ def metrics(run: Run, attached: bool = False) -> dict[str, float | bool | None]:
         "lifted": liftoff is not None and len(air) > 100,
         "flipped": flipped,
         "peak_tilt_deg": max(tilts),
+        "flight_peak_tilt_deg": max(
+            (s.tilt for s in samples if TAKEOFF_AT_S <= s.t < LAND_AT_S), default=0.0
+        ),
         "rms_tilt_deg": math.sqrt(sum(t * t for t in tilts) / len(tilts)),
         "recovery_s": recovery,
         "alt_rms_m": _rms([s.z - HOVER_M for s in before_up]) if before_up else None,

@@ -12,17 +12,24 @@ torque-free hover (roll, pitch and yaw) with the busiest one at <= 100 % of its 
 thrust; the per-condition range of that fraction is the margin. Targets on
 flips and tilt apply to feasible runs only. The thrust margin is also reported as the
 best vertical acceleration with zero torque (``climb``, m/s^2) and its bang-bang bound on
-the altitude step: the 2 s altitude target is judged only where that bound is <= 1 s.
+the altitude step.
 
-Tilt is measured three ways: ``peak`` in the air (lift-off to landing), ``toPk`` over
-the take-off including the floor phase (a loaded drone pivots on its feet there, and
-that is where it can turn turtle), ``gnd`` on the floor alone. Two conditions attach
-the payload mid-flight (at 2 s, in hover): ``atPk`` peak tilt until the altitude step,
-``atRec`` time until the tilt stays under 2 deg for 0.5 s.
+Tilt is measured four ways: ``fPeak`` from the take-off command to the landing command,
+floor phase included (the heavy-end target is judged on it: a loaded drone tips while
+it leaves the floor, and that is where it can turn turtle), ``peak`` in the air (from
+10 cm to landing), ``toPk`` over the take-off (floor phase included, to 1.5 s after
+lift-off), ``gnd`` on the floor alone. Two conditions attach the payload mid-flight (at
+3 s, in hover): ``atPk`` peak tilt until the altitude step, ``atRec`` time until the
+tilt stays under 2 deg for 0.5 s.
+
+The altitude step target is judged where the climb margin leaves a reserve: the
+bang-bang bound using half of it (the other half kept for attitude control) at most
+1 s; every other feasible run is listed with its bound.
 
 writes to DIR: results.json (every run, per-condition summary, target checks),
 peak_tilt.png, traces_indoor_outdoor.png (the paper's Fig. 5/6: left gesture,
-unbalanced drone, still air vs wind, onboard-only vs fog).
+unbalanced drone, still air vs wind, onboard-only vs fog), heavy_end.png (tilt, height and
+rate integral around a heavy take-off and a mid-flight attachment, onboard-only vs fog).
 
 example:
   fogpilot eval stabilization --runs 100 --seed 1 --out eval/stab
@@ -118,6 +125,7 @@ def summarise(
             }
             for key in (
                 "peak_tilt_deg",
+                "flight_peak_tilt_deg",
                 "rms_tilt_deg",
                 "recovery_s",
                 "alt_rms_m",
@@ -136,6 +144,9 @@ def summarise(
             stats["yaw_step_reached_rate"] = _mean([x["yaw_step_s"] is not None for x in ms])
             if mode != "off" and "off" in modes:
                 stats["peak_tilt_reduction_vs_off"] = _paired_reduction(group, mode)
+                stats["flight_tilt_reduction_vs_off"] = _paired_reduction(
+                    group, mode, "flight_peak_tilt_deg"
+                )
                 stats["takeoff_tilt_reduction_vs_off"] = _paired_reduction(
                     group, mode, "takeoff_peak_tilt_deg"
                 )
@@ -169,18 +180,42 @@ def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
     heavy_feasible = [(d, m) for d, m in rows if d.grams >= HEAVY_GRAMS and d.feasible]
     has_trim = bool(rows) and "trim" in rows[0][1]
     steps = [m["trim"] for m in feasible if m["trim"]["lifted"]] if has_trim else []
-    # The altitude step is judged where the motors leave room for it: the bang-bang bound
-    # (best climb with zero torque, then motors off) at most half the 2 s budget.
-    roomy = [m["trim"] for d, m in rows if d.feasible and d.alt_step_min_s <= 1.0 and has_trim]
-    tight = [d for d, _ in rows if d.feasible and d.alt_step_min_s > 1.0]
+    # The altitude step is judged where the motors leave room for it with a reserve: the
+    # bang-bang bound (best climb with zero torque, then motors off) using half the climb
+    # margin at most half the 2 s budget. The others are listed with their bounds.
+    roomy = [m["trim"] for d, m in rows if d.feasible and d.alt_step_reserve_s <= 1.0 and has_trim]
+    tight = [d for d, _ in rows if d.feasible and d.alt_step_reserve_s > 1.0]
+    limited = [
+        {
+            "index": d.index,
+            "condition": d.condition,
+            "climb_accel_ms2": round(d.climb_accel_ms2, 3),
+            "bound_s": round(d.alt_step_min_s, 2),
+            "bound_half_margin_s": round(d.alt_step_reserve_s, 2),
+            "alt_step_s": {mode: m[mode]["alt_step_s"] for mode in m},
+        }
+        for d, m in rows
+        if d.feasible and d.alt_step_reserve_s > 1.0
+    ]
     return {
         "trim_no_flip_when_feasible": all(not m["trim"]["flipped"] for m in feasible)
         if feasible and "trim" in feasible[0]
         else None,
         "off_flips_at_heavy_end": any(m["off"]["flipped"] for m in heavy) if heavy else None,
+        "off_flips_at_heavy_end_when_feasible": any(m["off"]["flipped"] for _, m in heavy_feasible)
+        if heavy_feasible
+        else None,
+        "off_flip_rate_heavy_feasible": _mean([m["off"]["flipped"] for _, m in heavy_feasible])
+        if heavy_feasible
+        else None,
         "heavy_feasible_runs": len(heavy_feasible),
         "heavy_feasible_peak_tilt_reduction": _paired_reduction(heavy_feasible, "trim")
         if heavy_feasible and "trim" in rows[0][1] and "off" in rows[0][1]
+        else None,
+        "heavy_feasible_flight_peak_tilt_reduction": _paired_reduction(
+            heavy_feasible, "trim", "flight_peak_tilt_deg"
+        )
+        if heavy_feasible and has_trim and "off" in rows[0][1]
         else None,
         "heavy_feasible_takeoff_tilt_reduction": _paired_reduction(
             heavy_feasible, "trim", "takeoff_peak_tilt_deg"
@@ -197,6 +232,7 @@ def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
         "alt_step_margin_limited_climb_accel_ms2_max": max(
             (d.climb_accel_ms2 for d in tight), default=None
         ),
+        "alt_step_margin_limited": limited,
         "yaw_step_within_10pct_under_2s": all(
             m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0 for m in steps
         )
@@ -236,10 +272,11 @@ def run(args: argparse.Namespace) -> int:
     }
     (args.out / "results.json").write_text(json.dumps(report, indent=1))
     if not args.no_plots:
-        from fogpilot.services.stabilizer.evalplots import plot_peak_tilt, plot_traces
+        from fogpilot.services.stabilizer.evalplots import plot_heavy, plot_peak_tilt, plot_traces
 
         plot_peak_tilt(report["summary"], modes, args.out / "peak_tilt.png")
         plot_traces(args.out / "traces_indoor_outdoor.png", args.seed)
+        plot_heavy(args.out / "heavy_end.png", args.seed)
     sys.stdout.write(format_table(report))
     return 0
 
@@ -247,6 +284,7 @@ def run(args: argparse.Namespace) -> int:
 _COLUMNS = (  # header, summary key, format
     ("lift", "lifted_rate", "5.2f"),
     ("flip", "flip_rate", "5.2f"),
+    ("fPeak", "flight_peak_tilt_deg", "5.1f"),
     ("peak", "peak_tilt_deg", "5.1f"),
     ("rms", "rms_tilt_deg", "5.2f"),
     ("toPk", "takeoff_peak_tilt_deg", "5.1f"),
@@ -257,6 +295,7 @@ _COLUMNS = (  # header, summary key, format
     ("yawS", "yaw_step_s", "5.2f"),
     ("drift", "drift_m", "5.2f"),
     ("sat", "saturation_s", "5.2f"),
+    ("dFPk", "flight_tilt_reduction_vs_off", "6.1%"),
     ("dPeak", "peak_tilt_reduction_vs_off", "6.1%"),
     ("dToPk", "takeoff_tilt_reduction_vs_off", "6.1%"),
     ("dAtPk", "attach_tilt_reduction_vs_off", "6.1%"),
@@ -284,5 +323,19 @@ def format_table(report: dict[str, Any]) -> str:
                 f"{entry['busiest_motor_fraction_max']:.2f} {entry['climb_accel_min_ms2']:5.2f} "
                 f"{entry['feasible_runs']:>2}/{entry['runs']:<2} {cells}"
             )
-    lines.append("targets: " + json.dumps(report["targets"]))
+    targets_ = dict(report["targets"])
+    limited = targets_.pop("alt_step_margin_limited", [])
+    lines.append("targets: " + json.dumps(targets_))
+    if limited:
+        lines.append("altitude step not judged (climb margin too small), bound s / measured s:")
+        for run_ in limited:
+            measured = " ".join(
+                f"{mode} {'-' if v is None else format(v, '.2f')}"
+                for mode, v in run_["alt_step_s"].items()
+            )
+            lines.append(
+                f"  run {run_['index']:3} {run_['condition'][:30]:30} climb "
+                f"{run_['climb_accel_ms2']:5.2f} m/s^2 bound {run_['bound_s']:5.2f} "
+                f"(half margin {run_['bound_half_margin_s']:5.2f}) {measured}"
+            )
     return "\n".join(lines) + "\n"

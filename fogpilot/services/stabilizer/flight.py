@@ -13,8 +13,9 @@ from dataclasses import dataclass
 from typing import Literal
 
 from fogpilot.schemas.messages import Action, Gesture
-from fogpilot.services.stabilizer.config import RATE_KP, FlightConfig
+from fogpilot.services.stabilizer.config import RATE_KP, THRUST_CAP, FlightConfig
 from fogpilot.services.stabilizer.estimate import Estimate
+from fogpilot.services.stabilizer.hover import HoverObserver
 
 FlightState = Literal["idle", "armed", "takeoff", "flying", "landing", "stopped"]
 Kind = Literal["attitude", "stop"]
@@ -45,19 +46,27 @@ def slew(current: float, goal: float, max_step: float) -> float:
 
 
 def profile(
-    target: float, rate: float, goal: float, max_rate: float, max_accel: float, dt: float
+    target: float,
+    rate: float,
+    goal: float,
+    max_rate: float,
+    max_accel: float,
+    dt: float,
+    max_brake: float | None = None,
 ) -> tuple[float, float]:
-    """Move ``target`` toward ``goal`` with its rate limited to ``max_rate`` and its
-    change of rate to ``max_accel`` (units, units/s, units/s^2; s): the rate starts to fall
-    in time to arrive at rest, so the drone, which lags the target, does not overshoot
-    the way it does after a constant-rate slew that stops dead. Returns (target, rate)."""
+    """Move ``target`` toward ``goal`` with its rate limited to ``max_rate``, its speeding
+    up to ``max_accel`` and its slowing down to ``max_brake`` (default ``max_accel``)
+    (units, units/s, units/s^2; s): the rate starts to fall in time to arrive at rest, so
+    the drone, which lags the target, does not overshoot the way it does after a
+    constant-rate slew that stops dead. Returns (target, rate)."""
     if dt <= 0.0:
         return target, rate
+    brake = max_accel if max_brake is None else max_brake
     error = goal - target
     # Braking distance reachable from here: the rate that still stops at the goal.
-    brake = math.sqrt(2.0 * max_accel * abs(error))
-    wanted = math.copysign(min(max_rate, brake), error)
-    rate = slew(rate, wanted, max_accel * dt)
+    wanted = math.copysign(min(max_rate, math.sqrt(2.0 * brake * abs(error))), error)
+    speeding = abs(wanted) > abs(rate) and wanted * rate >= 0.0
+    rate = slew(rate, wanted, (max_accel if speeding else brake) * dt)
     step = rate * dt
     if abs(step) >= abs(error) or abs(error) < 1e-6:
         return goal, 0.0
@@ -84,6 +93,8 @@ class FlightLogic:
         self._target_yaw_rate = 0.0  # deg/s
         self._last_z_rate = 0.0  # m/s, the target rate one tick ago
         self._land_rate: float | None = None  # m/s, a failsafe landing's faster descent
+        self._spooled = False  # this take-off's thrust ramp already lifted the drone
+        self.hover_observer = HoverObserver(config.hover_observer_rad_s)
 
     @property
     def airborne(self) -> bool:
@@ -137,6 +148,12 @@ class FlightLogic:
             self._land_rate = rate_ms
             self._go("landing", reason)
 
+    def abort_takeoff(self, reason: str) -> None:
+        """Give up a take-off that never left the floor: back to armed (motors off)."""
+        if self.state == "takeoff":
+            self._takeoff_pending = None
+            self._go("armed", reason)
+
     def resume(self, state: FlightState, z_goal: float | None, est: Estimate, reason: str) -> None:
         """Back to ``state`` (take-off or flying) after a blind spell: the targets restart
         where the drone is and slew back to the goals it held before (``z_goal``, m)."""
@@ -145,6 +162,19 @@ class FlightLogic:
         self.z_target = est.z if est.z is not None else self.z_target
         self.yaw_target = est.yaw
         self._go(state, reason)
+
+    def lifted_off(self, thrust: float, est: Estimate) -> None:
+        """A take-off's thrust ramp (spool-up) just lifted the drone at ``thrust`` (units):
+        that is its weight, so it becomes the hover estimate, and the climb starts from
+        where the drone is (the target did not wait on the floor)."""
+        if self.state != "takeoff":
+            return
+        tilt = math.cos(math.radians(est.roll)) * math.cos(math.radians(est.pitch))
+        low, high = 0.5 * self.config.hover_thrust, 1.6 * self.config.hover_thrust
+        self.hover_thrust = max(low, min(high, thrust * tilt))
+        self.z_target = est.z if est.z is not None else self.z_target
+        self._target_z_rate = self._last_z_rate = 0.0
+        self._spooled = True
 
     def hold(self) -> None:
         """Freeze the goals where the targets are (stale gesture input)."""
@@ -159,6 +189,7 @@ class FlightLogic:
         self.z_target = est.z if est.z is not None else 0.0
         self.z_goal = height
         self.yaw_goal = self.yaw_target = est.yaw
+        self._spooled = False
         self._go("takeoff", f"take-off to {height:.2f} m")
         return True
 
@@ -172,15 +203,32 @@ class FlightLogic:
         z_rate = cfg.takeoff_climb_ms if self.state == "takeoff" else cfg.z_rate_ms
         if self.state == "landing":
             z_rate = self._land_rate if self._land_rate is not None else cfg.land_rate_ms
-        if self.state == "flying":
-            accel = min(cfg.z_accel_ms2, self.climb_headroom_ms2(est))
+        if self._profiled:
+            # Up, the busiest motor's headroom limits speeding up; slowing a climb only
+            # takes thrust away (gravity brakes), so it may be quicker. Down, the reverse.
+            headroom = min(cfg.z_accel_ms2, self.climb_headroom_ms2(est))
+            easy = max(headroom, cfg.z_brake_ms2)
+            up = self.z_goal >= self.z_target
             self.z_target, self._target_z_rate = profile(
-                self.z_target, self._target_z_rate, self.z_goal, z_rate, accel, dt
+                self.z_target,
+                self._target_z_rate,
+                self.z_goal,
+                z_rate,
+                headroom if up else easy,
+                dt,
+                easy if up else headroom,
             )
-        else:  # take-off and landing: constant rate (the lift-off logic keys on it)
+        else:  # take-off from the floor and landing: constant rate (lift-off keys on it)
             previous = self.z_target
             self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
             self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0
+        z = est.z if est.z is not None else self.z_target
+        if self.state == "takeoff" and not self._spooled and z < cfg.liftoff_height_m:
+            # On the floor the heading is the floor's (a light, spinning-up drone slides
+            # round on its feet): the goal follows it, so the firmware's yaw setpoint (fed
+            # by our rate) comes along instead of winding up a yaw error the pinned frame
+            # cannot follow -- its yaw torque ate the collective and the drone never lifted.
+            self.yaw_goal = est.yaw
         if self.yaw_target is not None and self.yaw_goal is not None:
             self.yaw_target, self._target_yaw_rate = profile(
                 self.yaw_target,
@@ -190,11 +238,16 @@ class FlightLogic:
                 cfg.yaw_accel_dps2,
                 dt,
             )
-        z = est.z if est.z is not None else self.z_target
         if self.state == "takeoff" and self.z_target == self.z_goal and abs(z - self.z_goal) < 0.1:
             self._go("flying", "hovering")
         elif self.state == "landing" and z < cfg.landed_height_m:
             self._go("armed", "landed")
+
+    @property
+    def _profiled(self) -> bool:
+        """The altitude target follows the acceleration-limited profile: in flight, and in
+        a take-off that a spool-up already lifted off the floor."""
+        return self.state == "flying" or (self.state == "takeoff" and self._spooled)
 
     def climb_headroom_ms2(self, est: Estimate) -> float:
         """Part (``z_headroom_use``) of the vertical acceleration (m/s^2) the busiest motor
@@ -234,15 +287,24 @@ class FlightLogic:
         # While a flying step moves the target the error is tracking lag, not a wrong hover
         # estimate: learning from it winds the estimate up and overshoots the step.
         stepping = self.state == "flying" and self._target_z_rate != 0.0
-        if z > 0.03 and not stepping:  # on the floor the error says nothing either
-            self.hover_thrust += cfg.z_ki * error * dt
-            self.hover_thrust = max(
-                0.5 * cfg.hover_thrust, min(1.6 * cfg.hover_thrust, self.hover_thrust)
-            )
+        # Gains in units per unit of the 27 g drone's weight: a heavier drone needs
+        # proportionally more thrust for the same acceleration (gain scheduling on the
+        # learnt hover thrust keeps the loop's bandwidth and damping).
+        scale = max(1.0, self.hover_thrust / cfg.hover_thrust)
         tilt = math.cos(math.radians(est.roll)) * math.cos(math.radians(est.pitch))
+        observing = z > 0.03 and est.vz is not None and cfg.hover_observer_rad_s > 0.0
+        if observing and est.vz is not None:
+            self.hover_thrust = self.hover_observer.update(est.t, est.vz, self.hover_thrust, dt)
+        else:
+            self.hover_observer.reset()
+        if z > 0.03 and not stepping:  # on the floor the error says nothing either
+            self.hover_thrust += scale * cfg.z_ki * error * dt
+        self.hover_thrust = max(
+            0.5 * cfg.hover_thrust, min(1.6 * cfg.hover_thrust, self.hover_thrust)
+        )
         feedforward = self.hover_thrust * accel / GRAVITY_MS2  # the target's acceleration
-        raw = self.hover_thrust + feedforward + cfg.z_kp * error + cfg.z_kd * rate_error
-        if self.state == "takeoff" and z < cfg.liftoff_height_m:
+        raw = self.hover_thrust + feedforward + scale * (cfg.z_kp * error + cfg.z_kd * rate_error)
+        if self.state == "takeoff" and z < cfg.liftoff_height_m and not self._spooled:
             # Leave the floor decisively: hovering on the legs lets an off-centre load tip
             # the drone onto one leg while the onboard integrators wind up.
             # Still on the floor: the estimate is too low for this load, raise it.
@@ -250,7 +312,9 @@ class FlightLogic:
                 1.6 * cfg.hover_thrust, self.hover_thrust + cfg.liftoff_ramp_per_s * dt
             )
             raw = max(raw, cfg.liftoff_boost * self.hover_thrust)
-        return max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
+        thrust = max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
+        self.hover_observer.sent(est.t, min(thrust, float(THRUST_CAP)), tilt)
+        return thrust
 
     def _yawrate(self, est: Estimate) -> float:
         """The heading target's rate, fed forward: the firmware integrates the yaw rate it

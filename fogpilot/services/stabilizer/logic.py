@@ -192,10 +192,20 @@ class Stabilizer:
         cmd = self.flight.command(est, t)
         if est is None or not self.flight.airborne or cmd.kind != "attitude":
             return cmd
+        thrust = cmd.thrust
+        if self.flight.state == "takeoff":
+            spool = self.correction.takeoff_thrust(est, t, self.flight.hover_thrust)
+            if spool is not None:
+                thrust = spool.thrust if spool.override else thrust
+                if spool.liftoff is not None:
+                    self.flight.lifted_off(spool.liftoff, est)
+                elif spool.state == "stalled":
+                    self.flight.abort_takeoff("take-off aborted: the motors cannot level the load")
+                    return Command("attitude")
         target = self.flight.yaw_target if self.flight.yaw_target is not None else est.yaw
         att = self.correction.correct(Attitude(cmd.roll, cmd.pitch, target), est, t, True)
         yaw_extra = YAWRATE_SIGN * self.config.flight.yaw_kp * (att.yaw_target - target)
-        return Command("attitude", att.roll, att.pitch, cmd.yawrate + yaw_extra, cmd.thrust)
+        return Command("attitude", att.roll, att.pitch, cmd.yawrate + yaw_extra, thrust)
 
     def snapshot(self, t: float) -> Snapshot:
         est, flight = self.estimate, self.flight
