@@ -52,6 +52,7 @@ class RobustConfig:
     learn_every: int = 3  # frames between colour-model updates from the tracked glove
     size_gate: float = 3.0  # acquire no blob > this x the last confirmed hand area (0: off)
     size_confirm: float = 2.0  # no direction from a track > this x the hand (0: off)
+    size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
     merged_follow: bool = True  # a glove merged with a still object: follow its moving pixels
@@ -62,6 +63,13 @@ class RobustConfig:
     merged_max_frac: float = 0.3  # merged mass above this image fraction is never "still"
     drop_big: bool = True  # drop a track that grew beyond ``max_area_frac`` (not a hand)
     max_hold: int = 15  # consecutive ambiguous frames after which the track drops (0: never)
+    onset_motion: float = 0.1  # changed px in the glove's window / its area for an onset
+    background: bool = True  # track only glove-coloured pixels that differ from the background
+    bg_rate: float = 0.02  # background learning rate per frame (time constant ~1.7 s)
+    bg_thr: float = 18.0  # grey levels (max over B, G, R) of foreground, at least
+    bg_noise: float = 3.0  # ... and this many times the median difference (noise, shimmer)
+    bg_static: int = 20  # frames a pixel must have matched the background to be background
+    bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -145,6 +153,10 @@ class RobustDetector:
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
         self.frames = 0
         self.hand_area: float | None = None  # px^2 (analysis) of the last confirmed hand
+        self.bg: Image | None = None  # float32 BGR background of the corrected image
+        self.stable: Image | None = None  # uint8 frames each pixel has matched the background
+        self.freeze: tuple[int, int, int, int] | None = None  # x0, y0, x1, y1: not learned
+        self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
 
     @property
@@ -225,9 +237,66 @@ class RobustDetector:
         )
         return moving
 
+    def _foreground(self, bgr: Image) -> Image | None:
+        """Pixels (0/255) that may be the glove: not known, still background.
+
+        A pixel is background once it has matched a slowly learned background image for
+        ``bg_static`` frames in a row. A still blue object (book, flag, a wall behind the
+        hand) thus drops out of the glove's blob within a couple of seconds, so a glove
+        touching or passing in front of it stays a blob of its own; until the background
+        is known (the first seconds) every pixel may be the glove. The background is not
+        learned under a confirmed track (a resting hand does not fade away), and it is
+        compared after a per-channel gain (flicker and auto exposure change the whole frame).
+        """
+        f = bgr.astype(np.float32)
+        if self.bg is None or self.bg.shape != f.shape or self.stable is None:
+            self.bg = f
+            self.stable = np.zeros(f.shape[:2], np.uint8)
+            return None
+        mf, mb = cv2.mean(f), cv2.mean(self.bg)
+        gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
+        ref = cv2.multiply(self.bg, (gain[0], gain[1], gain[2], 1.0))
+        d = cv2.absdiff(f, ref)
+        d1 = cv2.max(cv2.max(d[:, :, 0], d[:, :, 1]), d[:, :, 2])
+        noise = float(np.median(d1[::4, ::4]))
+        thr = max(self.cfg.bg_thr, self.cfg.bg_noise * noise)
+        fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1].astype(np.uint8)
+        learn = None
+        if self.freeze is not None:
+            learn = np.full(f.shape[:2], 255, np.uint8)
+            x0, y0, x1, y1 = self.freeze
+            learn[y0:y1, x0:x1] = 0
+        grown = cv2.add(self.stable, 1, dst=self.stable.copy(), mask=learn)
+        self.stable = cv2.bitwise_and(grown, cv2.bitwise_not(fg))
+        cv2.accumulateWeighted(f, self.bg, self.cfg.bg_rate, learn)
+        _, out = cv2.threshold(self.stable, self.cfg.bg_static - 1, 255, cv2.THRESH_BINARY_INV)
+        return out
+
+    def _freeze_window(self, win: _Window | None, ambiguous: bool, shape: tuple[int, int]) -> None:
+        """The region the background must not learn next frame: the confirmed glove."""
+        t = self.track
+        if win is None or t is None or ambiguous or t.age < self.cfg.track.warmup:
+            self.freeze = None
+            return
+        if t.is_still() and not t.proven:
+            # a still track that never made a stroke may be a blue object acquired by
+            # mistake: let the background learn it
+            self.freeze = None
+            return
+        m = int(0.6 * t.size) + 2
+        hh, ww = shape
+        self.freeze = (
+            max(win.x0 - m, 0),
+            max(win.y0 - m, 0),
+            min(win.x1 + m, ww),
+            min(win.y1 + m, hh),
+        )
+
     def _remember_size(self, t: Track | None, ambiguous: bool) -> None:
         """Keep the hand's area from settled tracks; forget it after ~3 s without one."""
         settled = t is not None and not ambiguous and t.age >= self.cfg.track.warmup
+        # the size is learned only from blobs cut out of a known background
+        settled = settled and (not self.cfg.background or self.frames >= self.cfg.bg_static)
         if t is not None and settled and not t.missed and self._hand_sized(t):
             a = t.area
             self.hand_area = a if self.hand_area is None else 0.9 * self.hand_area + 0.1 * a
@@ -238,9 +307,12 @@ class RobustDetector:
             self.hand_area = None
 
     def _hand_sized(self, t: Track) -> bool:
-        """Whether the track is no more than ``size_confirm`` x the remembered hand."""
+        """Whether the track is the remembered hand's size (``size_floor`` to
+        ``size_confirm`` times its area): a person, a car or a fragment is not the hand."""
         k = self.cfg.size_confirm
-        return k <= 0 or self.hand_area is None or t.area <= k * self.hand_area
+        if k <= 0 or self.hand_area is None:
+            return True
+        return self.cfg.size_floor * self.hand_area <= t.area <= k * self.hand_area
 
     def _follow_merged(
         self, mask: Image, motion: Image | None, comps: _Components, t: Track, half: float
@@ -291,6 +363,24 @@ class RobustDetector:
             still = still and persistent
         return bool(still)
 
+    def _absorbed(self, comps: _Components, ids: Image, prev_ids: set[int], t: Track) -> bool:
+        """True when the track's blob now covers pixels of another blob of the previous
+        frame (a merge), False when it grew into pixels that were no blob (growth)."""
+        prev = self.prev_labels
+        if prev is None or prev.shape != comps.labels.shape or not prev_ids:
+            return True  # nothing to tell growth from a merge: the safe reading
+        st = comps.stats[ids]
+        x0, y0 = int(st[:, 0].min()), int(st[:, 1].min())
+        x1, y1 = int((st[:, 0] + st[:, 2]).max()), int((st[:, 1] + st[:, 3]).max())
+        cur = np.isin(comps.labels[y0:y1, x0:x1], ids)
+        old = prev[y0:y1, x0:x1][cur]
+        counts = np.bincount(old, minlength=1)
+        counts[0] = 0
+        for i in prev_ids:
+            if i < len(counts):
+                counts[i] = 0
+        return bool(counts.max(initial=0) >= 0.3 * t.area)
+
     def _follow(
         self, mask: Image, comps: _Components, t: Track, motion: Image | None = None
     ) -> tuple[_Window | None, bool]:
@@ -307,11 +397,21 @@ class RobustDetector:
             t.coast()
             return None, False
         ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
-        area = float(comps.stats[ids[ids > 0], cv2.CC_STAT_AREA].sum())
-        if area > self.cfg.grow * t.area:
+        ids = ids[ids > 0]
+        area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
+        grown = area > self.cfg.grow * t.area
+        prev_ids, t.ids = t.ids, {int(i) for i in ids}
+        if grown and not t.merged:
+            t.merged = self._absorbed(comps, ids, prev_ids, t)
+        elif not grown:
+            t.merged = False
+        if t.merged:
             # a blue object touches the glove: do not follow the merged mass
             mwin, ambiguous = self._follow_merged(mask, motion, comps, t, half)
             return (win if mwin is None else mwin), ambiguous
+        if grown:  # grew by itself: the hand entering the view, a fragment filling out
+            t.update(win.x, win.y, area, size_ok=False, adopt=True)
+            return win, False
         t.update(win.x, win.y, area, size_ok=True)
         return win, False
 
@@ -320,6 +420,19 @@ class RobustDetector:
         shape = (mask.shape[0], mask.shape[1])
         comps = _components(mask)
         blobs = self._blobs(comps, shape)
+        try:
+            return self._track_on(mask, motion, comps, blobs, shape)
+        finally:
+            self.prev_labels = comps.labels
+
+    def _track_on(
+        self,
+        mask: Image,
+        motion: Image | None,
+        comps: _Components,
+        blobs: list[_Blob],
+        shape: tuple[int, int],
+    ) -> tuple[_Window | None, bool]:
         t = self.track
         if t is not None:
             win, ambiguous = self._follow(mask, comps, t, motion)
@@ -332,12 +445,15 @@ class RobustDetector:
                 self.track = None
             else:
                 return win, ambiguous
+        if self.cfg.background and self.frames < self.cfg.bg_wait:
+            return None, False  # nothing is acquired before the background is known
         scored = [(self._acquire_score(b, shape, motion), b) for b in blobs]
         scored = [sb for sb in scored if sb[0] > 0]
         if not scored:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
+        self.track.ids = {best.label}
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
@@ -362,19 +478,33 @@ class RobustDetector:
             if self.blue_age is None or self.blue_age.shape != seg.mask.shape:
                 self.blue_age = np.zeros_like(seg.mask)
             self.blue_age = cv2.bitwise_and(cv2.add(self.blue_age, 1), seg.mask)
-        win, ambiguous = self._step_track(seg.mask, self._motion(small))
+        mask = seg.mask
+        if self.cfg.background:
+            fg = self._foreground(seg.bgr)
+            if fg is not None:
+                mask = cv2.bitwise_and(mask, fg)
+        motion = self._motion(small)
+        win, ambiguous = self._step_track(mask, motion)
+        self._freeze_window(win, ambiguous, (mask.shape[0], mask.shape[1]))
         self.frames += 1
         t = self.track
         self._remember_size(t, ambiguous)
         if win is None or t is None:
-            return FrameResult(mask=seg.mask, scale=scale)
-        raw = "none" if ambiguous else t.classify(allow_onset=True)
+            return FrameResult(mask=mask, scale=scale)
+        roi = (slice(win.y0, win.y1), slice(win.x0, win.x1))
+        # A stroke moves the glove's pixels; a centre that drifts while hardly a pixel
+        # changes is a blob changing shape (fading into the background, a fragment).
+        moved = motion is not None and bool(
+            np.count_nonzero(motion[roi]) >= self.cfg.onset_motion * t.area
+        )
+        raw = "none" if ambiguous else t.classify(allow_onset=moved)
+        if raw != "none" and self._hand_sized(t):
+            t.proven = True
         if not self._hand_sized(t):
             raw = "none"  # a person or car followed after a loss: no command from it
-        roi = (slice(win.y0, win.y1), slice(win.x0, win.x1))
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
-                np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(seg.mask[roi])
+                np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])
             )
         score = float(np.clip(cv2.mean(seg.like[roi])[0] / 200.0 + 0.3, 0.0, 1.0))
         return FrameResult(
@@ -385,6 +515,6 @@ class RobustDetector:
             raw,
             score * (0.5 if ambiguous else 1.0),
             ambiguous,
-            seg.mask,
+            mask,
             scale,
         )

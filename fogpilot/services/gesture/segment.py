@@ -34,8 +34,10 @@ class SegmentConfig:
 
 @dataclass(frozen=True)
 class Segmented:
-    """HSV of the corrected image, glove likelihood (0..255) and binary mask (0/255)."""
+    """The corrected, smoothed BGR image, its HSV, glove likelihood (0..255) and binary
+    mask (0/255)."""
 
+    bgr: Image
     hsv: Image
     like: Image
     mask: Image
@@ -59,16 +61,23 @@ class Segmenter:
         neutral measures only the colour cast. Exposure lifts only (gain >= 1): a sunlit,
         washed-out scene is not made darker, its glove is already as bright as it gets.
         """
-        px = small[::4, ::4].reshape(-1, 3).astype(np.float32)
-        hi, lo = px.max(axis=1), px.min(axis=1)
+        # A 1/16 sample, in uint8 OpenCV calls (numpy reductions over (n, 3) cost ~0.6 ms).
+        sub = np.ascontiguousarray(small[::4, ::4])
+        b, g, r = cv2.split(sub)
+        hi = cv2.max(cv2.max(b, g), r)
+        spread = cv2.subtract(hi, cv2.min(cv2.min(b, g), r))
+        lim = cv2.addWeighted(hi, 0.3, hi, 0.0, 8.0)  # 0.3 * hi + 8, saturating
+        neutral = cv2.bitwise_and(
+            cv2.compare(spread, lim, cv2.CMP_LT), cv2.threshold(hi, 10, 255, cv2.THRESH_BINARY)[1]
+        )
         target = np.ones(3, np.float32)
-        neutral = px[(hi - lo < 0.3 * hi + 8) & (hi > 10)]
-        if len(neutral) >= 50:
-            mean = neutral.mean(axis=0) + 1.0
+        if cv2.countNonZero(neutral) >= 50:
+            mean = np.asarray(cv2.mean(sub, neutral)[:3], np.float32) + 1.0
             target = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
         # A dark scene is lifted, but never so far that its brightest pixels (a lit
         # glove in front of a night sky) clip: clipped blue loses its saturation.
-        p90, p99 = np.percentile(hi, (90, 99.5))
+        cdf = np.cumsum(cv2.calcHist([hi], [0], None, [256], [0, 256]).ravel())
+        p90, p99 = (float(v) for v in np.searchsorted(cdf, (0.9 * cdf[-1], 0.995 * cdf[-1])))
         gain = min(self.cfg.bright_target / (p90 + 1.0), 250.0 / (p99 + 1.0))
         target = target * float(np.clip(gain, 1.0, self.cfg.max_gain))
         rate = 0.3 if self.frames < 5 else 0.05  # settle fast, then follow slow drift
@@ -90,4 +99,4 @@ class Segmenter:
         val_ok = cv2.inRange(hsv[:, :, 2], int(self.glove.val_min), 255)
         mask = cv2.bitwise_and(cv2.bitwise_and(mask, val_ok), chroma_ok)
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL3)
-        return Segmented(hsv, like, mask)
+        return Segmented(smooth, hsv, like, mask)

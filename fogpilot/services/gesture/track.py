@@ -49,6 +49,9 @@ class Track:
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
         self.challenger = 0  # frames another blob has looked more like the hand
         self.held = 0  # consecutive frames without a trustworthy (unambiguous) measurement
+        self.proven = False  # it has made a stroke (a hand, not a still object)
+        self.merged = False  # its blob has absorbed another blob (not merely grown)
+        self.ids: set[int] = set()  # component labels (previous frame) of its blob
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy
@@ -57,13 +60,16 @@ class Track:
         """Search radius around the prediction (px): hand size plus the current speed."""
         return 1.6 * self.size + 1.5 * float(np.hypot(self.vx, self.vy)) + 3.0
 
-    def update(self, mx: float, my: float, area: float, size_ok: bool) -> None:
+    def update(self, mx: float, my: float, area: float, size_ok: bool, adopt: bool = False) -> None:
         px, py = self.predict()
         rx, ry = mx - px, my - py
         self.x, self.y = px + self.cfg.alpha * rx, py + self.cfg.alpha * ry
         self.vx += self.cfg.beta * rx
         self.vy += self.cfg.beta * ry
-        if size_ok:  # a merged blob would inflate the hand size and loosen every threshold
+        if adopt:  # a blob that grew by itself (a hand entering the view, a fragment filling)
+            self.area = float(np.clip(area, self.area, 1.6 * self.area))
+            self.size = float(np.sqrt(max(self.area, 1.0)))
+        elif size_ok:  # a merged blob would inflate the hand size and loosen every threshold
             # bounded step: the hand does not change size by a quarter in one frame
             area = float(np.clip(area, 0.8 * self.area, 1.25 * self.area))
             self.area = 0.85 * self.area + 0.15 * area
