@@ -69,6 +69,7 @@ class RobustConfig:
     bg_thr: float = 18.0  # grey levels (max over B, G, R) of foreground, at least
     bg_noise: float = 3.0  # ... and this many times the median difference (noise, shimmer)
     bg_static: int = 20  # frames a pixel must have matched the background to be background
+    bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
@@ -155,6 +156,8 @@ class RobustDetector:
         self.hand_area: float | None = None  # px^2 (analysis) of the last confirmed hand
         self.bg: Image | None = None  # float32 BGR background of the corrected image
         self.stable: Image | None = None  # uint8 frames each pixel has matched the background
+        self.known: Image | None = None  # 0/255: pixels whose background is known
+        self.changed: Image | None = None  # uint8 frames each pixel has differed from it
         self.freeze: tuple[int, int, int, int] | None = None  # x0, y0, x1, y1: not learned
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
@@ -238,20 +241,32 @@ class RobustDetector:
         return moving
 
     def _foreground(self, bgr: Image) -> Image | None:
-        """Pixels (0/255) that may be the glove: not known, still background.
+        """Pixels (0/255) that may be the glove: all but the known, still background.
 
-        A pixel is background once it has matched a slowly learned background image for
-        ``bg_static`` frames in a row. A still blue object (book, flag, a wall behind the
-        hand) thus drops out of the glove's blob within a couple of seconds, so a glove
-        touching or passing in front of it stays a blob of its own; until the background
-        is known (the first seconds) every pixel may be the glove. The background is not
-        learned under a confirmed track (a resting hand does not fade away), and it is
-        compared after a per-channel gain (flicker and auto exposure change the whole frame).
+        The background is learned selectively (only where the image matches it), so an
+        arm or a glove passing in front of a blue book does not smear into it and the
+        book is background again the moment it is uncovered. A pixel becomes known
+        background once it has matched for ``bg_static`` frames in a row; a pixel that
+        differs for ``bg_replace`` frames is a lasting change (an object put down) and
+        its background is replaced. A still blue object (book, flag, a wall behind the
+        hand) thus drops out of the glove's blob, so a glove touching or passing in front
+        of it stays a blob of its own; until the background is known (the first frames)
+        every pixel may be the glove. Nothing is learned under a confirmed track (a
+        resting hand does not fade away), and the comparison is made after a
+        per-channel gain (flicker and auto exposure change the whole frame).
         """
         f = bgr.astype(np.float32)
-        if self.bg is None or self.bg.shape != f.shape or self.stable is None:
+        if (
+            self.bg is None
+            or self.bg.shape != f.shape
+            or self.stable is None
+            or self.known is None
+            or self.changed is None
+        ):
             self.bg = f
             self.stable = np.zeros(f.shape[:2], np.uint8)
+            self.known = np.zeros(f.shape[:2], np.uint8)
+            self.changed = np.zeros(f.shape[:2], np.uint8)
             return None
         mf, mb = cv2.mean(f), cv2.mean(self.bg)
         gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
@@ -261,15 +276,29 @@ class RobustDetector:
         noise = float(np.median(d1[::4, ::4]))
         thr = max(self.cfg.bg_thr, self.cfg.bg_noise * noise)
         fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1].astype(np.uint8)
-        learn = None
+        match = cv2.bitwise_not(fg)
         if self.freeze is not None:
-            learn = np.full(f.shape[:2], 255, np.uint8)
             x0, y0, x1, y1 = self.freeze
-            learn[y0:y1, x0:x1] = 0
-        grown = cv2.add(self.stable, 1, dst=self.stable.copy(), mask=learn)
-        self.stable = cv2.bitwise_and(grown, cv2.bitwise_not(fg))
-        cv2.accumulateWeighted(f, self.bg, self.cfg.bg_rate, learn)
-        _, out = cv2.threshold(self.stable, self.cfg.bg_static - 1, 255, cv2.THRESH_BINARY_INV)
+            free = np.full(f.shape[:2], 255, np.uint8)
+            free[y0:y1, x0:x1] = 0
+        else:
+            free = np.full(f.shape[:2], 255, np.uint8)
+        self.stable = cv2.bitwise_and(
+            cv2.add(self.stable, 1, mask=free, dst=self.stable.copy()), match
+        )
+        self.changed = cv2.bitwise_and(
+            cv2.add(self.changed, 1, mask=free, dst=self.changed.copy()), fg
+        )
+        newly = cv2.threshold(self.stable, self.cfg.bg_static - 1, 255, cv2.THRESH_BINARY)[1]
+        self.known = cv2.bitwise_or(self.known, newly)
+        lasting = cv2.threshold(self.changed, self.cfg.bg_replace - 1, 255, cv2.THRESH_BINARY)[1]
+        if cv2.countNonZero(lasting):
+            np.copyto(self.bg, f, where=lasting[:, :, None] > 0)
+            self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
+            self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
+        cv2.accumulateWeighted(f, self.bg, self.cfg.bg_rate, cv2.bitwise_and(match, free))
+        background = cv2.bitwise_and(self.known, match)
+        out: Image = cv2.bitwise_not(background)
         return out
 
     def _freeze_window(self, win: _Window | None, ambiguous: bool, shape: tuple[int, int]) -> None:
@@ -410,6 +439,11 @@ class RobustDetector:
             mwin, ambiguous = self._follow_merged(mask, motion, comps, t, half)
             return (win if mwin is None else mwin), ambiguous
         if grown:  # grew by itself: the hand entering the view, a fragment filling out
+            k = self.cfg.size_confirm
+            if k > 0 and self.hand_area is not None and area > k * self.hand_area:
+                t.coast()  # grown past the known hand: a person or car entering
+                t.missed = self.cfg.track.max_missed + 1
+                return None, False
             t.update(win.x, win.y, area, size_ok=False, adopt=True)
             return win, False
         t.update(win.x, win.y, area, size_ok=True)
