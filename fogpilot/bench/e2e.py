@@ -31,6 +31,7 @@ examples:
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import statistics
 import subprocess
@@ -48,7 +49,7 @@ from fogpilot.bench.procstat import sample, usage
 from fogpilot.core.bus import AliveWatcher, Bus, open_session
 from fogpilot.core.config import BusOptions
 from fogpilot.core.stats import StatsRecorder
-from fogpilot.schemas import Control, Keys, LinkStatus, ServiceStats
+from fogpilot.schemas import Control, Keys, LinkStatus, ServiceStats, StabilizerState
 from fogpilot.schemas.messages import Action
 
 OVERHEAD_TARGET_MS = 15.0
@@ -119,11 +120,31 @@ def _clip(workdir: Path) -> Path:
 class _Links:
     def __init__(self, bus: Bus, uavs: list[str]) -> None:
         self.state: dict[str, str] = {}
+        self.flight: dict[str, str] = {}  # StabilizerState.flight (and its reason)
         for uav in uavs:
             bus.subscribe(bus.keys.link(uav), LinkStatus, self._on_link)
+            bus.subscribe(bus.keys.state(uav), StabilizerState, self._on_state)
 
     def _on_link(self, message: LinkStatus) -> None:
         self.state[message.uav] = message.state
+
+    def _on_state(self, message: StabilizerState) -> None:
+        self.flight[message.uav] = f"{message.flight}: {message.reason}"
+
+    def flights(self) -> dict[str, str]:
+        return dict(sorted(self.flight.items()))
+
+    def is_flying(self, uav: str) -> bool:
+        return self.flight.get(uav, "").startswith("flying")
+
+    def wait_flying(self, uavs: list[str], timeout_s: float) -> bool:
+        """Until every drone is flying (a gesture only moves a flying drone's targets)."""
+        deadline = time.monotonic() + timeout_s
+        while not all(self.is_flying(u) for u in uavs):
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.1)
+        return True
 
     def wait_connected(self, uavs: list[str], timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s
@@ -133,14 +154,17 @@ class _Links:
             time.sleep(0.1)
 
 
+_CONTROL_SEQ = itertools.count(1)
+
+
 def _control(bus: Bus, uavs: list[str], *actions: Action) -> None:
     for uav in uavs:
         publisher = bus.publisher(bus.keys.control(uav), Control)
-        for seq, action in enumerate(actions, 1):
+        for action in actions:
             publisher.put(
                 Control(
                     uav=uav,
-                    seq=seq,
+                    seq=next(_CONTROL_SEQ),
                     stamp_ns=time.time_ns(),
                     action=action,
                     height=0.5 if action == "takeoff" else None,
@@ -181,8 +205,12 @@ def _backlog(probe: HopProbe) -> dict[str, Any]:
         "setpoints_received_by_radios": count("radio", "received", "setpoint"),
         "gestures_published_by_gesture_services": count("gesture", "published", "gesture"),
         "gestures_received_by_stabilizers": count("stabilizer", "received", "gesture"),
-        "note": "counts since each process started; gesture commands are reliable and "
-        "blocking (never shed): published == received while every process lives",
+        "gestures_seen_at_bench": probe.counts["gesture"],
+        "gestures_missing_at_bench": probe.counts["gesture_seq_gap"],
+        "note": "counts since each process started (each from its last 1 Hz ServiceStats, "
+        "so they differ by up to a second of traffic); gesture commands are reliable and "
+        "blocking, never shed: gestures_missing_at_bench counts gaps in their seq numbers "
+        "in the window as received here",
     }
 
 
@@ -288,8 +316,14 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
         fleet.start_services()
         fleet.wait_alive(alive, 120.0)
         links.wait_connected(fleet.uavs, 120.0)
-        _control(bus, fleet.uavs, "arm", "takeoff")
+        all_flying = False
+        for _attempt in range(3):  # a take-off is refused until altitude telemetry is in
+            _control(bus, [u for u in fleet.uavs if not links.is_flying(u)], "arm", "takeoff")
+            if links.wait_flying(fleet.uavs, 15.0):
+                all_flying = True
+                break
         time.sleep(warmup)
+        flight_at_start = links.flights()
         pids = {**fleet.pids(), "bench": os.getpid()}
         before = {name: sample(pid) for name, pid in pids.items()}
         stats_before = probe.snapshot_stats()
@@ -306,6 +340,11 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
         _control(bus, fleet.uavs, "land")
         result = _report(fleet, probe, usage(before, after, elapsed), elapsed)
         result["rates_at_consumers"] = _consumer_rates(fleet, stats_before, stats_after)
+        result["flight"] = {
+            "all_flying_at_start": all_flying,
+            "at_start": flight_at_start,
+            "at_end": links.flights(),
+        }
         result["machine_load"] = {
             "load_avg_1m_start": round(load_before[0], 2),
             "load_avg_1m_end": round(load_after[0], 2),

@@ -16,8 +16,11 @@ import threading
 import time
 from collections import Counter, defaultdict
 
+import msgpack
+import zenoh
+
 from fogpilot.core.bus import Bus
-from fogpilot.schemas import Detection, GestureCommand, ServiceStats, Setpoint, Telemetry
+from fogpilot.schemas import Detection, GestureCommand, ServiceStats
 
 
 class HopProbe:
@@ -35,10 +38,13 @@ class HopProbe:
         self._detections: dict[tuple[str, int], int] = {}
         self._commands: dict[tuple[str, int], int] = {}
         self._first_setpoint: dict[tuple[str, int], int] = {}
+        self._gesture_seq: dict[str, int] = {}
         bus.subscribe("fogpilot/cam/*/detection", Detection, self._on_detection)
         bus.subscribe("fogpilot/uav/*/gesture", GestureCommand, self._on_gesture)
-        bus.subscribe("fogpilot/uav/*/setpoint", Setpoint, self._on_setpoint)
-        bus.subscribe("fogpilot/uav/*/telemetry", Telemetry, self._on_telemetry)
+        # The two busiest streams (1,200 messages/s at 8 drones) are read raw: this probe
+        # shares the CPU with what it measures, and needs only three fields of them.
+        bus.session.declare_subscriber("fogpilot/uav/*/setpoint", self._on_raw_setpoint)
+        bus.session.declare_subscriber("fogpilot/uav/*/telemetry", self._on_raw_telemetry)
         bus.subscribe("fogpilot/stats/**", ServiceStats, self._on_stats)
         bus.session.declare_subscriber("fogpilot/cam/*/frame", self._on_frame)
 
@@ -61,6 +67,10 @@ class HopProbe:
     def _on_gesture(self, g: GestureCommand) -> None:
         with self._lock:
             self.counts["gesture"] += self.recording.is_set()
+            last = self._gesture_seq.get(g.uav)
+            if self.recording.is_set() and last is not None and g.seq > last + 1:
+                self.counts["gesture_seq_gap"] += g.seq - last - 1
+            self._gesture_seq[g.uav] = g.seq
             if g.heartbeat or not g.origin_stamp_ns:
                 return
             # Only strokes move a target; `none` (a stroke ended) changes no setpoint, so the
@@ -71,16 +81,26 @@ class HopProbe:
             if self.recording.is_set() and detected is not None:
                 self.hops["detection_to_command"].append((g.stamp_ns - detected) / 1e6)
 
-    def _on_setpoint(self, s: Setpoint) -> None:
+    def _on_raw_setpoint(self, sample: zenoh.Sample) -> None:
         arrival = time.time_ns()
+        if not self.recording.is_set():
+            return
+        fields = _fields(sample)
+        if fields is None:
+            return
+        uav, stamp, origin = (
+            fields.get("uav"),
+            fields.get("stamp_ns"),
+            fields.get("origin_stamp_ns"),
+        )
+        if not isinstance(uav, str) or not isinstance(stamp, int):
+            return
         with self._lock:
-            if not self.recording.is_set():
-                return
             self.counts["setpoint"] += 1
-            self.hops["setpoint_bus"].append((arrival - s.stamp_ns) / 1e6)
-            self.age_trend["setpoint"].append((arrival - s.stamp_ns) / 1e6)
-            if s.origin_stamp_ns:
-                self._pair(setpoint=(s.uav, s.origin_stamp_ns, s.stamp_ns))
+            self.hops["setpoint_bus"].append((arrival - stamp) / 1e6)
+            self.age_trend["setpoint"].append((arrival - stamp) / 1e6)
+            if isinstance(origin, int) and origin:
+                self._pair(setpoint=(uav, origin, stamp))
 
     def _pair(
         self,
@@ -109,12 +129,16 @@ class HopProbe:
                 if len(self._first_setpoint) > 1000:
                     self._first_setpoint.pop(next(iter(self._first_setpoint)))
 
-    def _on_telemetry(self, t: Telemetry) -> None:
-        if self.recording.is_set():
-            arrival = time.time_ns()
+    def _on_raw_telemetry(self, sample: zenoh.Sample) -> None:
+        if not self.recording.is_set():
+            return
+        arrival = time.time_ns()
+        fields = _fields(sample)
+        stamp = fields.get("stamp_ns") if fields else None
+        if isinstance(stamp, int):
             with self._lock:
                 self.counts["telemetry"] += 1
-                self.age_trend["telemetry"].append((arrival - t.stamp_ns) / 1e6)
+                self.age_trend["telemetry"].append((arrival - stamp) / 1e6)
 
     def snapshot_stats(self) -> dict[str, ServiceStats]:
         """The latest ServiceStats of every instance (a copy)."""
@@ -124,3 +148,12 @@ class HopProbe:
     def _on_stats(self, s: ServiceStats) -> None:
         with self._lock:
             self.stats[f"{s.service}/{s.instance}"] = s
+
+
+def _fields(sample: zenoh.Sample) -> dict[str, object] | None:
+    """The msgpack map of a sample (the wire format of every message), None if not one."""
+    try:
+        fields = msgpack.unpackb(sample.payload.to_bytes())
+    except (ValueError, msgpack.ExtraData, msgpack.FormatError, msgpack.StackError):
+        return None
+    return fields if isinstance(fields, dict) else None

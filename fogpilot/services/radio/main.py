@@ -44,6 +44,10 @@ from fogpilot.services.radio.service import Radio, RadioConfig
 from fogpilot.services.radio.telemetry import LAYOUTS
 
 DEFAULT_URI = "udp://127.0.0.1:19850"
+# A thread waiting for the GIL asks the holder to let go after this long (default 5 ms):
+# the setpoint path (zenoh callback -> sender thread -> cflib send) crosses threads, and a
+# radio serving several drones runs a few cflib threads per link beside it.
+SWITCH_INTERVAL_S = 0.001
 
 
 def default_toc_cache() -> Path:
@@ -304,6 +308,7 @@ def run(args: argparse.Namespace) -> int:
     for config in configs:
         if config.toc_cache is not None:
             config.toc_cache.mkdir(parents=True, exist_ok=True)
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
 
     def body(service: Service) -> None:
         # cflib narrates every block start at INFO; keep its warnings, or all of it on DEBUG.
