@@ -403,10 +403,12 @@ def _report(
         },
         "hops": hops,
         "capture_to_setpoint_per_stroke": per_stroke,
+        "overhead_p99_ms": p99,  # the direct per-stroke measure (see overhead.definition)
+        "overhead_meets_target": isinstance(p99, float) and p99 < OVERHEAD_TARGET_MS,
         "overhead_p99_sum_of_stroke_bus_crtp_ms": round(stroke_overhead, 3),
         "overhead_p99_sum_of_all_hops_ms": round(overhead, 3),
         "hops_without_samples": missing,
-        "rates_at_bench_subscriber": rates,
+        "rates": rates,  # as seen by this bench's own subscriber (see rates_at_consumers)
         "backlog": _backlog(probe),
         "cpu_percent_total": round(total_cpu, 1),
         "cpu_percent_per_role": per_role,
