@@ -59,6 +59,32 @@ def test_idle_sender_is_not_due_again_at_once() -> None:
     assert sender.next_due(0.02) == pytest.approx(0.03)
 
 
+def test_setpoints_without_a_link_do_not_keep_the_sender_due() -> None:
+    # Found live: while a link was down, every offered setpoint left the tick due "now",
+    # and the sender thread spun a core until the link came back.
+    sender = make_sender()
+    sender.offer(sp(), 0.0)
+    assert sender.next_due(0.0) == 0.0
+    assert sender.tick(0.0).commands == []
+    assert sender.next_due(0.0) == pytest.approx(0.01)
+    sender.offer(sp(seq=2), 0.004)
+    sender.tick(0.004)
+    assert sender.next_due(0.004) == pytest.approx(0.014)
+    sender.attach()  # a link: due at once, unlock then the newest setpoint
+    assert sender.next_due(0.005) == 0.005
+    assert sender.tick(0.005).commands[0] == UNLOCK
+
+
+def test_origin_stamp_rides_on_the_first_packet_that_carries_it() -> None:
+    sender = make_sender()
+    sender.attach()
+    sender.tick(0.0)
+    sender.offer(sp(origin_stamp_ns=123), 0.001)
+    sender.offer(sp(seq=2), 0.0015)  # a newer setpoint before the tick: still the first
+    assert sender.tick(0.002).origin_ns == 123
+    assert sender.tick(0.013).origin_ns == 0  # the resend carries nothing new
+
+
 def test_stop_control_is_urgent_and_latched_and_arm_reunlocks() -> None:
     sender = make_sender()
     sender.attach()

@@ -107,7 +107,12 @@ class SetpointSender:
     def tick(self, now: float) -> Tick:
         """The commands to hand to the link at ``now`` (empty when not due)."""
         out = Tick()
-        if not self._attached or (not self._urgent and now < self._last_sent + self.period_s):
+        if not self._attached:
+            # Nothing can go out; a setpoint offered meanwhile must not keep the tick due
+            # (the sender thread would spin until a link attaches, which re-arms it).
+            self._urgent, self._last_sent = False, now
+            return out
+        if not self._urgent and now < self._last_sent + self.period_s:
             return out
         if self._need_unlock:
             out.commands.append(UNLOCK)
