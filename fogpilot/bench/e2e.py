@@ -121,6 +121,7 @@ class _Links:
     def __init__(self, bus: Bus, uavs: list[str]) -> None:
         self.state: dict[str, str] = {}
         self.flight: dict[str, str] = {}  # StabilizerState.flight (and its reason)
+        self.relaunched = 0  # take-offs sent again after a drone landed
         for uav in uavs:
             bus.subscribe(bus.keys.link(uav), LinkStatus, self._on_link)
             bus.subscribe(bus.keys.state(uav), StabilizerState, self._on_state)
@@ -170,6 +171,14 @@ def _control(bus: Bus, uavs: list[str], *actions: Action) -> None:
                     height=0.5 if action == "takeoff" else None,
                 )
             )
+
+
+def _keep_flying(bus: Bus, links: _Links, uavs: list[str], stop: threading.Event) -> None:
+    while not stop.wait(1.0):
+        grounded = [u for u in uavs if links.flight.get(u, "").startswith(("armed", "idle"))]
+        if grounded:
+            links.relaunched += len(grounded)
+            _control(bus, grounded, "arm", "takeoff")
 
 
 def _thirds(values: list[float]) -> dict[str, float | None]:
@@ -322,6 +331,11 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
             if links.wait_flying(fleet.uavs, 15.0):
                 all_flying = True
                 break
+        # A drone that lands (the clip's down strokes, a failsafe) takes off again: only a
+        # flying drone's targets move, so only it turns strokes into setpoints to measure.
+        landed = threading.Event()
+        keeper = threading.Thread(target=_keep_flying, args=(bus, links, fleet.uavs, landed))
+        keeper.start()
         time.sleep(warmup)
         flight_at_start = links.flights()
         pids = {**fleet.pids(), "bench": os.getpid()}
@@ -336,6 +350,8 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
         after = {name: sample(pid) for name, pid in pids.items()}
         stats_after = probe.snapshot_stats()
         load_after = os.getloadavg()
+        landed.set()
+        keeper.join()
         time.sleep(1.2)  # one more ServiceStats period so the counters cover the window
         _control(bus, fleet.uavs, "land")
         result = _report(fleet, probe, usage(before, after, elapsed), elapsed)
@@ -344,6 +360,7 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
             "all_flying_at_start": all_flying,
             "at_start": flight_at_start,
             "at_end": links.flights(),
+            "take_offs_again": links.relaunched,
         }
         result["machine_load"] = {
             "load_avg_1m_start": round(load_before[0], 2),
