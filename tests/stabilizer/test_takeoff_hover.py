@@ -134,3 +134,37 @@ def test_heading_goal_follows_the_drone_on_the_floor_during_take_off() -> None:
         flight.command(est(0.02 * k, yaw=0.2 * k), 0.02 * k)
     assert flight.yaw_goal is not None and abs(flight.yaw_goal - 19.8) < 1e-9
     assert flight.yaw_target is not None and abs(flight.yaw_target - 19.8) < 2.0
+
+
+def test_no_tilt_command_while_the_frame_sits_on_the_floor() -> None:
+    """Velocity damping on the floor only winds up the onboard integrators: level until
+    the frame is off it, then the damping tilts against the drift as in flight."""
+    flight = FlightLogic(FlightConfig())
+    flight.control("arm", est(0.0), None)
+    flight.zero_thrust_sent = 1
+    flight.control("takeoff", est(0.0), 0.5)
+    assert flight.begin_takeoff_if_ready(est(0.0))
+    sliding = dataclasses.replace(est(0.02), vx=0.5, vy=0.0)
+    on_floor = flight.command(sliding, 0.02)
+    assert (on_floor.roll, on_floor.pitch) == (0.0, 0.0) and on_floor.thrust > 0.0
+    airborne = dataclasses.replace(est(0.04, z=0.2), vx=0.5, vy=0.0)
+    assert flight.command(airborne, 0.04).pitch < -1.0  # tilt back against +x drift
+
+
+def test_spool_resumes_when_the_drone_sinks_back_and_aborts_when_it_tips_off_the_floor() -> None:
+    cfg = TrimConfig()
+    spool = SpoolUp(cfg, 60000.0)
+    spool.start(est(0.0), 36500.0, 0.0)
+    t = 0.0
+    for _ in range(30):
+        t += 0.02
+        spool.step(est(t), t, 150000.0)
+    assert spool.step(est(t + 0.02, z=0.04), t + 0.02, 150000.0).state == "lifted"
+    assert spool.step(est(t + 0.04, z=0.05), t + 0.04, 150000.0).state == "clearing"
+    back = spool.step(est(t + 0.3, z=0.01), t + 0.3, 150000.0)
+    assert back.state == "spooling" and back.override  # too heavy to climb: spool on
+    assert spool.step(est(t + 0.32, z=0.04), t + 0.32, 150000.0).state == "lifted"
+    tipped = spool.step(
+        est(t + 0.34, z=0.04, pitch=cfg.spool_abort_tilt_deg + 1.0), t + 0.34, 1.5e5
+    )
+    assert tipped.state == "stalled" and tipped.thrust == 0.0

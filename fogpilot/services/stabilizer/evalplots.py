@@ -13,8 +13,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 from fogpilot.services.stabilizer.config import CorrectionMode  # noqa: E402
 from fogpilot.services.stabilizer.evalsuite import (  # noqa: E402
     ATTACH_AT_S,
+    LAND_AT_S,
     LEFT_AT_S,
     TAKEOFF_AT_S,
+    UP_AT_S,
     Draw,
     fly,
 )
@@ -54,32 +56,38 @@ def plot_peak_tilt(summary: dict[str, Any], modes: tuple[str, ...], path: Path) 
 
 
 def plot_traces(path: Path, seed: int) -> None:
-    """Fig. 5/6 of the paper: roll, pitch, yaw around a left gesture, 5 g at 30 mm front
-    right; indoor (still air) and outdoor (1.5 m/s wind, turbulence, gusts); onboard-only
-    vs fog (trim)."""
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    """Fig. 5/6 of the paper: roll, pitch, yaw of an unbalanced drone (8 g at 30 mm front
+    right) flying the script -- take-off, ``up`` (dotted), ``left`` (dashed), up to the
+    landing; indoor (still air) and outdoor (1.5 m/s wind, turbulence, gusts); onboard-only
+    vs fog (trim). Once trimmed both hold the gesture alike; the difference is the take-off."""
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True, sharey=True)
     for row, (label, wind, sigma) in enumerate(
         (("indoor, still air", 0.0, 0.0), ("outdoor, 1.5 m/s wind", 1.5, 0.6))
     ):
-        d = Draw(seed=seed, wind_ms=wind, sigma_ms=sigma, **_TRACE_DRAW)  # type: ignore[arg-type]
+        fields = dict(_TRACE_DRAW, grams=8.0)
+        d = Draw(seed=seed, wind_ms=wind, sigma_ms=sigma, **fields)  # type: ignore[arg-type]
         modes: tuple[CorrectionMode, ...] = ("off", "trim")
         for col, mode in enumerate(modes):
             run = fly(d, mode)
             ax = axes[row][col]
-            window = [s for s in run.samples if LEFT_AT_S - 3.0 <= s.t <= LEFT_AT_S + 3.0]
-            t = [s.t - LEFT_AT_S for s in window]
+            window = [s for s in run.samples if s.t <= LAND_AT_S]
+            t = [s.t for s in window]
             ax.plot(t, [s.roll for s in window], label="roll")
             ax.plot(t, [s.pitch for s in window], label="pitch")
-            ax.plot(t, [s.yaw for s in window], label="yaw")
-            ax.axvline(0.0, color="k", lw=0.6, ls="--")
+            ax.plot(t, [s.yaw_unwrapped for s in window], label="yaw")
+            ax.axvline(UP_AT_S, color="k", lw=0.6, ls=":")
+            ax.axvline(LEFT_AT_S, color="k", lw=0.6, ls="--")
             name = "onboard only" if mode == "off" else "fog (trim)"
             ax.set_title(f"{label}: {name}", fontsize=10)
             ax.set_ylabel("deg")
             ax.grid(alpha=0.3)
-    axes[1][0].set_xlabel("s from the left gesture")
-    axes[1][1].set_xlabel("s from the left gesture")
+    axes[1][0].set_xlabel("s from arming (take-off at 0.1 s)")
+    axes[1][1].set_xlabel("s from arming (take-off at 0.1 s)")
     axes[0][0].legend(loc="upper left", fontsize=8)
-    fig.suptitle("Left gesture, 5 g at 30 mm front right (cf. the paper's Fig. 5 and 6)")
+    fig.suptitle(
+        "Unbalanced drone, 8 g at 30 mm front right: take-off, up, left gesture "
+        "(cf. the paper's Fig. 5 and 6)"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -179,7 +179,23 @@ def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
     heavy = [m for d, m in rows if d.grams >= HEAVY_GRAMS]
     heavy_feasible = [(d, m) for d, m in rows if d.grams >= HEAVY_GRAMS and d.feasible]
     has_trim = bool(rows) and "trim" in rows[0][1]
-    steps = [m["trim"] for m in feasible if m["trim"]["lifted"]] if has_trim else []
+    # The heading step needs differential thrust too: judged where the climb margin is at
+    # least YAW_MIN_CLIMB_MS2 (below it the busiest motor has ~1 % of its thrust left).
+    steps = (
+        [m["trim"] for d, m in rows if d.feasible and m["trim"]["lifted"] and _yaw_roomy(d)]
+        if has_trim
+        else []
+    )
+    yaw_limited = [
+        {
+            "index": d.index,
+            "condition": d.condition,
+            "climb_accel_ms2": round(d.climb_accel_ms2, 3),
+            "yaw_step_s": {mode: m[mode]["yaw_step_s"] for mode in m},
+        }
+        for d, m in rows
+        if d.feasible and not _yaw_roomy(d)
+    ]
     # The altitude step is judged where the motors leave room for it with a reserve: the
     # bang-bang bound (best climb with zero torque, then motors off) using half the climb
     # margin at most half the 2 s budget. The others are listed with their bounds.
@@ -238,7 +254,16 @@ def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
         )
         if steps
         else None,
+        "yaw_step_judged_runs": len(steps),
+        "yaw_step_margin_limited": yaw_limited,
     }
+
+
+YAW_MIN_CLIMB_MS2 = 0.1  # m/s^2 of climb margin below which the heading step is not judged
+
+
+def _yaw_roomy(d: Draw) -> bool:
+    return d.climb_accel_ms2 >= YAW_MIN_CLIMB_MS2
 
 
 def run(args: argparse.Namespace) -> int:
@@ -325,6 +350,7 @@ def format_table(report: dict[str, Any]) -> str:
             )
     targets_ = dict(report["targets"])
     limited = targets_.pop("alt_step_margin_limited", [])
+    yaw_limited = targets_.pop("yaw_step_margin_limited", [])
     lines.append("targets: " + json.dumps(targets_))
     if limited:
         lines.append("altitude step not judged (climb margin too small), bound s / measured s:")
@@ -337,5 +363,16 @@ def format_table(report: dict[str, Any]) -> str:
                 f"  run {run_['index']:3} {run_['condition'][:30]:30} climb "
                 f"{run_['climb_accel_ms2']:5.2f} m/s^2 bound {run_['bound_s']:5.2f} "
                 f"(half margin {run_['bound_half_margin_s']:5.2f}) {measured}"
+            )
+    if yaw_limited:
+        lines.append(f"heading step not judged (climb margin < {YAW_MIN_CLIMB_MS2} m/s^2):")
+        for run_ in yaw_limited:
+            measured = " ".join(
+                f"{mode} {'-' if v is None else format(v, '.2f')}"
+                for mode, v in run_["yaw_step_s"].items()
+            )
+            lines.append(
+                f"  run {run_['index']:3} {run_['condition'][:30]:30} climb "
+                f"{run_['climb_accel_ms2']:5.2f} m/s^2 {measured}"
             )
     return "\n".join(lines) + "\n"

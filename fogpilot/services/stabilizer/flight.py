@@ -207,6 +207,8 @@ class FlightLogic:
             # Up, the busiest motor's headroom limits speeding up; slowing a climb only
             # takes thrust away (gravity brakes), so it may be quicker. Down, the reverse.
             headroom = min(cfg.z_accel_ms2, self.climb_headroom_ms2(est))
+            if self.state == "takeoff":  # the climb off the floor may use all of it
+                headroom = min(cfg.z_accel_ms2, headroom / max(cfg.z_headroom_use, 1e-3))
             easy = max(headroom, cfg.z_brake_ms2)
             up = self.z_goal >= self.z_target
             self.z_target, self._target_z_rate = profile(
@@ -223,7 +225,7 @@ class FlightLogic:
             self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
             self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0
         z = est.z if est.z is not None else self.z_target
-        if self.state == "takeoff" and not self._spooled and z < cfg.liftoff_height_m:
+        if self._on_floor(est):
             # On the floor the heading is the floor's (a light, spinning-up drone slides
             # round on its feet): the goal follows it, so the firmware's yaw setpoint (fed
             # by our rate) comes along instead of winding up a yaw error the pinned frame
@@ -273,8 +275,15 @@ class FlightLogic:
         self.update_targets(est, dt)
         if not self.airborne:  # just landed
             return Command("attitude")
-        roll, pitch = self._velocity_damping(est)
+        roll, pitch = self._velocity_damping(est) if not self._on_floor(est) else (0.0, 0.0)
         return Command("attitude", roll, pitch, self._yawrate(est), self._thrust(est, dt))
+
+    def _on_floor(self, est: Estimate) -> bool:
+        """Taking off, not yet off the floor: a tilt command cannot move the pinned frame,
+        it only winds the onboard integrators up (a wind sliding the drone on its feet
+        made the velocity damping ask 1.3 deg for seconds: the pitch output saturated)."""
+        z = est.z if est.z is not None else 0.0
+        return self.state == "takeoff" and z < self.config.liftoff_height_m
 
     def _thrust(self, est: Estimate, dt: float) -> float:
         cfg = self.config

@@ -101,6 +101,11 @@ class SpoolUp:
             # past ``spool_abort_tilt_deg`` is a load the motors cannot hold (it hops on
             # its heavy foot): motors off rather than a flip.
             self.state = "clearing"
+            if rise < 0.25 * cfg.spool_liftoff_m and t - self._lift_t > cfg.spool_liftoff_lag_s:
+                # Back on the floor (too heavy to climb yet): spool on from here, pinned
+                # integrators and all, rather than push the flight logic's full climb.
+                self.state = "spooling"
+                return SpoolOutput(self.thrust, self.state)
             if self.tilt(est) > cfg.spool_abort_tilt_deg:
                 self.state = "stalled"
                 return SpoolOutput(0.0, self.state)
