@@ -180,11 +180,9 @@ def test_bad_setpoints_params_and_wildcards_are_rejected(make_rig: Any) -> None:
     assert not answers[1].ok and "not an allowed" in answers[1].error
     assert not answers[2].ok and "outside" in answers[2].error
     assert answers[3].ok and answers[3].applied == pytest.approx(200.0)
-    # Nothing reached the drone: it never spun a motor (m1 is in the 10 Hz slow block: None
-    # until its first sample).
+    # Nothing reached the drone: it never spun a motor.
     since = rig.telemetry.since(0.0)
-    assert since and all(m.m1 in (None, 0) and m.thrust == 0 for _, m in since)
-    assert any(m.m1 == 0 for _, m in since)
+    assert since and all(m.m1 == 0 and m.thrust == 0 for _, m in since)
 
 
 def test_stop_latches_until_arm_and_sigterm_exits_cleanly(make_rig: Any) -> None:

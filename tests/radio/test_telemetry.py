@@ -10,6 +10,7 @@ from fogpilot.services.radio.telemetry import (
     TelemetryMerger,
     TelemetryPlanError,
     plan_blocks,
+    plan_telemetry,
     sanitize,
 )
 
@@ -35,6 +36,67 @@ def test_absent_variables_are_skipped_and_attitude_is_required() -> None:
     assert [[v.name for v in b] for b in blocks] == [[*ATTITUDE, "pm.vbat"]]
     with pytest.raises(TelemetryPlanError):
         plan_blocks({"pm.vbat": "float"})
+
+
+# What the stabilizer's estimator and correction read from every Telemetry.
+FILTERED = (
+    "stabilizer.roll",
+    "stabilizer.pitch",
+    "stabilizer.yaw",
+    "stabilizer.thrust",
+    "stateEstimate.z",
+    "stateEstimate.vz",
+    "stateEstimate.vx",
+    "stateEstimate.vy",
+    "gyro.x",
+    "gyro.y",
+    "gyro.z",
+    "pid_rate.roll_outI",
+    "pid_rate.pitch_outI",
+    "pid_attitude.roll_outI",
+    "pid_attitude.pitch_outI",
+)
+
+
+def test_dense_layout_two_packets_per_period_and_fp16_only_where_it_fits() -> None:
+    plan = plan_telemetry(FULL_TOC)
+    assert plan.packets_per_period == 2 and len(plan.slow) == 1
+    assert max(sum(v.size for v in b) for b in plan.fast + plan.slow) <= MAX_BLOCK_BYTES
+    fast = {v.name: v for b in plan.fast for v in b}
+    slow = {v.name: v for b in plan.slow for v in b}
+    assert sorted([*fast, *slow]) == sorted(FIELD_OF)  # nothing dropped
+    assert set(FILTERED) <= set(fast)  # everything the stabilizer filters at 100 Hz
+    for name in ("stabilizer.roll", "stabilizer.yaw", "stabilizer.thrust", "stateEstimate.z"):
+        assert fast[name].fetch_as == "float", name  # yaw at 180 deg: fp16 steps 0.125 deg
+    assert {fast[f"motor.m{i}"].fetch_as for i in range(1, 5)} == {"uint16_t"}
+    # FP16 only for floats; an integer variable is fetched as stored.
+    ints = FULL_TOC | {"gyro.x": "int16_t"}
+    gyro = next(v for b in plan_telemetry(ints).fast for v in b if v.name == "gyro.x")
+    assert gyro.fetch_as == "int16_t"
+    assert plan_telemetry(FULL_TOC, "float").fast == plan_blocks(FULL_TOC)
+
+
+def test_fp16_keeps_the_filtered_values_within_their_noise() -> None:
+    import struct
+
+    for value, tolerance in ((123.4, 0.07), (-16650.0, 8.0), (59.9, 0.04), (0.731, 0.0005)):
+        (back,) = struct.unpack("<e", struct.pack("<e", value))
+        assert abs(back - value) <= tolerance, (value, back)
+
+
+def test_slow_block_values_ride_along_until_the_next_one() -> None:
+    merger = TelemetryMerger("cf1", 2, n_slow=1)
+    fast0, fast1 = ATTITUDE, {"gyro.x": 1.0}
+    assert merger.add(0, 10, fast0) == []
+    first = merger.add(1, 10, fast1)[0]
+    assert first.vbat is None  # no slow sample yet
+    assert merger.add(2, 10, {"pm.vbat": 4.1}) == []  # slow: not part of a round
+    merger.add(0, 20, fast0)
+    second = merger.add(1, 20, fast1)[0]
+    merger.add(0, 30, fast0)
+    third = merger.add(1, 30, fast1)[0]
+    assert second.vbat == third.vbat == pytest.approx(4.1)
+    assert [m.seq for m in (first, second, third)] == [1, 2, 3]
 
 
 def test_round_merges_blocks_into_one_message() -> None:

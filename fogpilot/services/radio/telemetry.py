@@ -12,12 +12,13 @@ Two layouts (``--telemetry``):
   float  every variable fetched as stored (floats), all at the log period: 4 packets per
          10 ms from the virtual Crazyflie.
   dense  (default) what the stabilizer filters at 100 Hz in 2 packets per 10 ms: roll,
-         pitch, yaw, thrust, z, vz as float; gyro, the rate/attitude integrals, vx, vy and
-         acc fetched as FP16 (log type 8, a firmware feature: 11 significant bits, e.g.
-         0.06 deg/s at 100 deg/s of gyro, 8 units of the 16,650 integral limit); x, y,
-         vbat, the yaw integral and the motors in a slow block every 100 ms. A slow value
-         is carried in every Telemetry until the next one arrives (at most one slow period
-         old), so consumers see the same fields as before.
+         pitch, yaw, thrust, z, vz as float; gyro, the rate/attitude integrals, vx, vy
+         fetched as FP16 (log type 8, a firmware feature: 11 significant bits, e.g.
+         0.06 deg/s at 100 deg/s of gyro, 8 units of the 16,650 integral limit) and the
+         four motor commands as stored (uint16); x, y, vbat, the yaw integral and acc in a
+         slow block every 100 ms. A slow value is carried in every Telemetry until the
+         next one arrives (at most one slow period old; absent only until the first, up
+         to 100 ms after a connect), so consumers see the same fields as before.
 """
 
 from __future__ import annotations
@@ -106,11 +107,12 @@ DENSE_FP16 = (
     "pid_attitude.pitch_outI",
     "stateEstimate.vx",
     "stateEstimate.vy",
-    "acc.x",
-    "acc.y",
-    "acc.z",
+    "motor.m1",  # integers: fetched as stored, exact (landed / motors-off checks)
+    "motor.m2",
+    "motor.m3",
+    "motor.m4",
 )
-SLOW_FP16 = ("pm.vbat", "pid_rate.yaw_outI")  # the rest of the slow block: as stored
+SLOW_FP16 = ("pm.vbat", "pid_rate.yaw_outI", "acc.x", "acc.y", "acc.z")  # others as stored
 LAYOUTS = ("dense", "float")
 _FLOATS = {"float", "FP16"}
 
