@@ -20,7 +20,21 @@ back to the full frame):
    frame is ``ambiguous`` and reports no direction (emitting nothing beats emitting a
    wrong command). A track ambiguous for ``max_hold`` frames is dropped;
 4. direction from the measured displacement over two frames relative to the hand size,
-   with onset/release hysteresis (:mod:`.track`).
+   with onset/release hysteresis (:mod:`.track`); an onset needs changed pixels in the
+   glove's window (a blob changing shape moves its centre, not its pixels).
+
+Background and identity (the glove among other blue things):
+
+* a background model (:meth:`RobustDetector._foreground`), learned only where the image
+  matches it and never under a confirmed track: a pixel that has matched it for
+  ``bg_static`` frames is no glove, so a still blue object drops out of the mask and a
+  glove touching or crossing it stays a blob of its own;
+* a blob that grows into pixels that were no blob (a hand entering the view) is adopted;
+  only absorbing another blob of the previous frame is a merge;
+* the remembered hand size is the identity: a track acquired while a hand is remembered
+  teaches it only within ``teach_band`` of it, gives no direction outside ``size_floor``
+  to ``size_confirm`` times it, and once it has been ``alien_size`` times it for
+  ``alien_frames`` frames it is "not the hand" for good (a walker acquired after a loss).
 """
 
 from __future__ import annotations
@@ -52,6 +66,9 @@ class RobustConfig:
     learn_every: int = 3  # frames between colour-model updates from the tracked glove
     size_gate: float = 3.0  # acquire no blob > this x the last confirmed hand area (0: off)
     size_confirm: float = 2.0  # no direction from a track > this x the hand (0: off)
+    alien_size: float = 3.0  # track / remembered hand area that, held, makes it "not the hand"
+    alien_frames: int = 5  # frames in a row above alien_size that make a track "not the hand"
+    teach_band: tuple[float, float] = (0.4, 2.0)  # track / hand area that updates the hand
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
@@ -205,13 +222,14 @@ class RobustDetector:
     def _challenged(
         self, blobs: list[_Blob], t: Track, shape: tuple[int, int], motion: Image | None
     ) -> bool:
-        """True when a still track should give way to another, moving hand-sized blob.
+        """True when a still (or alien) track should give way to another, moving
+        hand-sized blob.
 
         A still blue book acquired while the hand rested would otherwise hold the track
         for ever; a hand that rests does not lose it, because the challenger must move
         for several frames in a row, be of a similar size and lie outside the track.
         """
-        if not t.is_still() or motion is None:
+        if not (t.is_still() or t.alien) or motion is None:
             t.challenger = 0
             return False
         best = 0.0
@@ -326,7 +344,15 @@ class RobustDetector:
         settled = t is not None and not ambiguous and t.age >= self.cfg.track.warmup
         # the size is learned only from blobs cut out of a known background
         settled = settled and (not self.cfg.background or self.frames >= self.cfg.bg_static)
-        if t is not None and settled and not t.missed and self._hand_sized(t):
+        lo, hi = self.cfg.teach_band
+        # A track acquired with no hand in memory defines the hand; one acquired while a
+        # hand was remembered must match it (a walker after a loss does not redefine it).
+        consistent = t is not None and (
+            t.ref is None
+            or self.hand_area is None
+            or (not t.alien and lo * self.hand_area <= t.area <= hi * self.hand_area)
+        )
+        if t is not None and settled and not t.missed and consistent:
             a = t.area
             self.hand_area = a if self.hand_area is None else 0.9 * self.hand_area + 0.1 * a
             self.untracked = 0
@@ -487,6 +513,7 @@ class RobustDetector:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
+        self.track.ref = self.hand_area
         self.track.ids = {best.label}
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
@@ -531,11 +558,17 @@ class RobustDetector:
         moved = motion is not None and bool(
             np.count_nonzero(motion[roi]) >= self.cfg.onset_motion * t.area
         )
+        k = self.cfg.size_confirm
+        if k > 0 and t.ref is not None and not ambiguous and not t.merged:
+            # once larger than the hand remembered at its acquisition, on its own, a track
+            # is not the hand for good (a person or car followed after a loss, however it
+            # shrinks later)
+            t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
+            t.alien = t.alien or t.oversize >= self.cfg.alien_frames
         raw = "none" if ambiguous else t.classify(allow_onset=moved)
-        if raw != "none" and self._hand_sized(t):
-            t.proven = True
-        if not self._hand_sized(t):
+        if t.alien or not self._hand_sized(t):
             raw = "none"  # a person or car followed after a loss: no command from it
+        t.proven = t.proven or raw != "none"
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
                 np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])

@@ -49,6 +49,9 @@ class Track:
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
         self.challenger = 0  # frames another blob has looked more like the hand
         self.held = 0  # consecutive frames without a trustworthy (unambiguous) measurement
+        self.ref: float | None = None  # remembered hand area (px^2) when it was acquired
+        self.oversize = 0  # consecutive frames bigger than the remembered hand allows
+        self.alien = False  # once bigger than the remembered hand on its own: not the hand
         self.proven = False  # it has made a stroke (a hand, not a still object)
         self.merged = False  # its blob has absorbed another blob (not merely grown)
         self.ids: set[int] = set()  # component labels (previous frame) of its blob
