@@ -243,7 +243,7 @@ def run(args: argparse.Namespace) -> int:
             s = server.stats
             status.info(
                 "stopped%s: received %d, sent %d, malformed %d, clients %d, lost %d, "
-                "outage-dropped %d",
+                "outage-dropped %d, paused %.2f s",
                 f" {label}" if len(servers) > 1 else "",
                 s.received,
                 s.sent,
@@ -251,6 +251,7 @@ def run(args: argparse.Namespace) -> int:
                 s.clients,
                 server.link.counters.lost,
                 server.link.counters.outage_dropped,
+                server.paused_s,
             )
     return 0
 

@@ -31,6 +31,7 @@ logger = logging.getLogger(__name__)
 
 Address = tuple[str, int]
 IDLE_WAKE_S = 0.05  # keep the physics close to the clock even with no client
+MAX_LAG_S = 0.25  # physics owed to the clock beyond this is dropped (see _bound_lag)
 STREAMING = {
     (Port.COMMANDER, 0),
     (Port.COMMANDER_GENERIC, 0),
@@ -89,6 +90,7 @@ class SimServer:
         self._downlink: list[_Queued] = []
         self._seq = 0
         self._start = clock()
+        self.paused_s = 0.0  # simulated time dropped because the host starved the model
 
     @property
     def uri(self) -> str:
@@ -249,9 +251,25 @@ def serve_swarm(
         while not stop.is_set():
             wake = min(server.next_wake() for server in servers)
             readable, _, _ = select.select(list(by_fd), [], [], max(0.0, wake - clock()))
+            start = _bound_lag(servers, start, clock())
             ready = set(readable)
             for fd, server in by_fd.items():
                 server.process(fd in ready)
     finally:
         for server in servers:
             server.close()
+
+
+def _bound_lag(servers: list[SimServer], start: float, now: float) -> float:
+    """The shared start time, moved on if the models fell more than ``MAX_LAG_S`` behind the
+    clock (a starved host): they pause for the excess instead of owing it, so one wake-up
+    never has to simulate seconds of every vehicle's physics while no packet is answered
+    (a debt that grows faster than a loaded core pays it). Simulated time stays continuous."""
+    behind = now - start - min(server.vehicle.time_s for server in servers)
+    if behind <= MAX_LAG_S:
+        return start
+    start += behind - MAX_LAG_S
+    for server in servers:
+        server._start = start
+        server.paused_s += behind - MAX_LAG_S
+    return start

@@ -88,3 +88,22 @@ def test_log_blocks_fall_due_together_and_catch_up_when_late() -> None:
     assert len(blocks.due(0.02)) == 2 and len(blocks.due(0.03)) == 2
     # 30 ms late: the missed slots are still due one by one (the server samples each).
     assert [len(blocks.due(t)) for t in (0.06, 0.06, 0.06, 0.06)] == [2, 2, 2, 0]
+
+
+def test_a_starved_swarm_pauses_instead_of_owing_seconds_of_physics() -> None:
+    from fogpilot.sim.server import MAX_LAG_S, SimServer, _bound_lag
+    from fogpilot.sim.vehicle import VirtualCrazyflie
+
+    servers = [SimServer(VirtualCrazyflie(), ("127.0.0.1", 0)) for _ in range(2)]
+    try:
+        for server in servers:
+            server._start = 100.0
+            server.vehicle.advance(0.5)
+        assert _bound_lag(servers, 100.0, 100.6) == 100.0  # 0.1 s behind: catch up
+        start = _bound_lag(servers, 100.0, 102.0)  # 1.5 s behind: owes only MAX_LAG_S
+        assert start == pytest.approx(100.0 + 1.5 - MAX_LAG_S)
+        assert all(s._start == start and s.paused_s == pytest.approx(1.25) for s in servers)
+        assert 102.0 - start - servers[0].vehicle.time_s == pytest.approx(MAX_LAG_S)
+    finally:
+        for server in servers:
+            server.close()
