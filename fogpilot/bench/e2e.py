@@ -174,11 +174,18 @@ def _control(bus: Bus, uavs: list[str], *actions: Action) -> None:
 
 
 def _keep_flying(bus: Bus, links: _Links, uavs: list[str], stop: threading.Event) -> None:
-    while not stop.wait(1.0):
-        grounded = [u for u in uavs if links.flight.get(u, "").startswith(("armed", "idle"))]
-        if grounded:
-            links.relaunched += len(grounded)
-            _control(bus, grounded, "arm", "takeoff")
+    """Take a drone that has sat on the ground for 5 s off again (not at once: a take-off
+    spools up on the floor for a while, and the 1x1 run needs strokes, not take-offs)."""
+    grounded_since: dict[str, float] = {}
+    while not stop.wait(0.5):
+        now = time.monotonic()
+        for uav in uavs:
+            if not links.flight.get(uav, "").startswith(("armed", "idle")):
+                grounded_since.pop(uav, None)
+            elif now - grounded_since.setdefault(uav, now) >= 5.0:
+                grounded_since.pop(uav)
+                links.relaunched += 1
+                _control(bus, [uav], "arm", "takeoff")
 
 
 def _thirds(values: list[float]) -> dict[str, float | None]:
