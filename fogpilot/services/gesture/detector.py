@@ -35,6 +35,12 @@ Background and identity (the glove among other blue things):
   teaches it only within ``teach_band`` of it, gives no direction outside ``size_floor``
   to ``size_confirm`` times it, and once it has been ``alien_size`` times it for
   ``alien_frames`` frames it is "not the hand" for good (a walker acquired after a loss).
+
+Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
+the start, before it ever moved) becomes background where it rested; moving off only
+partly, its overlap with that spot stays invisible, the track measures a fragment and
+the remembered hand size can lock onto it for ``forget_size`` frames (no direction from
+the whole hand meanwhile).
 """
 
 from __future__ import annotations

@@ -1,0 +1,76 @@
+"""The robust detector's background model and track identity on hand-made scenes."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import cv2
+import numpy as np
+import pytest
+
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.types import FrameResult
+
+GLOVE = (170, 60, 20)  # BGR, a saturated blue
+BOOK = (160, 70, 30)  # nearly the same blue
+
+
+def _frame(x: float, y: float = 240.0, book: bool = True) -> np.ndarray:
+    """Grey textured wall, a still blue book and a blue disc (the glove) at (x, y)."""
+    rng = np.random.default_rng(0)  # the same texture every frame: only the glove moves
+    img = np.clip(rng.normal(120, 6, (480, 640, 3)), 0, 255).astype(np.uint8)
+    if book:
+        cv2.rectangle(img, (340, 150), (520, 330), BOOK, -1)
+    cv2.circle(img, (int(x), int(y)), 30, GLOVE, -1)
+    return img
+
+
+def _run(det: RobustDetector, xs: list[float], book: bool = True) -> list[FrameResult]:
+    return [det.process(_frame(x, book=book)) for x in xs]
+
+
+def _sweep(n: int) -> list[float]:
+    """The glove sliding along the book's left edge and back (it touches the book)."""
+    return [300.0 + 25.0 * np.sin(i / 6.0) for i in range(n)]
+
+
+def test_a_still_book_touching_the_glove_becomes_background() -> None:
+    """Once the book is known background, the glove's blob is the glove alone: its area is
+    the disc's (~2800 px^2), not the disc plus the book (~32000 px^2)."""
+    results = _run(RobustDetector(), _sweep(90))
+    late = [r for r in results[-30:] if r.found]
+    assert len(late) >= 25
+    disc = np.pi * 30**2
+    assert all(0.4 * disc < r.area < 2.0 * disc for r in late)
+    assert not any(r.ambiguous for r in late)
+
+
+@pytest.mark.xfail(strict=True, reason="known limitation, see the detector's docstring")
+def test_a_glove_resting_before_it_was_ever_tracked_is_whole_once_it_moves() -> None:
+    """A glove that rests (untracked) for the 20 frames that make pixels background is
+    part of the background where it rested; moving off only partly, its overlap with that
+    spot stays invisible and the blob is a fragment (seen on a synth 'fast' clip of seed
+    2000 whose hand rested at the start). Not solved yet."""
+    results = _run(RobustDetector(), [300.0] * 30 + _sweep(60))
+    late = [r for r in results[-30:] if r.found]
+    disc = np.pi * 30**2
+    assert len(late) >= 25 and all(0.4 * disc < r.area < 2.0 * disc for r in late)
+
+
+def test_without_the_background_model_the_book_merges_with_the_glove() -> None:
+    """The same scene with the model off: the mask joins glove and book (the reason for
+    the model), so the detector cannot measure the glove on its own."""
+    cfg = dataclasses.replace(RobustConfig(), background=False)
+    results = _run(RobustDetector(cfg=cfg), _sweep(90))
+    late = [r for r in results[-30:] if r.found]
+    disc = np.pi * 30**2
+    assert not late or any(r.ambiguous or r.area > 2.0 * disc for r in late)
+
+
+def test_a_resting_tracked_glove_does_not_fade_into_the_background() -> None:
+    """The background is not learned under a confirmed track: a glove that moved, then
+    rests for 4 s (longer than the 20 frames that make a pixel background), stays found."""
+    xs = [150.0 + 4.0 * i for i in range(20)] + [226.0] * 120
+    results = _run(RobustDetector(), xs, book=False)
+    assert all(r.found for r in results[-100:])
+    assert all(abs(r.x - 226.0) < 6 for r in results[-100:])
