@@ -85,6 +85,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "one of each per drone (per-drone, the old layout)",
     )
     parser.add_argument(
+        "--drones-per-sim",
+        type=int,
+        default=4,
+        metavar="K",
+        help="shared layout: virtual Crazyflies per sim process (default 4)",
+    )
+    parser.add_argument(
         "--telemetry",
         choices=("dense", "float"),
         default="dense",
@@ -416,6 +423,7 @@ def _report(
         "drones": fleet.drones,
         "layout": fleet.layout,
         "telemetry_layout": fleet.telemetry,
+        "drones_per_sim": fleet.drones_per_sim if fleet.layout == "shared" else 1,
         "processes_per_role": fleet.processes_per_role(),
         "window_s": round(elapsed, 2),
         "overhead": {
@@ -453,7 +461,7 @@ def run(args: argparse.Namespace) -> int:
         for cams, drones in scales:
             log_dir = (args.log_dir or workdir) / f"{cams}x{drones}"
             radio_args = ("--telemetry", args.telemetry)
-            fleet = Fleet(cams, drones, clip, log_dir, args.layout, radio_args)
+            fleet = Fleet(cams, drones, clip, log_dir, args.layout, args.drones_per_sim, radio_args)
             sys.stderr.write(
                 f"bench e2e: {cams} camera(s), {drones} drone(s), {args.layout} layout, "
                 f"{args.telemetry} telemetry, {args.seconds:.0f} s ...\n"

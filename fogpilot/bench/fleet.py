@@ -3,9 +3,11 @@
 Camera ``cam<i>`` pairs with drone ``cf<i>``; drones beyond the number of cameras hover
 with no gesture input. Every camera has its own camera and gesture process. The drones:
 
-  shared     (default) one ``fogpilot sim --drones N`` (N virtual Crazyflies, one UDP port
-             each), one ``fogpilot radio`` serving all N links, one ``fogpilot stabilizer``
-             hosting all N drones: named ``sim-cf0-cf7`` etc. (``sim-cf0`` for one drone)
+  shared     (default) ``fogpilot sim --drones K`` processes of at most K (4) virtual
+             Crazyflies each (one UDP port per drone; a sim is the drones' firmware, one
+             thread: two of them let both cores run it), one ``fogpilot radio`` serving all
+             N links, one ``fogpilot stabilizer`` hosting all N drones: ``sim-cf0-cf3``,
+             ``sim-cf4-cf7``, ``radio-cf0-cf7``... (``sim-cf0`` etc. for one drone)
   per-drone  a virtual Crazyflie, radio and stabilizer process per drone (``sim-cf3``...)
 """
 
@@ -32,6 +34,7 @@ class Fleet:
     clip: Path
     log_dir: Path
     layout: str = "shared"  # shared | per-drone
+    drones_per_sim: int = 4  # shared layout: virtual Crazyflies per sim process
     radio_args: tuple[str, ...] = ()  # extra flags for every radio (e.g. --telemetry float)
 
     @property
@@ -88,12 +91,24 @@ class Fleet:
             )
 
     def _shared_drones(self, ready_timeout_s: float) -> None:
-        if self.uavs:
-            self._drone_processes(self.uavs, ready_timeout_s)
+        if not self.uavs:
+            return
+        uris: list[str] = []
+        for first in range(0, len(self.uavs), self.drones_per_sim):
+            uris += self._sim(self.uavs[first : first + self.drones_per_sim], ready_timeout_s)
+        self._radio_and_stabilizer(self.uavs, uris)
 
     def _drone_processes(self, uavs: list[str], ready_timeout_s: float) -> None:
         """One sim, one radio and one stabilizer process for the drones ``uavs``."""
-        suffix = uavs[0] if len(uavs) == 1 else f"{uavs[0]}-{uavs[-1]}"
+        self._radio_and_stabilizer(uavs, self._sim(uavs, ready_timeout_s))
+
+    @staticmethod
+    def _suffix(uavs: list[str]) -> str:
+        return uavs[0] if len(uavs) == 1 else f"{uavs[0]}-{uavs[-1]}"
+
+    def _sim(self, uavs: list[str], ready_timeout_s: float) -> list[str]:
+        """A ``fogpilot sim`` for the drones ``uavs``; their URIs in order."""
+        suffix = self._suffix(uavs)
         if len(uavs) == 1:
             listen = f"udp://127.0.0.1:{free_port(socket.SOCK_DGRAM)}"
         else:
@@ -118,6 +133,10 @@ class Fleet:
         uris = found.group(1).split() if found else []
         if len(uris) != len(uavs):
             raise RuntimeError(f"sim for {suffix}: expected {len(uavs)} URIs:\n{sim.log_text()}")
+        return uris
+
+    def _radio_and_stabilizer(self, uavs: list[str], uris: list[str]) -> None:
+        suffix = self._suffix(uavs)
         drones = (
             ["--uri", uris[0], "--uav", uavs[0]]
             if len(uavs) == 1
