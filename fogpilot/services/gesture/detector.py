@@ -125,6 +125,12 @@ def _window(mask: Image, cx: float, cy: float, half: float) -> _Window:
     )
 
 
+def median_u8(img: Image) -> float:
+    """Median of a uint8 image from its histogram (the lower middle value)."""
+    cdf = np.cumsum(cv2.calcHist([np.ascontiguousarray(img)], [0], None, [256], [0, 256]).ravel())
+    return float(np.searchsorted(cdf, 0.5 * cdf[-1]))
+
+
 def mean_shift(mask: Image, cx: float, cy: float, half: float, iters: int = 4) -> _Window:
     """Centre of the mask mass a ``2 * half`` px square window settles on from (cx, cy)."""
     win = _window(mask, cx, cy, half)
@@ -178,6 +184,7 @@ class RobustDetector:
         self.frames = 0
         self.hand_area: float | None = None  # px^2 (analysis) of the last confirmed hand
         self.bg: Image | None = None  # float32 BGR background of the corrected image
+        self.bg8: Image | None = None  # the same, uint8 (what is compared)
         self.stable: Image | None = None  # uint8 frames each pixel has matched the background
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
@@ -279,34 +286,36 @@ class RobustDetector:
         resting hand does not fade away), and the comparison is made after a
         per-channel gain (flicker and auto exposure change the whole frame).
         """
-        f = bgr.astype(np.float32)
         if (
             self.bg is None
-            or self.bg.shape != f.shape
+            or self.bg8 is None
+            or self.bg.shape != bgr.shape
             or self.stable is None
             or self.known is None
             or self.changed is None
         ):
-            self.bg = f
-            self.stable = np.zeros(f.shape[:2], np.uint8)
-            self.known = np.zeros(f.shape[:2], np.uint8)
-            self.changed = np.zeros(f.shape[:2], np.uint8)
+            self.bg = bgr.astype(np.float32)
+            self.bg8 = bgr.copy()
+            self.stable = np.zeros(bgr.shape[:2], np.uint8)
+            self.known = np.zeros(bgr.shape[:2], np.uint8)
+            self.changed = np.zeros(bgr.shape[:2], np.uint8)
             return None
-        mf, mb = cv2.mean(f), cv2.mean(self.bg)
+        # compared in uint8 (a float comparison costs ~0.5 ms more at 320x240)
+        mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
         gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
-        ref = cv2.multiply(self.bg, (gain[0], gain[1], gain[2], 1.0))
-        d = cv2.absdiff(f, ref)
-        d1 = cv2.max(cv2.max(d[:, :, 0], d[:, :, 1]), d[:, :, 2])
-        noise = float(np.median(d1[::4, ::4]))
+        ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
+        db, dg, dr = cv2.split(cv2.absdiff(bgr, ref))
+        d1 = cv2.max(cv2.max(db, dg), dr)
+        noise = median_u8(d1[::4, ::4])
         thr = max(self.cfg.bg_thr, self.cfg.bg_noise * noise)
-        fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1].astype(np.uint8)
+        fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1]
         match = cv2.bitwise_not(fg)
         if self.freeze is not None:
             x0, y0, x1, y1 = self.freeze
-            free = np.full(f.shape[:2], 255, np.uint8)
+            free = np.full(bgr.shape[:2], 255, np.uint8)
             free[y0:y1, x0:x1] = 0
         else:
-            free = np.full(f.shape[:2], 255, np.uint8)
+            free = np.full(bgr.shape[:2], 255, np.uint8)
         self.stable = cv2.bitwise_and(
             cv2.add(self.stable, 1, mask=free, dst=self.stable.copy()), match
         )
@@ -317,10 +326,11 @@ class RobustDetector:
         self.known = cv2.bitwise_or(self.known, newly)
         lasting = cv2.threshold(self.changed, self.cfg.bg_replace - 1, 255, cv2.THRESH_BINARY)[1]
         if cv2.countNonZero(lasting):
-            np.copyto(self.bg, f, where=lasting[:, :, None] > 0)
+            np.copyto(self.bg, bgr.astype(np.float32), where=lasting[:, :, None] > 0)
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
-        cv2.accumulateWeighted(f, self.bg, self.cfg.bg_rate, cv2.bitwise_and(match, free))
+        cv2.accumulateWeighted(bgr, self.bg, self.cfg.bg_rate, cv2.bitwise_and(match, free))
+        self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
         return out
