@@ -364,6 +364,7 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
         after = {name: sample(pid) for name, pid in pids.items()}
         stats_after = probe.snapshot_stats()
         load_after = os.getloadavg()
+        flight_at_end = links.flights()  # before the bench's own land command below
         landed.set()
         keeper.join()
         time.sleep(1.2)  # one more ServiceStats period so the counters cover the window
@@ -373,7 +374,7 @@ def _measure(fleet: Fleet, seconds: float, warmup: float) -> dict[str, Any]:
         result["flight"] = {
             "all_flying_at_start": all_flying,
             "at_start": flight_at_start,
-            "at_end": links.flights(),
+            "at_end": flight_at_end,
             "take_offs_again": links.relaunched,
         }
         result["machine_load"] = {

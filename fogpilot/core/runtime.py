@@ -9,6 +9,7 @@ exits 0.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import signal
@@ -73,6 +74,11 @@ class Service:
     def ready(self) -> None:
         """Declare the liveliness token: everything the service offers is in place."""
         if self._token is None:
+            # Everything set up so far (modules, models, buffers) lives for the whole run:
+            # moved out of the collector's reach, a full collection in the hot path scans
+            # only what the loop allocates (it scanned every import: ms-long pauses).
+            gc.collect()
+            gc.freeze()
             key = self.keys.alive(self.name, self.instance)
             self._token = self.bus.session.liveliness().declare_token(key)
             self.log.info("ready as %s", key)

@@ -83,6 +83,11 @@ def test_origin_stamp_rides_on_the_first_packet_that_carries_it() -> None:
     sender.offer(sp(seq=2), 0.0015)  # a newer setpoint before the tick: still the first
     assert sender.tick(0.002).origin_ns == 123
     assert sender.tick(0.013).origin_ns == 0  # the resend carries nothing new
+    # The stabilizer's next scheduled setpoint repeats the origin: not a first packet.
+    sender.offer(sp(seq=3, origin_stamp_ns=123), 0.020)
+    assert sender.tick(0.020).origin_ns == 0
+    sender.offer(sp(seq=4, origin_stamp_ns=456), 0.030)  # the next stroke
+    assert sender.tick(0.030).origin_ns == 456
 
 
 def test_stop_control_is_urgent_and_latched_and_arm_reunlocks() -> None:

@@ -56,6 +56,7 @@ class SetpointSender:
         self._urgent = False  # send at the next tick, not at the next period
         self._receipt: float | None = None
         self._origin_ns = 0  # of an offered setpoint not sent yet
+        self._seen_origin_ns = 0  # newest origin offered: later copies are not "first"
         self._last_sent = float("-inf")
 
     @property
@@ -81,8 +82,10 @@ class SetpointSender:
         if was_latched:
             self._need_unlock = True
         self._urgent, self._receipt = True, now
-        if setpoint.origin_stamp_ns:
-            self._origin_ns = setpoint.origin_stamp_ns
+        # The stabilizer repeats a stroke's origin on its next scheduled setpoint (in case
+        # the extra one is dropped); only the first packet carrying it measures the stroke.
+        if setpoint.origin_stamp_ns and setpoint.origin_stamp_ns != self._seen_origin_ns:
+            self._origin_ns = self._seen_origin_ns = setpoint.origin_stamp_ns
         return Offer(True, clamped)
 
     def control(self, action: str, now: float) -> None:
