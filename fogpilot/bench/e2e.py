@@ -97,6 +97,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="dense",
         help="the radios' log block layout (default dense; float: the old 4 packets/10 ms)",
     )
+    parser.add_argument(
+        "--gesture-nice",
+        type=int,
+        default=5,
+        metavar="N",
+        help="niceness of the gesture processes (default 5: when the cores are full they shed "
+        "frames newest-wins, and the cameras and the control path keep their rates; 0: equal)",
+    )
 
 
 def _clip(workdir: Path) -> Path:
@@ -195,6 +203,9 @@ def _keep_flying(bus: Bus, links: _Links, uavs: list[str], stop: threading.Event
                 _control(bus, [uav], "arm", "takeoff")
 
 
+LAG_BIN_S = 10.0
+
+
 def _thirds(values: list[float]) -> dict[str, float | None]:
     third = max(1, len(values) // 3)
     first, last = values[:third], values[-third:]
@@ -204,9 +215,22 @@ def _thirds(values: list[float]) -> dict[str, float | None]:
     }
 
 
+def _binned_medians(samples: list[tuple[float, float]], bin_s: float) -> list[float]:
+    """Median of the values in consecutive ``bin_s`` bins of their arrival times: a
+    backlog that grows shows as a rising series, noise as one that wanders."""
+    if not samples:
+        return []
+    start = samples[0][0]
+    bins: dict[int, list[float]] = {}
+    for t, value in samples:
+        bins.setdefault(int((t - start) // bin_s), []).append(value)
+    return [round(statistics.median(bins[k]), 2) for k in sorted(bins)]
+
+
 def _backlog(probe: HopProbe) -> dict[str, Any]:
     trend = [lag for _t, lag in probe.lag_trend]
     lag = _thirds(trend)
+    per_bin = _binned_medians(probe.lag_trend, LAG_BIN_S)
     shed = sum(
         s.dropped.get("frame", 0) for k, s in probe.stats.items() if k.startswith("gesture/")
     )
@@ -221,6 +245,7 @@ def _backlog(probe: HopProbe) -> dict[str, Any]:
     return {
         "lag_first_third_median_ms": lag["first_third_median_ms"],
         "lag_last_third_median_ms": lag["last_third_median_ms"],
+        f"lag_median_ms_per_{LAG_BIN_S:.0f}s": per_bin,
         "telemetry_age_at_bench": _thirds(probe.age_trend["telemetry"]),
         "setpoint_age_at_bench": _thirds(probe.age_trend["setpoint"]),
         "frames_shed_by_gesture_services": shed,
@@ -425,6 +450,7 @@ def _report(
         "layout": fleet.layout,
         "telemetry_layout": fleet.telemetry,
         "drones_per_sim": fleet.drones_per_sim if fleet.layout == "shared" else 1,
+        "gesture_nice": fleet.gesture_nice,
         "processes_per_role": fleet.processes_per_role(),
         "window_s": round(elapsed, 2),
         "overhead": {
@@ -462,7 +488,16 @@ def run(args: argparse.Namespace) -> int:
         for cams, drones in scales:
             log_dir = (args.log_dir or workdir) / f"{cams}x{drones}"
             radio_args = ("--telemetry", args.telemetry)
-            fleet = Fleet(cams, drones, clip, log_dir, args.layout, args.drones_per_sim, radio_args)
+            fleet = Fleet(
+                cams,
+                drones,
+                clip,
+                log_dir,
+                args.layout,
+                args.drones_per_sim,
+                radio_args,
+                gesture_nice=args.gesture_nice,
+            )
             sys.stderr.write(
                 f"bench e2e: {cams} camera(s), {drones} drone(s), {args.layout} layout, "
                 f"{args.telemetry} telemetry, {args.seconds:.0f} s ...\n"

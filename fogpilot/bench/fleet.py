@@ -36,6 +36,10 @@ class Fleet:
     layout: str = "shared"  # shared | per-drone
     drones_per_sim: int = 4  # shared layout: virtual Crazyflies per sim process
     radio_args: tuple[str, ...] = ()  # extra flags for every radio (e.g. --telemetry float)
+    # Niceness of the gesture processes: they shed frames newest-wins when the cores are
+    # full; the cameras (the 30 fps source) and the control path must not be the ones
+    # that wait.
+    gesture_nice: int = 0
 
     @property
     def telemetry(self) -> str:
@@ -57,8 +61,9 @@ class Fleet:
     def cams(self) -> list[str]:
         return [f"cam{i}" for i in range(self.cameras)]
 
-    def _service(self, name: str, service: str, *args: str) -> None:
-        self.group.start(name, [service, *args, "--connect", self.endpoint, "--instance", name])
+    def _service(self, name: str, service: str, *args: str, nice: int = 0) -> None:
+        argv = [service, *args, "--connect", self.endpoint, "--instance", name]
+        self.group.start(name, argv, nice=nice)
         self.alive_keys.append(Keys().alive(service, name))
 
     def start_router(self) -> ManagedProcess:
@@ -76,7 +81,15 @@ class Fleet:
             raise ValueError(f"unknown layout {self.layout!r}")
         for cam, uav in zip(self.cams, self.uavs, strict=False):
             self._service(
-                f"gesture-{cam}", "gesture", "--cam", cam, "--uav", uav, "--log-level", "WARNING"
+                f"gesture-{cam}",
+                "gesture",
+                "--cam",
+                cam,
+                "--uav",
+                uav,
+                "--log-level",
+                "WARNING",
+                nice=self.gesture_nice,
             )
             self._service(
                 f"camera-{cam}",

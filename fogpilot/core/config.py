@@ -142,6 +142,9 @@ def read_auth_file(path: Path) -> tuple[str, str]:
     raise ValueError(f"{path}: no USER:PASSWORD line")
 
 
+REALTIME_QUEUE_BATCHES = 16  # zenoh's maximum
+
+
 def zenoh_config(opts: BusOptions) -> zenoh.Config:
     """Build the session configuration: file first, then the flags on top."""
     if opts.config_file is not None:
@@ -158,6 +161,12 @@ def zenoh_config(opts: BusOptions) -> zenoh.Config:
         config.insert_json5("listen/endpoints", json.dumps(list(opts.listen)))
     if opts.config_file is None or opts.multicast_scouting:
         config.insert_json5("scouting/multicast/enabled", json.dumps(opts.multicast_scouting))
+    if opts.config_file is None:
+        # One process may put a real-time message per drone in the same instant (a fleet
+        # stabilizer's 50 Hz tick; a router forwarding them): with zenoh's default of 2
+        # express batches per priority, a burst waiting > 1 ms on a busy core is dropped.
+        config.insert_json5("transport/link/tx/queue/size/real_time", str(REALTIME_QUEUE_BATCHES))
+        config.insert_json5("transport/link/tx/queue/size/interactive_high", "8")
     if opts.mode == "router" and opts.config_file is None:
         # Routers here connect explicitly; gossip would announce loopback peers to others.
         config.insert_json5("scouting/gossip/enabled", "false")

@@ -12,7 +12,7 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
@@ -31,6 +31,17 @@ def fogpilot_argv(*args: str) -> list[str]:
     return [sys.executable, "-m", "fogpilot", *args]
 
 
+def _niceness(increment: int) -> Callable[[], None] | None:
+    """Runs in the child before exec: lowers its priority by ``increment``."""
+    if not increment:
+        return None
+
+    def apply() -> None:
+        os.nice(increment)
+
+    return apply
+
+
 @dataclass
 class ManagedProcess:
     """One child process with its log file."""
@@ -39,6 +50,7 @@ class ManagedProcess:
     argv: list[str]
     log_path: Path
     popen: subprocess.Popen[bytes] | None = None
+    nice: int = 0  # added to the child's niceness (> 0: yields the CPU to the others)
     _log: IO[bytes] | None = field(default=None, repr=False)
 
     def start(self, env: dict[str, str] | None = None) -> ManagedProcess:
@@ -50,6 +62,7 @@ class ManagedProcess:
             stderr=subprocess.STDOUT,
             stdin=subprocess.DEVNULL,
             env={**os.environ, **(env or {})},
+            preexec_fn=_niceness(self.nice),
         )
         return self
 
@@ -126,11 +139,12 @@ class ProcessGroup:
         *,
         env: dict[str, str] | None = None,
         argv: Sequence[str] | None = None,
+        nice: int = 0,
     ) -> ManagedProcess:
         if name in self.processes and self.processes[name].alive():
             raise ValueError(f"{name} is already running")
         command = list(argv) if argv is not None else fogpilot_argv(*args)
-        process = ManagedProcess(name, command, self.log_dir / f"{name}.log")
+        process = ManagedProcess(name, command, self.log_dir / f"{name}.log", nice=nice)
         self.processes[name] = process.start(env)
         return process
 
