@@ -262,11 +262,12 @@ def _backlog(probe: HopProbe) -> dict[str, Any]:
     }
 
 
-def _crtp_hop(probe: HopProbe) -> dict[str, Any]:
+def _worst_radio(probe: HopProbe, series: str) -> dict[str, Any]:
+    """The worst radio's recent-window summary of latency ``series`` (its ServiceStats)."""
     radios = [
-        s.latency_ms["setpoint_to_crtp"]
+        s.latency_ms[series]
         for k, s in probe.stats.items()
-        if k.startswith("radio/") and "setpoint_to_crtp" in s.latency_ms
+        if k.startswith("radio/") and series in s.latency_ms
     ]
     if not radios:
         return {"count": 0}
@@ -274,24 +275,19 @@ def _crtp_hop(probe: HopProbe) -> dict[str, Any]:
         "count": sum(r.count for r in radios),
         "p50_ms": round(max(r.p50 for r in radios), 4),
         "p99_ms": round(max(r.p99 for r in radios), 4),
-        "note": "worst radio's recent-window summary from its ServiceStats",
+        "max_ms": round(max(r.max for r in radios), 4),
     }
+
+
+def _crtp_hop(probe: HopProbe) -> dict[str, Any]:
+    hop = _worst_radio(probe, "setpoint_to_crtp")
+    if hop["count"]:
+        hop["note"] = "worst radio's recent-window summary from its ServiceStats"
+    return hop
 
 
 def _capture_to_crtp(probe: HopProbe) -> dict[str, Any]:
-    series = [
-        s.latency_ms["capture_to_crtp"]
-        for k, s in probe.stats.items()
-        if k.startswith("radio/") and "capture_to_crtp" in s.latency_ms
-    ]
-    if not series:
-        return {"count": 0}
-    return {
-        "count": sum(r.count for r in series),
-        "p50_ms": round(max(r.p50 for r in series), 4),
-        "p99_ms": round(max(r.p99 for r in series), 4),
-        "max_ms": round(max(r.max for r in series), 4),
-    }
+    return _worst_radio(probe, "capture_to_crtp")
 
 
 def _rate(
