@@ -14,24 +14,11 @@ from typing import Any
 
 import pytest
 
+from fogtest.cflib_logs import Sample, stream
+
 pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("cflib_drivers")]
-Sample = tuple[int, dict[str, Any]]
 SimFactory = Callable[..., Any]  # conftest.SimProcess
 Connect = Callable[..., Any]  # conftest.connected
-
-
-def stream(cf: Any, names: tuple[str, ...], period_ms: int = 10) -> queue.Queue[Sample]:
-    """Start a log block; samples (firmware ms timestamp, values) arrive in the queue."""
-    from cflib.crazyflie.log import LogConfig
-
-    samples: queue.Queue[Sample] = queue.Queue()
-    config = LogConfig(name="test", period_in_ms=period_ms)
-    for name in names:
-        config.add_variable(name)
-    config.data_received_cb.add_callback(lambda ts, data, _cfg: samples.put((ts, data)))
-    cf.log.add_config(config)
-    config.start()
-    return samples
 
 
 def collect(

@@ -13,24 +13,11 @@ import pytest
 
 from fogpilot.sim.logblocks import LogBlocks
 from fogpilot.sim.toc import Toc
+from fogtest.cflib_logs import stream
 
 pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("cflib_drivers")]
 SimFactory = Callable[..., Any]  # conftest.SimProcess
 Connect = Callable[..., Any]  # conftest.connected
-
-
-def stream(cf: Any, names: tuple[str, ...]) -> queue.Queue[tuple[int, dict[str, Any]]]:
-    """A 10 ms log block of ``names``; (firmware ms, values) samples arrive in the queue."""
-    from cflib.crazyflie.log import LogConfig
-
-    samples: queue.Queue[tuple[int, dict[str, Any]]] = queue.Queue()
-    config = LogConfig(name="swarm", period_in_ms=10)
-    for name in names:
-        config.add_variable(name)
-    config.data_received_cb.add_callback(lambda ts, data, _cfg: samples.put((ts, data)))
-    cf.log.add_config(config)
-    config.start()
-    return samples
 
 
 def _drain(samples: queue.Queue[tuple[int, dict[str, Any]]]) -> list[tuple[int, dict[str, Any]]]:
