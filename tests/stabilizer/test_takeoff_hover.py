@@ -124,16 +124,29 @@ def test_profile_brakes_faster_than_it_speeds_up_and_still_stops_at_the_goal() -
     assert braking < 0.85 * symmetric and braking < 1.3
 
 
-def test_heading_goal_follows_the_drone_on_the_floor_during_take_off() -> None:
+def test_heading_target_tracks_a_frame_spinning_on_the_floor_during_take_off() -> None:
+    """A frame swung round its heavy foot at 60 deg/s: the yaw target (the firmware's yaw
+    setpoint follows its rate) keeps up with the measured heading instead of lagging it
+    through the acceleration-limited profile (8 deg behind, measured, which wound the
+    firmware's yaw integrators up)."""
     flight = FlightLogic(FlightConfig())
     flight.control("arm", est(0.0), None)
     flight.zero_thrust_sent = 1
     flight.control("takeoff", est(0.0), 0.5)
     assert flight.begin_takeoff_if_ready(est(0.0))
-    for k in range(1, 100):  # the frame slides round by 20 deg on its feet
-        flight.command(est(0.02 * k, yaw=0.2 * k), 0.02 * k)
-    assert flight.yaw_goal is not None and abs(flight.yaw_goal - 19.8) < 1e-9
-    assert flight.yaw_target is not None and abs(flight.yaw_target - 19.8) < 2.0
+    lead = FlightConfig().floor_yaw_lead_s
+    worst, cmd = 0.0, None
+    for k in range(1, 100):
+        spinning = dataclasses.replace(est(0.02 * k, yaw=-1.2 * k), yaw_rate=-60.0)
+        cmd = flight.command(spinning, 0.02 * k)
+        assert flight.yaw_target is not None
+        worst = max(worst, abs(flight.yaw_target - spinning.yaw))
+    assert cmd is not None and abs(cmd.yawrate - 60.0) < 1e-6  # cflib sign: clockwise
+    assert worst <= 60.0 * lead + 1e-6  # only the lead ahead of the frame
+    # Airborne again, the profile takes over from where the target is: no jump.
+    before = flight.yaw_target
+    flight.command(dataclasses.replace(est(2.0, z=0.2, yaw=-118.8), yaw_rate=0.0), 2.0)
+    assert abs(flight.yaw_target - before) < 60.0 * 0.02 + 1e-6
 
 
 def test_no_tilt_command_while_the_frame_sits_on_the_floor() -> None:

@@ -35,6 +35,10 @@ class FlightConfig:
     z_rate_ms: float = 0.5  # altitude target slew, m/s
     yaw_target_rate_dps: float = 90.0  # heading target slew, deg/s
     yaw_accel_dps2: float = 180.0  # heading target acceleration limit, deg/s^2
+    # On the floor during take-off the yaw target tracks the measured heading (see
+    # ``FlightLogic._follow_floor_heading``), led by this (link + tick delay) ...
+    floor_yaw_lead_s: float = 0.03
+    floor_yaw_rate_dps: float = 120.0  # ... at a yaw rate of at most this (the envelope's)
     z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
     z_accel_min_ms2: float = 0.1  # ... never below this, whatever the motor headroom
     z_headroom_use: float = 0.5  # fraction of the busiest motor's headroom a step may use
@@ -123,6 +127,10 @@ class TrimConfig:
     spool_abort_tilt_deg: float = 12.0  # lifted but tipping this far near the floor: abort
     spool_clear_m: float = 0.1  # ... until this high above the floor, m
     spool_clear_s: float = 2.0  # ... or this long after lift-off
+    # Thrust priority (see ``priority``): the commanded tilt (velocity damping) fades out
+    # as the busiest motor's margin before the mixer clips falls below this (0: off).
+    priority_full_margin: float = 6500.0  # units, ~10 % of a motor
+    priority_lpf_s: float = 0.3  # low-pass of that margin, s
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,7 @@ from fogpilot.services.stabilizer.config import (
 )
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
+from fogpilot.services.stabilizer.priority import ThrustPriority
 from fogpilot.services.stabilizer.takeoff import SpoolOutput, SpoolUp
 
 __all__ = ["Attitude", "Correction", "ParamRequest", "make_correction", "paper_delta"]
@@ -150,6 +151,7 @@ class TrimCorrection(Correction):
         self._lifting = False  # take-off commanded, not yet off the floor
         self.spool = SpoolUp(config.trim, float(config.envelope.max_thrust))
         self._spool_pending = False
+        self.priority = ThrustPriority(config.trim)
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -166,8 +168,12 @@ class TrimCorrection(Correction):
             self._step_axis(
                 pitch, command.pitch, est.pitch, est.rate_pitch_outi, est.att_pitch_outi, est, t, dt
             )
+        # Near full thrust the flight logic's tilt (station keeping) yields to the collective.
+        share = self.priority.factor(est, t) if airborne else 1.0
         return Attitude(
-            command.roll + roll.total_deg, command.pitch + pitch.total_deg, command.yaw_target
+            share * command.roll + roll.total_deg,
+            share * command.pitch + pitch.total_deg,
+            command.yaw_target,
         )
 
     def _step_axis(
@@ -254,6 +260,7 @@ class TrimCorrection(Correction):
 
     def on_ground(self, t: float) -> None:
         self.spool.state, self._spool_pending = "idle", False
+        self.priority.reset()
         for axis in self.axes.values():
             axis.integral_deg = axis.feedforward_deg = axis.pending_ff_deg = 0.0
         self.gains.restore(t)

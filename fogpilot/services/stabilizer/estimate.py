@@ -44,6 +44,8 @@ class Estimate:
     rate_pitch_outi: float | None = None
     att_roll_outi: float | None = None
     att_pitch_outi: float | None = None
+    # motor commands M1..M4 (units, 0..65535) as the mixer set them; None when not logged
+    motors: tuple[float, float, float, float] | None = None
 
 
 class Estimator:
@@ -90,8 +92,15 @@ class Estimator:
             rate_pitch_outi=_negate(tel.rate_pitch_outi),
             att_roll_outi=tel.att_roll_outi,
             att_pitch_outi=_negate(tel.att_pitch_outi),
+            motors=_motors(tel),
         )
         return self.estimate
+
+
+def _motors(tel: Telemetry) -> tuple[float, float, float, float] | None:
+    if tel.m1 is None or tel.m2 is None or tel.m3 is None or tel.m4 is None:
+        return None
+    return (tel.m1, tel.m2, tel.m3, tel.m4)
 
 
 def _negate(value: float | None) -> float | None:

@@ -225,13 +225,9 @@ class FlightLogic:
             self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
             self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0
         z = est.z if est.z is not None else self.z_target
-        if self._on_floor(est):
-            # On the floor the heading is the floor's (a light, spinning-up drone slides
-            # round on its feet): the goal follows it, so the firmware's yaw setpoint (fed
-            # by our rate) comes along instead of winding up a yaw error the pinned frame
-            # cannot follow -- its yaw torque ate the collective and the drone never lifted.
-            self.yaw_goal = est.yaw
-        if self.yaw_target is not None and self.yaw_goal is not None:
+        if self._on_floor(est) and self.yaw_target is not None:
+            self._follow_floor_heading(est, dt)
+        elif self.yaw_target is not None and self.yaw_goal is not None:
             self.yaw_target, self._target_yaw_rate = profile(
                 self.yaw_target,
                 self._target_yaw_rate,
@@ -244,6 +240,25 @@ class FlightLogic:
             self._go("flying", "hovering")
         elif self.state == "landing" and z < cfg.landed_height_m:
             self._go("armed", "landed")
+
+    def _follow_floor_heading(self, est: Estimate, dt: float) -> None:
+        """On the floor the heading is the floor's: a drone pivoting on its heavy foot is
+        swung round that foot by its own tilted thrust (measured: 55 deg in 1.5 s at 10 g),
+        and a light one slides round on its feet. The yaw target -- which the firmware's
+        yaw setpoint follows through our rate -- tracks the measured heading at once (led
+        by the link and tick delay), not through the acceleration-limited profile: a
+        profile lagging the spin by 8 deg made the firmware push ~13,000 units of yaw and
+        wound its yaw integrators up, and after lift-off their ~1,500 units of yaw kept
+        the busiest motor full and took ~6,000 units of collective for seconds (a heavy
+        drone then hung at 0.15 m)."""
+        assert self.yaw_target is not None
+        cfg = self.config
+        goal = est.yaw + est.yaw_rate * cfg.floor_yaw_lead_s
+        self.yaw_goal = goal
+        limit = cfg.floor_yaw_rate_dps
+        rate = max(-limit, min(limit, (goal - self.yaw_target) / dt)) if dt > 0.0 else 0.0
+        self.yaw_target += rate * dt
+        self._target_yaw_rate = rate
 
     @property
     def _profiled(self) -> bool:

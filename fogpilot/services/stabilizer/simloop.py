@@ -43,6 +43,10 @@ _LOGS = {
     "rate_pitch_outi": "pid_rate.pitch_outI",
     "att_roll_outi": "pid_attitude.roll_outI",
     "att_pitch_outi": "pid_attitude.pitch_outI",
+    "m1": "motor.m1",
+    "m2": "motor.m2",
+    "m3": "motor.m3",
+    "m4": "motor.m4",
 }
 
 
