@@ -11,8 +11,9 @@ import pytest
 from fogpilot.services.stabilizer.config import StabilizerConfig, TrimConfig
 from fogpilot.services.stabilizer.correction import Attitude, TrimCorrection
 from fogpilot.services.stabilizer.estimate import Estimate
-from fogpilot.services.stabilizer.evalsuite import draw, fly, metrics
+from fogpilot.services.stabilizer.evalsuite import draw, fly, metrics, scenario
 from fogpilot.services.stabilizer.priority import ThrustPriority, motor_margin
+from fogpilot.services.stabilizer.simloop import simulate
 
 
 def est(t: float, thrust: float, motors: tuple[float, float, float, float] | None) -> Estimate:
@@ -80,8 +81,5 @@ def test_heavy_drone_in_wind_flies_its_script_where_stock_does() -> None:
     config = dataclasses.replace(
         StabilizerConfig(), trim=dataclasses.replace(TrimConfig(), priority_full_margin=0.0)
     )
-    from fogpilot.services.stabilizer.evalsuite import scenario
-    from fogpilot.services.stabilizer.simloop import simulate
-
     stalled = simulate(dataclasses.replace(scenario(d, "trim"), config=config))
     assert max(s.z for s in stalled.samples) < 0.3

@@ -14,6 +14,7 @@ import math
 import random
 from dataclasses import dataclass
 
+import numpy as np
 from scipy.optimize import linprog
 
 from fogpilot.services.stabilizer.config import (
@@ -35,6 +36,8 @@ HEAVY_GRAMS = 8.0  # "the heavy end": onboard rate integral clamps (27 g drone)
 ATTACH_AT_S = 3.0  # mid-flight attachment, in hover before the altitude step
 CLIMB_DECEL_MS2 = GRAVITY_MS2  # best possible braking of a climb: motors off
 NO_CLIMB_S = 99.0  # step-time bound standing for "no thrust margin at all" (JSON has no inf)
+STEP_BUDGET_S = 2.0  # the issue's "steps reached within 10 % in under 2 s"
+RATE_OUTPUT_MAX = 32767.0  # the firmware's rate PID outputs saturate here (int16)
 
 
 @dataclass(frozen=True)
@@ -86,9 +89,19 @@ class Draw:
     climb_accel_ms2: float  # best vertical acceleration with zero torque (motor margin)
     alt_step_min_s: float  # bang-bang lower bound to climb 90 % of the step, s
     attach: bool = False
-    # the same bound using only half the climb margin (the rest kept for attitude control
-    # in turbulence): the altitude target is judged where this is <= 1 s (half of 2 s)
+    # the same bound using only half the climb margin (the previous session's rule,
+    # reported for comparison only)
     alt_step_reserve_s: float = 0.0
+    # bang-bang lower bound (s) of the heading step at hover: full yaw torque the motors
+    # can add with zero roll/pitch torque, counter-clockwise then clockwise to stop
+    yaw_step_min_s: float = 0.0
+    # roll/pitch rate-loop output a level hover needs / the firmware's int16 clamp: above
+    # 1 no setpoint the stock firmware accepts can hold the load level, whatever the fog
+    attitude_command_fraction: float = 0.0
+
+    @property
+    def firmware_holdable(self) -> bool:
+        return self.attitude_command_fraction <= 1.0
 
 
 def motor_fraction(payload: Payload, params: CrazyflieParams | None = None) -> float:
@@ -142,6 +155,58 @@ def climb_accel(payload: Payload | None, params: CrazyflieParams | None = None) 
     return float(-result.fun) / mp.mass_kg - GRAVITY_MS2 if result.success else -GRAVITY_MS2
 
 
+def hover_motors_n(payload: Payload | None, params: CrazyflieParams | None = None) -> np.ndarray:
+    """The four motor thrusts (N, M1..M4) of a torque-free hover: four equations (weight,
+    roll, pitch and yaw torque) in four unknowns, so the split is unique."""
+    p = params or CrazyflieParams()
+    mp = mass_properties(p, payload)
+    a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
+    system = np.array(
+        [
+            [1.0, 1.0, 1.0, 1.0],
+            [-a - cy, -a - cy, a - cy, a - cy],
+            [-a + cx, a + cx, a + cx, -a + cx],
+            [c, -c, c, -c],
+        ]
+    )
+    weight = mp.mass_kg * GRAVITY_MS2
+    return np.asarray(np.linalg.solve(system, [weight, 0.0, 0.0, 0.0]), dtype=float)
+
+
+def yaw_accels(
+    payload: Payload | None, params: CrazyflieParams | None = None
+) -> tuple[float, float]:
+    """Largest counter-clockwise and clockwise yaw accelerations (rad/s^2) at hover: with
+    weight, roll and pitch torque held, the only freedom left is (+1, -1, +1, -1) on
+    M1..M4 (the rotor drag torque), bounded by the busiest and the idlest motors."""
+    p = params or CrazyflieParams()
+    f = hover_motors_n(payload, p)
+    full = p.max_thrust_n
+    ccw = min(full - f[0], full - f[2], f[1], f[3])
+    cw = min(f[0], f[2], full - f[1], full - f[3])
+    per_n = 4.0 * p.torque_per_thrust_m * mass_properties(p, payload).inverse[8]
+    return max(0.0, ccw * per_n), max(0.0, cw * per_n)
+
+
+def yaw_step_min_s(payload: Payload | None, angle_deg: float = 0.9 * YAW_STEP_DEG) -> float:
+    """Rest-to-rest time (s) of the left (counter-clockwise) heading step to within 10 %:
+    no controller turns faster (``NO_CLIMB_S``: no yaw torque left one way)."""
+    speed_up, slow_down = yaw_accels(payload)
+    if speed_up <= 0.0 or slow_down <= 0.0:
+        return NO_CLIMB_S
+    angle = math.radians(angle_deg)
+    bound = math.sqrt(2.0 * angle * (speed_up + slow_down) / (speed_up * slow_down))
+    return min(NO_CLIMB_S, bound)
+
+
+def attitude_command_fraction(payload: Payload | None) -> float:
+    """Largest rate-loop output (roll or pitch, command units) a level hover with
+    ``payload`` needs, over the firmware's int16 clamp."""
+    p = CrazyflieParams()
+    roll, pitch = p.trim_commands(mass_properties(p, payload))
+    return max(abs(roll), abs(pitch)) / RATE_OUTPUT_MAX
+
+
 def step_min_s(accel: float, distance: float = 0.9 * ALT_STEP_M) -> float:
     """Rest-to-rest time (s) over ``distance`` (m) accelerating at ``accel`` and braking at
     ``CLIMB_DECEL_MS2``: no controller can climb the step faster (``NO_CLIMB_S``: it cannot
@@ -163,7 +228,8 @@ def draw(index: int, seed: int) -> Draw:
     wind = rng.uniform(*cond.wind_ms)
     payload = Payload.from_grams_mm(cond.grams, mm * math.cos(angle), mm * math.sin(angle))
     fraction = motor_fraction(payload) if cond.grams > 0 else motor_fraction(Payload())
-    accel = climb_accel(payload if cond.grams > 0 else None)
+    carried = payload if cond.grams > 0 else None
+    accel = climb_accel(carried)
     return Draw(
         index=index,
         condition=cond.name,
@@ -180,6 +246,8 @@ def draw(index: int, seed: int) -> Draw:
         alt_step_min_s=step_min_s(accel),
         attach=cond.attach,
         alt_step_reserve_s=step_min_s(0.5 * accel),
+        yaw_step_min_s=yaw_step_min_s(carried) if fraction <= FEASIBLE_FRACTION else NO_CLIMB_S,
+        attitude_command_fraction=attitude_command_fraction(carried),
     )
 
 
@@ -273,7 +341,14 @@ def metrics(run: Run, attached: bool = False) -> dict[str, float | bool | None]:
         else None,
         "drift_m": max(math.hypot(s.x - origin.x, s.y - origin.y) for s in air) if air else 0.0,
         "saturation_s": saturated,
+        # a gesture moves a target only in flight: still taking off, the step was lost
+        "flying_at_up": _flight_at(samples, UP_AT_S) == "flying",
+        "flying_at_left": _flight_at(samples, LEFT_AT_S) == "flying",
     }
+
+
+def _flight_at(samples: list[Sample], t: float) -> str:
+    return next((s.flight for s in samples if s.t >= t), "")
 
 
 def _takeoff_metrics(samples: list[Sample], liftoff: float | None) -> dict[str, float | None]:

@@ -22,9 +22,14 @@ lift-off), ``gnd`` on the floor alone. Two conditions attach the payload mid-fli
 3 s, in hover): ``atPk`` peak tilt until the altitude step, ``atRec`` time until the
 tilt stays under 2 deg for 0.5 s.
 
-The altitude step target is judged where the climb margin leaves a reserve: the
-bang-bang bound using half of it (the other half kept for attitude control) at most
-1 s; every other feasible run is listed with its bound.
+The step targets (altitude +0.2 m, heading +30 deg, within 10 % in under 2 s) are judged
+in every run whose payload the motors can hold and the stock firmware can hold level
+(the rate loop's int16 output clamp: 9 g at 45 mm on an arm axis needs 1.02 x it), a run
+where trim never flew counting as a miss, unless the model's own bang-bang bound is
+already >= 2 s: the altitude bound climbs with the best zero-torque acceleration the
+motors leave and brakes with the motors off; the heading bound turns with the largest
+yaw torque the motors can add at hover with roll and pitch torque held (the idle side
+stops it). Every failure and every holdable run not judged is listed with its bound.
 
 writes to DIR: results.json (every run, per-condition summary, target checks),
 peak_tilt.png, traces_indoor_outdoor.png (the paper's Fig. 5/6: left gesture,
@@ -54,6 +59,7 @@ from fogpilot.services.stabilizer.config import CORRECTION_MODES, CorrectionMode
 from fogpilot.services.stabilizer.evalsuite import (
     CONDITIONS,
     HEAVY_GRAMS,
+    STEP_BUDGET_S,
     Draw,
     draw,
     fly,
@@ -173,97 +179,119 @@ def _paired_reduction(
     return 1.0 - sum(float(p[1] or 0.0) for p in pairs) / base
 
 
+def _steps_judged(d: Draw, bound_s: float) -> bool:
+    """A step is judged in every run whose payload the motors can hold (statics) and the
+    stock firmware can hold level (its int16 rate output), unless the model's bang-bang
+    bound (``bound_s``) already exceeds the 2 s budget: then no controller could."""
+    return d.feasible and d.firmware_holdable and bound_s < STEP_BUDGET_S
+
+
+def _step_met(m: Metrics, key: str) -> bool:
+    value = m[key]
+    return bool(m["lifted"]) and value is not None and float(value) < STEP_BUDGET_S
+
+
+def _not_judged_reason(d: Draw, bound_s: float) -> str:
+    if not d.feasible:
+        return "motors cannot hold it"
+    if not d.firmware_holdable:
+        return f"needs {d.attitude_command_fraction:.3f} x the firmware's int16 rate output"
+    return f"bound {bound_s:.2f} s >= {STEP_BUDGET_S:.0f} s"
+
+
+def _step_report(
+    rows: list[tuple[Draw, dict[str, Metrics]]], key: str, bound: str
+) -> dict[str, Any]:
+    """The step target ``key`` (``alt_step_s`` | ``yaw_step_s``) judged on trim, with the
+    per-run model bound named ``bound`` (a Draw field): judged runs, failures and the
+    holdable runs not judged, each with its bound and what every mode measured."""
+
+    def entry(d: Draw, m: dict[str, Metrics]) -> dict[str, Any]:
+        return {
+            "index": d.index,
+            "condition": d.condition,
+            "climb_accel_ms2": round(d.climb_accel_ms2, 3),
+            "bound_s": round(float(getattr(d, bound)), 2),
+            "measured_s": {mode: m[mode][key] for mode in m},
+            "trim_lifted": bool(m["trim"]["lifted"]),
+            "trim_flying_at_step": m["trim"].get("flying_at_up" if key == "alt_step_s" else
+                                                  "flying_at_left"),
+        }  # fmt: skip
+
+    judged = [(d, m) for d, m in rows if _steps_judged(d, float(getattr(d, bound)))]
+    failed = [entry(d, m) for d, m in judged if not _step_met(m["trim"], key)]
+    skipped = [
+        {**entry(d, m), "reason": _not_judged_reason(d, float(getattr(d, bound)))}
+        for d, m in rows
+        if d.feasible and not _steps_judged(d, float(getattr(d, bound)))
+    ]
+    return {
+        "met": not failed if judged else None,
+        "judged_runs": len(judged),
+        "met_runs": len(judged) - len(failed),
+        "failed": failed,
+        "not_judged": skipped,
+    }
+
+
 def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
     """The issue's targets, checked on these runs (None: not measurable here)."""
     feasible = [m for d, m in rows if d.feasible]
     heavy = [m for d, m in rows if d.grams >= HEAVY_GRAMS]
     heavy_feasible = [(d, m) for d, m in rows if d.grams >= HEAVY_GRAMS and d.feasible]
     has_trim = bool(rows) and "trim" in rows[0][1]
-    # The heading step needs differential thrust too: judged where the climb margin is at
-    # least YAW_MIN_CLIMB_MS2 (below it the busiest motor has ~1 % of its thrust left).
-    steps = (
-        [m["trim"] for d, m in rows if d.feasible and m["trim"]["lifted"] and _yaw_roomy(d)]
-        if has_trim
-        else []
-    )
-    yaw_limited = [
-        {
-            "index": d.index,
-            "condition": d.condition,
-            "climb_accel_ms2": round(d.climb_accel_ms2, 3),
-            "yaw_step_s": {mode: m[mode]["yaw_step_s"] for mode in m},
-        }
-        for d, m in rows
-        if d.feasible and not _yaw_roomy(d)
-    ]
-    # The altitude step is judged where the motors leave room for it with a reserve: the
-    # bang-bang bound (best climb with zero torque, then motors off) using half the climb
-    # margin at most half the 2 s budget. The others are listed with their bounds.
-    roomy = [m["trim"] for d, m in rows if d.feasible and d.alt_step_reserve_s <= 1.0 and has_trim]
-    tight = [d for d, _ in rows if d.feasible and d.alt_step_reserve_s > 1.0]
-    limited = [
-        {
-            "index": d.index,
-            "condition": d.condition,
-            "climb_accel_ms2": round(d.climb_accel_ms2, 3),
-            "bound_s": round(d.alt_step_min_s, 2),
-            "bound_half_margin_s": round(d.alt_step_reserve_s, 2),
-            "alt_step_s": {mode: m[mode]["alt_step_s"] for mode in m},
-        }
-        for d, m in rows
-        if d.feasible and d.alt_step_reserve_s > 1.0
-    ]
-    return {
+    has_off = bool(rows) and "off" in rows[0][1]
+    out: dict[str, Any] = {
         "trim_no_flip_when_feasible": all(not m["trim"]["flipped"] for m in feasible)
-        if feasible and "trim" in feasible[0]
+        if feasible and has_trim
         else None,
-        "off_flips_at_heavy_end": any(m["off"]["flipped"] for m in heavy) if heavy else None,
+        "off_flips_at_heavy_end": any(m["off"]["flipped"] for m in heavy)
+        if heavy and has_off
+        else None,
         "off_flips_at_heavy_end_when_feasible": any(m["off"]["flipped"] for _, m in heavy_feasible)
-        if heavy_feasible
+        if heavy_feasible and has_off
         else None,
         "off_flip_rate_heavy_feasible": _mean([m["off"]["flipped"] for _, m in heavy_feasible])
-        if heavy_feasible
+        if heavy_feasible and has_off
         else None,
         "heavy_feasible_runs": len(heavy_feasible),
-        "heavy_feasible_peak_tilt_reduction": _paired_reduction(heavy_feasible, "trim")
-        if heavy_feasible and "trim" in rows[0][1] and "off" in rows[0][1]
-        else None,
-        "heavy_feasible_flight_peak_tilt_reduction": _paired_reduction(
+        "heavy_feasible_peak_tilt_reduction": None,
+        "heavy_feasible_flight_peak_tilt_reduction": None,
+        "heavy_feasible_takeoff_tilt_reduction": None,
+        # Off lifted, trim did not (feasible or not): trim refuses what it cannot level.
+        "trim_grounded_where_off_lifted": [
+            {
+                "index": d.index,
+                "condition": d.condition,
+                "feasible": d.feasible,
+                "busiest_motor_fraction": round(d.busiest_motor_fraction, 3),
+            }
+            for d, m in rows
+            if has_trim and has_off and m["off"]["lifted"] and not m["trim"]["lifted"]
+        ],  # fmt: skip
+    }
+    if heavy_feasible and has_trim and has_off:
+        out["heavy_feasible_peak_tilt_reduction"] = _paired_reduction(heavy_feasible, "trim")
+        out["heavy_feasible_flight_peak_tilt_reduction"] = _paired_reduction(
             heavy_feasible, "trim", "flight_peak_tilt_deg"
         )
-        if heavy_feasible and has_trim and "off" in rows[0][1]
-        else None,
-        "heavy_feasible_takeoff_tilt_reduction": _paired_reduction(
+        out["heavy_feasible_takeoff_tilt_reduction"] = _paired_reduction(
             heavy_feasible, "trim", "takeoff_peak_tilt_deg"
         )
-        if heavy_feasible and has_trim and "off" in rows[0][1]
-        else None,
-        "alt_step_within_10pct_under_2s_where_margin_allows": all(
-            m["lifted"] and m["alt_step_s"] is not None and m["alt_step_s"] < 2.0 for m in roomy
-        )
-        if roomy
-        else None,
-        "alt_step_margin_allows_runs": len(roomy),
-        "alt_step_margin_limited_runs": len(tight),
-        "alt_step_margin_limited_climb_accel_ms2_max": max(
-            (d.climb_accel_ms2 for d in tight), default=None
-        ),
-        "alt_step_margin_limited": limited,
-        "yaw_step_within_10pct_under_2s": all(
-            m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0 for m in steps
-        )
-        if steps
-        else None,
-        "yaw_step_judged_runs": len(steps),
-        "yaw_step_margin_limited": yaw_limited,
-    }
-
-
-YAW_MIN_CLIMB_MS2 = 0.1  # m/s^2 of climb margin below which the heading step is not judged
-
-
-def _yaw_roomy(d: Draw) -> bool:
-    return d.climb_accel_ms2 >= YAW_MIN_CLIMB_MS2
+    if not has_trim:
+        return out
+    alt = _step_report(rows, "alt_step_s", "alt_step_min_s")
+    yaw = _step_report(rows, "yaw_step_s", "yaw_step_min_s")
+    out["alt_step_within_10pct_under_2s"] = alt.pop("met")
+    out["yaw_step_within_10pct_under_2s"] = yaw.pop("met")
+    out["alt_step"], out["yaw_step"] = alt, yaw
+    # The previous session's altitude rule (half the climb margin kept in reserve, bound
+    # <= 1 s), kept for comparison only.
+    reserve = [m["trim"] for d, m in rows if d.feasible and d.alt_step_reserve_s <= 1.0]
+    out["alt_step_met_where_half_margin_bound_le_1s"] = (
+        all(_step_met(m, "alt_step_s") for m in reserve) if reserve else None
+    )
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -349,30 +377,26 @@ def format_table(report: dict[str, Any]) -> str:
                 f"{entry['feasible_runs']:>2}/{entry['runs']:<2} {cells}"
             )
     targets_ = dict(report["targets"])
-    limited = targets_.pop("alt_step_margin_limited", [])
-    yaw_limited = targets_.pop("yaw_step_margin_limited", [])
+    steps = {name: targets_.pop(name, None) for name in ("alt_step", "yaw_step")}
     lines.append("targets: " + json.dumps(targets_))
-    if limited:
-        lines.append("altitude step not judged (climb margin too small), bound s / measured s:")
-        for run_ in limited:
-            measured = " ".join(
-                f"{mode} {'-' if v is None else format(v, '.2f')}"
-                for mode, v in run_["alt_step_s"].items()
-            )
-            lines.append(
-                f"  run {run_['index']:3} {run_['condition'][:30]:30} climb "
-                f"{run_['climb_accel_ms2']:5.2f} m/s^2 bound {run_['bound_s']:5.2f} "
-                f"(half margin {run_['bound_half_margin_s']:5.2f}) {measured}"
-            )
-    if yaw_limited:
-        lines.append(f"heading step not judged (climb margin < {YAW_MIN_CLIMB_MS2} m/s^2):")
-        for run_ in yaw_limited:
-            measured = " ".join(
-                f"{mode} {'-' if v is None else format(v, '.2f')}"
-                for mode, v in run_["yaw_step_s"].items()
-            )
-            lines.append(
-                f"  run {run_['index']:3} {run_['condition'][:30]:30} climb "
-                f"{run_['climb_accel_ms2']:5.2f} m/s^2 {measured}"
-            )
+    for name, title in (("alt_step", "altitude"), ("yaw_step", "heading")):
+        step = steps[name]
+        if not step:
+            continue
+        lines.append(
+            f"{title} step (10 % in < 2 s, judged where holdable and the model's bang-bang "
+            f"bound < 2 s): met in {step['met_runs']}/{step['judged_runs']} judged runs"
+        )
+        for label, listed in (("failed", step["failed"]), ("not judged", step["not_judged"])):
+            for run_ in listed:
+                measured = " ".join(
+                    f"{mode} {'-' if v is None else format(v, '.2f')}"
+                    for mode, v in run_["measured_s"].items()
+                )
+                why = f" ({run_['reason']})" if "reason" in run_ else ""
+                lines.append(
+                    f"  {label:10} run {run_['index']:3} {run_['condition'][:30]:30} climb "
+                    f"{run_['climb_accel_ms2']:5.2f} m/s^2 bound {run_['bound_s']:5.2f} s "
+                    f"{measured}{why}"
+                )
     return "\n".join(lines) + "\n"
