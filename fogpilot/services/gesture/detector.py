@@ -75,6 +75,8 @@ class RobustConfig:
     alien_size: float = 3.0  # track / remembered hand area that, held, makes it "not the hand"
     alien_frames: int = 5  # frames in a row above alien_size that make a track "not the hand"
     teach_band: tuple[float, float] = (0.4, 2.0)  # track / hand area that updates the hand
+    prove_frames: int = 3  # frames of one direction in a row that prove a track a hand
+    freeze_reach: float = 1.5  # glove-coloured px this many track sizes out are not learned
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
@@ -87,6 +89,8 @@ class RobustConfig:
     drop_big: bool = True  # drop a track that grew beyond ``max_area_frac`` (not a hand)
     max_hold: int = 15  # consecutive ambiguous frames after which the track drops (0: never)
     onset_motion: float = 0.1  # changed px in the glove's window / its area for an onset
+    onset_clutter: float = 0.8  # mask px around the glove / its area above which no onset
+    clutter_reach: float = 2.0  # half-side of that surrounding square, hand sizes
     background: bool = True  # track only glove-coloured pixels that differ from the background
     bg_rate: float = 0.02  # background learning rate per frame (time constant ~1.7 s)
     bg_thr: float = 18.0  # grey levels (max over B, G, R) of foreground, at least
@@ -142,6 +146,36 @@ def mean_shift(mask: Image, cx: float, cy: float, half: float, iters: int = 4) -
     return win
 
 
+Box = tuple[int, int, int, int]  # x0, y0, x1, y1 (px, end exclusive)
+
+
+def _union(a: Box, b: Box | None) -> Box:
+    if b is None:
+        return a
+    return (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
+
+
+def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
+    """Bounding box of the mask's regions that reach into ``win``, cut to ``reach`` px
+    around it (labelled in a small crop: a full-frame labelling costs ~0.3 ms)."""
+    hh, ww = mask.shape[:2]
+    x0, y0 = max(win.x0 - reach, 0), max(win.y0 - reach, 0)
+    x1, y1 = min(win.x1 + reach, ww), min(win.y1 + reach, hh)
+    if x1 <= x0 or y1 <= y0:
+        return None
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(mask[y0:y1, x0:x1], connectivity=8)
+    ids = np.unique(labels[win.y0 - y0 : win.y1 - y0, win.x0 - x0 : win.x1 - x0])
+    st = stats[ids[ids > 0]]
+    if len(st) == 0:
+        return None
+    return (
+        x0 + int(st[:, 0].min()),
+        y0 + int(st[:, 1].min()),
+        x0 + int((st[:, 0] + st[:, 2]).max()),
+        y0 + int((st[:, 1] + st[:, 3]).max()),
+    )
+
+
 @dataclass(frozen=True)
 class _Components:
     """Connected components of the mask (cv2 label image, stats and centroids)."""
@@ -182,13 +216,15 @@ class RobustDetector:
         self.prev_grey: Image | None = None
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
         self.frames = 0
-        self.hand_area: float | None = None  # px^2 (analysis) of the last confirmed hand
+        self.hand_area: float | None = None  # px^2 (analysis) of the last proven hand
+        self.seen_area: float | None = None  # px^2 of the last settled track, any
+        self.unseen = 0  # frames since a settled track was last measured
         self.bg: Image | None = None  # float32 BGR background of the corrected image
         self.bg8: Image | None = None  # the same, uint8 (what is compared)
         self.stable: Image | None = None  # uint8 frames each pixel has matched the background
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
-        self.freeze: tuple[int, int, int, int] | None = None  # x0, y0, x1, y1: not learned
+        self.freeze: Box | None = None  # not learned next frame
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
 
@@ -221,7 +257,8 @@ class RobustDetector:
         if motion is None or b.area / (hh * ww) > self.cfg.max_area_frac:
             return 0.0
         gate = self.cfg.size_gate
-        if gate > 0 and self.hand_area is not None and b.area > gate * self.hand_area:
+        ref = self.hand_area if self.hand_area is not None else self.seen_area
+        if gate > 0 and ref is not None and b.area > gate * ref:
             return 0.0  # a passing person or car is several times the known hand's size
         fill = b.area / max(b.w * b.h, 1)
         boxy = 1.0 if fill < 0.8 else max(0.0, 1.0 - (fill - 0.8) * 4.0)  # books, flags
@@ -335,8 +372,15 @@ class RobustDetector:
         out: Image = cv2.bitwise_not(background)
         return out
 
-    def _freeze_window(self, win: _Window | None, ambiguous: bool, shape: tuple[int, int]) -> None:
-        """The region the background must not learn next frame: the confirmed glove."""
+    def _freeze_window(self, win: _Window | None, ambiguous: bool, colour: Image) -> None:
+        """The region the background must not learn next frame: the confirmed glove.
+
+        That is the track's window plus every glove-coloured region (``colour``: the
+        colour mask before the background is taken out) it touches, within
+        ``freeze_reach`` track sizes. A track on a fragment of the hand (the rest already
+        learned, or not yet seen) would otherwise protect only the fragment, and the rest
+        of the resting hand would fade into the background at every hold.
+        """
         t = self.track
         if win is None or t is None or ambiguous or t.age < self.cfg.track.warmup:
             self.freeze = None
@@ -347,35 +391,62 @@ class RobustDetector:
             self.freeze = None
             return
         m = int(0.6 * t.size) + 2
-        hh, ww = shape
-        self.freeze = (
-            max(win.x0 - m, 0),
-            max(win.y0 - m, 0),
-            min(win.x1 + m, ww),
-            min(win.y1 + m, hh),
+        hh, ww = colour.shape[:2]
+        box = (max(win.x0 - m, 0), max(win.y0 - m, 0), min(win.x1 + m, ww), min(win.y1 + m, hh))
+        self.freeze = _union(
+            box, _touching_extent(colour, win, int(self.cfg.freeze_reach * t.size))
         )
 
     def _remember_size(self, t: Track | None, ambiguous: bool) -> None:
-        """Keep the hand's area from settled tracks; forget it after ~3 s without one."""
+        """Keep the hand's area from settled tracks; forget it after ~3 s without one.
+
+        Two memories: ``seen_area`` from any settled track (it only keeps a much bigger
+        blob, a person walking in, from being acquired) and ``hand_area`` from tracks
+        that made a stroke (the identity: it gates directions). A still flag acquired
+        before the background was known, or a resting hand's trembling fragment, would
+        otherwise define a hand size that gates the real hand out.
+        """
         settled = t is not None and not ambiguous and t.age >= self.cfg.track.warmup
         # the size is learned only from blobs cut out of a known background
         settled = settled and (not self.cfg.background or self.frames >= self.cfg.bg_static)
+        ok = t is not None and settled and not t.missed
+        self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, ok)
+        proven = ok and t is not None and t.proven
+        self.hand_area, self.untracked = self._remembered(self.hand_area, self.untracked, t, proven)
+
+    def _remembered(
+        self, mem: float | None, idle: int, t: Track | None, ok: bool
+    ) -> tuple[float | None, int]:
+        """One size memory after this frame: (area or None, frames without an update)."""
         lo, hi = self.cfg.teach_band
         # A track acquired with no hand in memory defines the hand; one acquired while a
         # hand was remembered must match it (a walker after a loss does not redefine it).
         consistent = t is not None and (
-            t.ref is None
-            or self.hand_area is None
-            or (not t.alien and lo * self.hand_area <= t.area <= hi * self.hand_area)
+            t.ref is None or mem is None or (not t.alien and lo * mem <= t.area <= hi * mem)
         )
-        if t is not None and settled and not t.missed and consistent:
-            a = t.area
-            self.hand_area = a if self.hand_area is None else 0.9 * self.hand_area + 0.1 * a
-            self.untracked = 0
-            return
-        self.untracked += 1
-        if self.untracked > self.cfg.forget_size:
-            self.hand_area = None
+        if ok and consistent and t is not None:
+            return (t.area if mem is None else 0.9 * mem + 0.1 * t.area), 0
+        idle += 1
+        return (None if idle > self.cfg.forget_size else mem), idle
+
+    def _isolated(self, mask: Image, t: Track) -> bool:
+        """True when little glove-coloured foreground lies around the track: in a ring
+        out to ``clutter_reach`` hand sizes, at most ``onset_clutter`` times its area.
+
+        Noise fragments of a large dim mover, or a ghost left by the arm on a blue
+        shirt, come in clouds of such pixels, and the centre of any one of them wanders
+        with the cloud; a glove stands alone (its arm is not glove-coloured).
+        """
+        hh, ww = mask.shape[:2]
+
+        def count(k: float) -> int:
+            r = k * t.size
+            x0, y0 = max(int(t.x - r), 0), max(int(t.y - r), 0)
+            x1, y1 = min(int(t.x + r) + 1, ww), min(int(t.y + r) + 1, hh)
+            return cv2.countNonZero(mask[y0:y1, x0:x1]) if x1 > x0 and y1 > y0 else 0
+
+        ring = count(self.cfg.clutter_reach) - count(self.cfg.window)
+        return ring <= self.cfg.onset_clutter * t.area
 
     def _hand_sized(self, t: Track) -> bool:
         """Whether the track is the remembered hand's size (``size_floor`` to
@@ -562,7 +633,7 @@ class RobustDetector:
                 mask = cv2.bitwise_and(mask, fg)
         motion = self._motion(small)
         win, ambiguous = self._step_track(mask, motion)
-        self._freeze_window(win, ambiguous, (mask.shape[0], mask.shape[1]))
+        self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
         t = self.track
         self._remember_size(t, ambiguous)
@@ -581,10 +652,14 @@ class RobustDetector:
             # shrinks later)
             t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
             t.alien = t.alien or t.oversize >= self.cfg.alien_frames
+        moved = moved and self._isolated(mask, t)
         raw = "none" if ambiguous else t.classify(allow_onset=moved)
         if t.alien or not self._hand_sized(t):
             raw = "none"  # a person or car followed after a loss: no command from it
-        t.proven = t.proven or raw != "none"
+        t.run = t.run + 1 if raw != "none" and raw == t.run_dir else int(raw != "none")
+        t.run_dir = raw
+        # proven: a stroke the debouncer would confirm, not one frame of jitter
+        t.proven = t.proven or t.run >= self.cfg.prove_frames
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
                 np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])

@@ -5,8 +5,9 @@ Per frame, on the analysis image (BGR uint8, a few hundred px wide):
 1. exposure: a slow gain (EMA) that brings the scene's bright pixels to a fixed level, so
    a dim scene's glove (value ~30 of 255) is measured on the same scale as a lit one;
 2. white balance from the near-neutral pixels (grey-world on neutrals only);
-3. HSV, back-projection of the adaptive hue/saturation model (:mod:`.colour`), a value
-   floor, a chroma floor above the sensor-noise floor, a 3x3 opening.
+3. HSV, back-projection of the adaptive hue/saturation model (:mod:`.colour`) or, near
+   the clipping level, a pale cyan-blue (a sunlit glove whose blue channel clipped), a
+   value floor, a chroma floor above the sensor-noise floor, a 3x3 opening.
 """
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ class SegmentConfig:
     chroma_min: float = 14.0  # grey levels of max(B,G,R) - min(B,G,R), lower bound
     bright_target: float = 170.0  # grey level the 90th percentile of max(B,G,R) is brought to
     max_gain: float = 4.0  # exposure gain ceiling (noise grows with it)
+    clip_val: int = 225  # value (0..255) from which a pixel counts as near clipping
+    clip_hue_lo: int = 84  # ... and then may be this cyan (OpenCV hue) ...
+    clip_sat: int = 25  # ... and this pale, and still be the glove
 
 
 @dataclass(frozen=True)
@@ -90,6 +94,12 @@ class Segmenter:
         hsv = cv2.cvtColor(smooth, cv2.COLOR_BGR2HSV)
         like = self.colour.likelihood(hsv)
         _, mask = cv2.threshold(like, self.cfg.like_thr, 255, cv2.THRESH_BINARY)
+        # Strong light clips the blue channel first while green keeps rising: a washed-out
+        # glove turns pale cyan. Near the clipping level such pixels count as blue (the
+        # chroma floor below still keeps white and grey out).
+        lo = (self.cfg.clip_hue_lo, self.cfg.clip_sat, self.cfg.clip_val)
+        clipped = cv2.inRange(hsv, lo, (int(self.glove.hue_hi), 255, 255))
+        mask = cv2.bitwise_or(mask, clipped)
         # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
         # in a dim, noisy scene grey pixels get a random hue and a high saturation.
         chroma = cv2.multiply(hsv[:, :, 1], hsv[:, :, 2], scale=1.0 / 255.0)

@@ -29,6 +29,8 @@ class TrackConfig:
     min_px: float = 0.25  # px/frame floor on the onset speed (analysis px)
     warmup: int = 3  # measurements after (re)acquisition before a direction is trusted
     release_frac: float = 0.35  # a stroke ends when its speed falls below this of its peak
+    jitter_k: float = 1.0  # onset speed floor, times the measurement jitter (see Track)
+    jitter_rate: float = 0.1  # EMA weight of one frame in the jitter estimate
 
 
 class Track:
@@ -53,6 +55,9 @@ class Track:
         self.oversize = 0  # consecutive frames bigger than the remembered hand allows
         self.alien = False  # once bigger than the remembered hand on its own: not the hand
         self.proven = False  # it has made a stroke (a hand, not a still object)
+        self.jitter = 0.0  # px, EMA of the measured centre's second difference (noise)
+        self.run = 0  # consecutive frames of one non-none direction (``run_dir``)
+        self.run_dir: Gesture = "none"
         self.merged = False  # its blob has absorbed another blob (not merely grown)
         self.ids: set[int] = set()  # component labels (previous frame) of its blob
 
@@ -81,6 +86,18 @@ class Track:
         self.age += 1
         self.history.append((mx, my))
         self.recent.append((mx, my))
+        self._update_jitter()
+
+    def _update_jitter(self) -> None:
+        """Track the measurement noise: the second difference of the measured centre is
+        ~0 for a hand moving at a steady speed and ~2.5x the jitter of a noisy mask
+        (a dim scene's speckled glove), whatever the hand does."""
+        if len(self.history) < 3:
+            return
+        (x0, y0), (x1, y1), (x2, y2) = list(self.history)[-3:]
+        acc = max(abs(x2 - 2 * x1 + x0), abs(y2 - 2 * y1 + y0))
+        r = self.cfg.jitter_rate
+        self.jitter = (1 - r) * self.jitter + r * acc
 
     def is_still(self) -> bool:
         """True when the last ~1 s of centres stayed within a quarter of the hand size."""
@@ -124,7 +141,8 @@ class Track:
         self.direction = "none"
         ax, ay = abs(vx), abs(vy)
         major, minor = max(ax, ay), min(ax, ay)
-        thr = max(cfg.on * self.size, cfg.min_px)
+        # a noisy centre must move further before it counts as a stroke
+        thr = max(cfg.on * self.size, cfg.min_px, cfg.jitter_k * self.jitter)
         if allow_onset and major >= thr and major >= cfg.dominance * minor:
             if ax >= ay:
                 self.direction = "left" if vx < 0 else "right"
