@@ -12,6 +12,7 @@ from fogpilot.services.stabilizer.config import StabilizerConfig, TrimConfig
 from fogpilot.services.stabilizer.correction import Attitude, TrimCorrection
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import draw, fly, metrics, scenario
+from fogpilot.services.stabilizer.flight import acting_collective
 from fogpilot.services.stabilizer.priority import ThrustPriority, motor_margin
 from fogpilot.services.stabilizer.simloop import simulate
 
@@ -83,3 +84,26 @@ def test_heavy_drone_in_wind_flies_its_script_where_stock_does() -> None:
     )
     stalled = simulate(dataclasses.replace(scenario(d, "trim"), config=config))
     assert max(s.z for s in stalled.samples) < 0.3
+
+
+def test_hover_observer_sees_the_collective_the_mixer_left() -> None:
+    # Clipped: 60000 asked, mean of the motors 50,134: 9,866 went nowhere.
+    clipped = est(0.0, 60000.0, (65535.0, 40000.0, 45000.0, 50000.0))
+    assert acting_collective(clipped, 60000.0) == pytest.approx(60000.0 - 9866.25)
+    # Not clipped, or not logged: the thrust sent (at most the firmware's cap).
+    calm = est(0.0, 40000.0, (42000.0, 38000.0, 40000.0, 40000.0))
+    assert acting_collective(calm, 41000.0) == 41000.0
+    assert acting_collective(est(0.0, 60000.0, None), 62000.0) == 60000.0
+
+
+@pytest.mark.slow
+def test_altitude_step_after_a_load_arrives_in_hover_does_not_overshoot() -> None:
+    """Seed 1, run 86: 8 g at 40 mm attached in hover (busiest motor at 97.7 %). The drone
+    climbs back with the mixer clipping; fed the thrust sent, the hover observer pinned
+    its estimate 20 % high and the step overshot to 0.75 m (2.44 s). Now < 2 s."""
+    d = draw(86, 1)
+    assert d.attach and d.feasible and d.alt_step_min_s < 2.0
+    run = fly(d, "trim")
+    m = metrics(run, attached=True)
+    assert m["alt_step_s"] is not None and m["alt_step_s"] < 2.0
+    assert max(s.z for s in run.samples) < 0.74

@@ -73,6 +73,20 @@ def profile(
     return target + step, rate
 
 
+def acting_collective(est: Estimate, sent: float) -> float:
+    """The collective thrust (units, per motor) that acts. Near full thrust the mixer takes
+    any excess over 65535 off all four motors, so the thrust sent (60000) is not what
+    lifts: an observer fed with it learnt a weight 20 % too high while a heavy drone
+    climbed clipped (its hover estimate pinned at the 1.6x clamp), and the drone overshot
+    the altitude step by 6 cm. The excess is the firmware's thrust minus the mean of the
+    logged motor commands; without clipping (or motor telemetry) the thrust sent stands,
+    with its timing (the observer's delay is that of a sent setpoint)."""
+    acting = min(sent, float(THRUST_CAP))
+    if est.motors is not None and est.thrust > 0.0:
+        acting -= max(0.0, est.thrust - sum(est.motors) / 4.0)
+    return acting
+
+
 class FlightLogic:
     """State machine and hold loops. Call ``control``/``gesture`` on events and
     ``targets``/``command`` every tick."""
@@ -337,7 +351,7 @@ class FlightLogic:
             )
             raw = max(raw, cfg.liftoff_boost * self.hover_thrust)
         thrust = max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
-        self.hover_observer.sent(est.t, min(thrust, float(THRUST_CAP)), tilt)
+        self.hover_observer.sent(est.t, acting_collective(est, thrust), tilt)
         return thrust
 
     def _yawrate(self, est: Estimate) -> float:
