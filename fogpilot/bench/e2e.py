@@ -20,10 +20,15 @@ after a warm-up:
                       gesture commands published vs received (control is never shed)
   resources           CPU % of one core and RSS (start/end) of every process, summed per
                       role, the processes per role, the bench's own CPU and the load
+  scheduling          every process under SCHED_RR at its role's priority (the order of
+                      core.processes.REALTIME_PRIORITY), as fogpilot up and the systemd
+                      units run them; --no-realtime for the normal scheduler (then the
+                      gesture processes run at --gesture-nice)
 
 examples:
   fogpilot bench e2e --out bench/results/e2e.json
   fogpilot bench e2e --scales 1x1 --seconds 60
+  fogpilot bench e2e --scales 1x1 --seconds 60 --no-realtime   # the normal scheduler
   fogpilot bench e2e --scales 1x1 --seconds 600     # the 10-minute memory soak
   fogpilot bench e2e --scales 4x8 --layout per-drone --telemetry float   # the old layout
 """
@@ -48,6 +53,7 @@ from fogpilot.bench.hops import HopProbe
 from fogpilot.bench.procstat import sample, usage
 from fogpilot.core.bus import AliveWatcher, Bus, open_session
 from fogpilot.core.config import BusOptions
+from fogpilot.core.processes import realtime_priority, realtime_thread
 from fogpilot.core.stats import StatsRecorder
 from fogpilot.schemas import Control, Keys, LinkStatus, ServiceStats, StabilizerState
 from fogpilot.schemas.messages import Action
@@ -104,6 +110,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="niceness of the gesture processes (default 5: when the cores are full they shed "
         "frames newest-wins, and the cameras and the control path keep their rates; 0: equal)",
+    )
+    parser.add_argument(
+        "--realtime",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="run every process under SCHED_RR at its role's priority, as fogpilot up and the "
+        "systemd units do (default; needs root or CAP_SYS_NICE, else the normal scheduler, "
+        "reported in the JSON as realtime.granted)",
     )
 
 
@@ -447,6 +461,14 @@ def _report(
         "telemetry_layout": fleet.telemetry,
         "drones_per_sim": fleet.drones_per_sim if fleet.layout == "shared" else 1,
         "gesture_nice": fleet.gesture_nice,
+        "realtime": {
+            "requested": fleet.realtime,
+            "priorities": {
+                name: realtime_priority(name.split("-", 1)[0], fleet.realtime)
+                for name in fleet.group.processes
+            },
+            "granted": fleet.realtime_granted(),
+        },
         "processes_per_role": fleet.processes_per_role(),
         "window_s": round(elapsed, 2),
         "overhead": {
@@ -493,13 +515,18 @@ def run(args: argparse.Namespace) -> int:
                 args.drones_per_sim,
                 radio_args,
                 gesture_nice=args.gesture_nice,
+                realtime=args.realtime,
             )
             sys.stderr.write(
                 f"bench e2e: {cams} camera(s), {drones} drone(s), {args.layout} layout, "
                 f"{args.telemetry} telemetry, {args.seconds:.0f} s ...\n"
             )
+            # The bench's own subscriber observes the bus like a consumer of the control
+            # path (a radio), so under --realtime it runs at a radio's priority.
             try:
-                result = _measure(fleet, args.seconds, args.warmup)
+                with realtime_thread(realtime_priority("radio", args.realtime)) as granted:
+                    result = _measure(fleet, args.seconds, args.warmup)
+                    result.setdefault("realtime", {})["bench_observer_granted"] = granted
             except RuntimeError as exc:
                 result = {"cameras": cams, "drones": drones, "error": str(exc)[-4000:]}
             finally:

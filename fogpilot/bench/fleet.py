@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from fogpilot.core.bus import AliveWatcher
-from fogpilot.core.processes import ManagedProcess, ProcessGroup, free_port
+from fogpilot.core.processes import ManagedProcess, ProcessGroup, free_port, realtime_priority
 from fogpilot.schemas import Keys
 
 
@@ -40,6 +40,9 @@ class Fleet:
     # full; the cameras (the 30 fps source) and the control path must not be the ones
     # that wait.
     gesture_nice: int = 0
+    # SCHED_RR for every process, by role (core.processes.REALTIME_PRIORITY), when the
+    # machine allows it: the order also decides who waits when the cores are full.
+    realtime: bool = False
 
     @property
     def telemetry(self) -> str:
@@ -63,12 +66,17 @@ class Fleet:
 
     def _service(self, name: str, service: str, *args: str, nice: int = 0) -> None:
         argv = [service, *args, "--connect", self.endpoint, "--instance", name]
-        self.group.start(name, argv, nice=nice)
+        self.group.start(name, argv, nice=nice, realtime=self._priority(service))
         self.alive_keys.append(Keys().alive(service, name))
+
+    def _priority(self, service: str) -> int:
+        return realtime_priority(service, self.realtime)
 
     def start_router(self) -> ManagedProcess:
         return self.group.start(
-            "router", ["router", "--listen", self.endpoint, "--instance", "bench-router"]
+            "router",
+            ["router", "--listen", self.endpoint, "--instance", "bench-router"],
+            realtime=self._priority("router"),
         )
 
     def start_services(self, ready_timeout_s: float = 60.0) -> None:
@@ -139,6 +147,7 @@ class Fleet:
                 "--log-level",
                 "WARNING",
             ],
+            realtime=self._priority("sim"),
         )
         if not sim.wait_for_log("ready", ready_timeout_s):
             raise RuntimeError(f"sim for {suffix} did not start:\n{sim.log_text()}")
@@ -181,6 +190,10 @@ class Fleet:
         missing = sorted(set(self.alive_keys) - alive.alive())
         dead = {n: self.group.processes[n].log_text()[-2000:] for n in self.group.dead()}
         raise RuntimeError(f"not alive: {missing}; dead: {dead}")
+
+    def realtime_granted(self) -> dict[str, bool]:
+        """Per running process: whether it is under SCHED_RR."""
+        return {name: p.realtime_granted for name, p in self.group.processes.items()}
 
     def pids(self) -> dict[str, int]:
         return {name: p.pid for name, p in self.group.processes.items() if p.alive()}

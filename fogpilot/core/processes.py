@@ -12,7 +12,8 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
@@ -31,13 +32,63 @@ def fogpilot_argv(*args: str) -> list[str]:
     return [sys.executable, "-m", "fogpilot", *args]
 
 
-def _niceness(increment: int) -> Callable[[], None] | None:
-    """Runs in the child before exec: lowers its priority by ``increment``."""
-    if not increment:
+# Real-time round-robin priorities (SCHED_RR, 1-99) of the fogpilot commands that
+# ``fogpilot up`` and the benchmarks start. On a 2-core machine six or more processes
+# wake up at 30-1000 Hz; under the normal scheduler a woken process often waits a few
+# milliseconds for a core (measured: capture -> detection p99 13 ms instead of 9 ms).
+# The order says who waits when the cores are full: the virtual Crazyflie (the drone's
+# own clock) first, then the control path, the router, the cameras (the 30 fps source),
+# and last the gesture services, which shed frames newest-wins. Commands not listed
+# (record, watch) stay under the normal scheduler.
+REALTIME_PRIORITY: dict[str, int] = {
+    "sim": 40,
+    "radio": 35,
+    "stabilizer": 35,
+    "router": 30,
+    "camera": 20,
+    "gesture": 10,
+}
+
+
+def realtime_priority(command: str, enabled: bool = True) -> int:
+    """SCHED_RR priority for ``fogpilot COMMAND`` (0: the normal scheduler)."""
+    return REALTIME_PRIORITY.get(command, 0) if enabled else 0
+
+
+@contextmanager
+def realtime_thread(priority: int) -> Iterator[bool]:
+    """Run the calling thread (and the threads it starts meanwhile) under SCHED_RR at
+    ``priority``, then back under the normal scheduler. Yields whether it was granted."""
+    if priority <= 0:
+        yield False
+        return
+    try:
+        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(priority))
+    except OSError:
+        yield False
+        return
+    try:
+        yield True
+    finally:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+
+
+def _scheduling(nice: int, realtime: int) -> Callable[[], None] | None:
+    """Runs in the child before exec: lowers its priority by ``nice`` and, when
+    ``realtime`` > 0, asks for SCHED_RR at that priority. Without the privilege
+    (CAP_SYS_NICE or an RLIMIT_RTPRIO) the child keeps the normal scheduler;
+    :attr:`ManagedProcess.realtime_granted` tells the parent which it got."""
+    if not nice and not realtime:
         return None
 
     def apply() -> None:
-        os.nice(increment)
+        if nice:
+            os.nice(nice)
+        if realtime:
+            try:
+                os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(realtime))
+            except OSError:
+                pass
 
     return apply
 
@@ -51,6 +102,7 @@ class ManagedProcess:
     log_path: Path
     popen: subprocess.Popen[bytes] | None = None
     nice: int = 0  # added to the child's niceness (> 0: yields the CPU to the others)
+    realtime: int = 0  # SCHED_RR priority asked for (0: the normal scheduler)
     _log: IO[bytes] | None = field(default=None, repr=False)
 
     def start(self, env: dict[str, str] | None = None) -> ManagedProcess:
@@ -62,7 +114,7 @@ class ManagedProcess:
             stderr=subprocess.STDOUT,
             stdin=subprocess.DEVNULL,
             env={**os.environ, **(env or {})},
-            preexec_fn=_niceness(self.nice),
+            preexec_fn=_scheduling(self.nice, self.realtime),
         )
         return self
 
@@ -70,6 +122,14 @@ class ManagedProcess:
     def pid(self) -> int:
         assert self.popen is not None, "not started"
         return self.popen.pid
+
+    @property
+    def realtime_granted(self) -> bool:
+        """Whether the running child is under SCHED_RR (False once it has exited)."""
+        try:
+            return self.alive() and os.sched_getscheduler(self.pid) == os.SCHED_RR
+        except OSError:
+            return False
 
     @property
     def returncode(self) -> int | None:
@@ -140,11 +200,14 @@ class ProcessGroup:
         env: dict[str, str] | None = None,
         argv: Sequence[str] | None = None,
         nice: int = 0,
+        realtime: int = 0,
     ) -> ManagedProcess:
         if name in self.processes and self.processes[name].alive():
             raise ValueError(f"{name} is already running")
         command = list(argv) if argv is not None else fogpilot_argv(*args)
-        process = ManagedProcess(name, command, self.log_dir / f"{name}.log", nice=nice)
+        process = ManagedProcess(
+            name, command, self.log_dir / f"{name}.log", nice=nice, realtime=realtime
+        )
         self.processes[name] = process.start(env)
         return process
 

@@ -31,7 +31,7 @@ import zenoh
 from fogpilot.core.bus import AliveWatcher, Bus, TypedPublisher, open_session
 from fogpilot.core.config import BusOptions
 from fogpilot.core.logs import setup_logging
-from fogpilot.core.processes import ProcessGroup, free_port
+from fogpilot.core.processes import ProcessGroup, free_port, realtime_priority
 from fogpilot.core.runtime import install_stop_signals
 from fogpilot.core.stats import StatsRecorder
 from fogpilot.schemas import Control, Keys
@@ -84,6 +84,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--log-dir", type=Path, default=Path("runs/up"), help="children's logs (default: runs/up)"
     )
+    parser.add_argument(
+        "--realtime",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="run the children under SCHED_RR, the drone's control path above the cameras "
+        "and the gesture service (default; needs root or CAP_SYS_NICE, else they run under "
+        "the normal scheduler and a line says so)",
+    )
     sim = parser.add_argument_group("virtual Crazyflie (ignored with --uri)")
     sim.add_argument("--payload-g", type=float, default=None, metavar="G")
     sim.add_argument("--payload-at", default=None, metavar="X_MM,Y_MM")
@@ -108,21 +116,32 @@ class Flight:
     uri: str
     services: dict[str, str] = field(default_factory=dict)  # child name -> alive key
 
+    def _start(self, name: str, args: list[str]) -> None:
+        self.group.start(name, args, realtime=realtime_priority(name, self.args.realtime))
+
     def _service(self, name: str, *args: str) -> None:
         instance = f"up-{name}"
-        self.group.start(name, [name, *args, "--connect", self.endpoint, "--instance", instance])
+        self._start(name, [name, *args, "--connect", self.endpoint, "--instance", instance])
         self.services[name] = Keys().alive(name, instance)
+
+    def realtime_refused(self) -> list[str]:
+        """Children that asked for SCHED_RR and did not get it."""
+        return [
+            name
+            for name, p in self.group.processes.items()
+            if p.realtime and p.alive() and not p.realtime_granted
+        ]
 
     def start(self, stop: threading.Event) -> None:
         a = self.args
         listen = [self.endpoint, *(a.listen or [])]
-        self.group.start(
+        self._start(
             "router",
             ["router", *sum((["--listen", e] for e in listen), []), "--instance", "up-router"],
         )
         self.services["router"] = Keys().alive("router", "up-router")
         if a.uri is None:
-            self.group.start("sim", ["sim", "--listen", self.uri, "--uav", a.uav, *_sim_flags(a)])
+            self._start("sim", ["sim", "--listen", self.uri, "--uav", a.uav, *_sim_flags(a)])
             if not self.group.processes["sim"].wait_for_log("ready", READY_TIMEOUT_S):
                 raise RuntimeError("the virtual Crazyflie did not start")
         self._service("radio", "--uri", self.uri, "--uav", a.uav)
@@ -288,6 +307,13 @@ def run(args: argparse.Namespace) -> int:
             monitor = StatusMonitor(bus, args.uav, args.cam)
             operator = Operator(bus, args.uav)
             _say(f"starting {', '.join(group.processes)} (logs in {args.log_dir})")
+            refused = flight.realtime_refused()
+            if refused:
+                _say(
+                    "real-time scheduling not permitted (needs root or CAP_SYS_NICE): "
+                    f"{', '.join(refused)} run under the normal scheduler (--no-realtime "
+                    "silences this)"
+                )
             if not _wait_ready(flight, alive, monitor, stop):
                 died = next(iter(group.dead()), None)
                 return 1

@@ -1,12 +1,13 @@
-"""ProcessGroup: children with their own logs, and a lowered priority when asked."""
+"""ProcessGroup: children with their own logs, a lowered or a real-time priority when asked."""
 
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
 from pathlib import Path
 
-from fogpilot.core.processes import ProcessGroup
+from fogpilot.core.processes import REALTIME_PRIORITY, ProcessGroup, realtime_thread
 
 PRINT_NICENESS = [sys.executable, "-c", "import os; print(os.nice(0))"]
 
@@ -25,3 +26,80 @@ def test_a_child_started_with_nice_runs_at_a_lower_priority(tmp_path: Path) -> N
     assert _niceness_of_child(tmp_path, 0) == own
     assert _niceness_of_child(tmp_path, 3) == min(own + 3, 19)
     assert os.nice(0) == own  # the parent's priority is untouched
+
+
+REPORT_POLICY = [
+    sys.executable,
+    "-c",
+    "import os, time; print('policy', os.sched_getscheduler(0), flush=True); time.sleep(60)",
+]
+
+
+def _may_use_realtime() -> bool:
+    """Whether this process could put a child under SCHED_RR (root with CAP_SYS_NICE,
+    or an RLIMIT_RTPRIO): tried on a throwaway child, never on the test process."""
+    code = (
+        "import os\n"
+        "try:\n"
+        "    os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(1))\n"
+        "except OSError:\n"
+        "    raise SystemExit(1)\n"
+    )
+    return subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def _policy_of_child(tmp_path: Path, realtime: int) -> tuple[int, bool]:
+    group = ProcessGroup(tmp_path)
+    child = group.start(f"rt{realtime}", [], argv=REPORT_POLICY, realtime=realtime)
+    try:
+        assert child.wait_for_log("policy", timeout=30)
+        granted = child.realtime_granted
+        reported = int(child.log_text().split()[1])
+    finally:
+        group.stop_all(timeout=2.0)
+    assert not child.realtime_granted  # an exited child is not reported as real-time
+    return reported, granted
+
+
+def test_a_child_asked_for_realtime_gets_sched_rr_when_the_machine_allows_it(
+    tmp_path: Path,
+) -> None:
+    reported, granted = _policy_of_child(tmp_path, 5)
+    expected = os.SCHED_RR if _may_use_realtime() else os.SCHED_OTHER
+    assert reported == expected
+    assert granted == (expected == os.SCHED_RR)
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER  # the parent is untouched
+
+
+def test_a_refused_realtime_request_leaves_the_child_running_normally(tmp_path: Path) -> None:
+    # 100 is beyond SCHED_RR's range (1-99): the request fails like a missing privilege
+    reported, granted = _policy_of_child(tmp_path, 100)
+    assert reported == os.SCHED_OTHER
+    assert not granted
+
+
+def test_no_realtime_unless_asked(tmp_path: Path) -> None:
+    reported, granted = _policy_of_child(tmp_path, 0)
+    assert (reported, granted) == (os.SCHED_OTHER, False)
+
+
+def test_the_systemd_units_use_the_same_realtime_order() -> None:
+    """A deployment by systemd schedules its services like fogpilot up and the bench."""
+    units = Path(__file__).resolve().parents[2] / "deploy" / "systemd"
+    seen = {}
+    for unit in units.glob("fogpilot-*.service"):
+        command = unit.name.removeprefix("fogpilot-").split("@")[0].split(".")[0]
+        lines = dict(line.split("=", 1) for line in unit.read_text().splitlines() if "=" in line)
+        assert lines.get("CPUSchedulingPolicy") == "rr", unit.name
+        seen[command] = int(lines["CPUSchedulingPriority"])
+    assert seen == REALTIME_PRIORITY
+
+
+def test_realtime_thread_is_granted_when_allowed_and_always_restored() -> None:
+    with realtime_thread(3) as granted:
+        assert granted == _may_use_realtime()
+        expected = os.SCHED_RR if granted else os.SCHED_OTHER
+        assert os.sched_getscheduler(0) == expected
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER
+    with realtime_thread(0) as granted:
+        assert not granted and os.sched_getscheduler(0) == os.SCHED_OTHER
