@@ -20,10 +20,10 @@ after a warm-up:
                       gesture commands published vs received (control is never shed)
   resources           CPU % of one core and RSS (start/end) of every process, summed per
                       role, the processes per role, the bench's own CPU and the load
-  scheduling          every process under SCHED_RR at its role's priority (the order of
-                      core.processes.REALTIME_PRIORITY), as fogpilot up and the systemd
-                      units run them; --no-realtime for the normal scheduler (then the
-                      gesture processes run at --gesture-nice)
+  scheduling          the processes of core.processes.REALTIME_PRIORITY (all but the
+                      gesture services) under SCHED_RR, as fogpilot up and the systemd
+                      units run them; the gesture services at --gesture-nice under the
+                      normal scheduler; --no-realtime: everything under the normal one
 
 examples:
   fogpilot bench e2e --out bench/results/e2e.json
@@ -115,9 +115,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--realtime",
         action=argparse.BooleanOptionalAction,
         default=True,
-        help="run every process under SCHED_RR at its role's priority, as fogpilot up and the "
-        "systemd units do (default; needs root or CAP_SYS_NICE, else the normal scheduler, "
-        "reported in the JSON as realtime.granted)",
+        help="run the sims, router, radios, stabilizers and cameras under SCHED_RR, as fogpilot "
+        "up and the systemd units do (default; needs root or CAP_SYS_NICE, else the normal "
+        "scheduler, reported in the JSON as realtime.granted)",
     )
 
 
@@ -522,7 +522,7 @@ def run(args: argparse.Namespace) -> int:
                 f"{args.telemetry} telemetry, {args.seconds:.0f} s ...\n"
             )
             # The bench's own subscriber observes the bus like a consumer of the control
-            # path (a radio), so under --realtime it runs at a radio's priority.
+            # path (a radio), so under --realtime it is scheduled like one.
             try:
                 with realtime_thread(realtime_priority("radio", args.realtime)) as granted:
                     result = _measure(fleet, args.seconds, args.warmup)

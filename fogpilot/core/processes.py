@@ -32,21 +32,28 @@ def fogpilot_argv(*args: str) -> list[str]:
     return [sys.executable, "-m", "fogpilot", *args]
 
 
-# Real-time round-robin priorities (SCHED_RR, 1-99) of the fogpilot commands that
-# ``fogpilot up`` and the benchmarks start. On a 2-core machine six or more processes
-# wake up at 30-1000 Hz; under the normal scheduler a woken process often waits a few
-# milliseconds for a core (measured: capture -> detection p99 13 ms instead of 9 ms).
-# The order says who waits when the cores are full: the virtual Crazyflie (the drone's
-# own clock) first, then the control path, the router, the cameras (the 30 fps source),
-# and last the gesture services, which shed frames newest-wins. Commands not listed
-# (record, watch) stay under the normal scheduler.
+# Real-time round robin (SCHED_RR) for the fogpilot commands that ``fogpilot up`` and
+# the benchmarks start, as the systemd units do. On a 2-core machine six or more
+# processes wake up at 30-1000 Hz; under the normal scheduler a woken process often
+# waits milliseconds for a core (1 camera + 1 drone, measured: capture -> CRTP p99
+# 14-27 ms; with these processes under SCHED_RR 10-11 ms).
+# * One priority for all: they then never preempt one another, only everything else
+#   (builds, desktops, other jobs). Measured at 4 cameras + 8 drones, a ladder of
+#   priorities (sim > control > router > camera > gesture) did worse than none at all:
+#   every hop preempted the one before (the router used twice the CPU) and setpoints
+#   and frames were late.
+# * Not the gesture service: when the cores are full it is the one process that runs
+#   behind on purpose (it sheds frames, newest wins), and a CPU-bound real-time process
+#   would use up the kernel's real-time budget (95 % of each second,
+#   kernel.sched_rt_runtime_us) and pause the control path with it. It runs under the
+#   normal scheduler, below the rest.
+# Commands not listed (gesture, record, watch) stay under the normal scheduler.
 REALTIME_PRIORITY: dict[str, int] = {
-    "sim": 40,
-    "radio": 35,
-    "stabilizer": 35,
-    "router": 30,
-    "camera": 20,
-    "gesture": 10,
+    "sim": 10,
+    "router": 10,
+    "radio": 10,
+    "stabilizer": 10,
+    "camera": 10,
 }
 
 

@@ -7,7 +7,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fogpilot.core.processes import REALTIME_PRIORITY, ProcessGroup, realtime_thread
+from fogpilot.core.processes import (
+    REALTIME_PRIORITY,
+    ProcessGroup,
+    realtime_priority,
+    realtime_thread,
+)
 
 PRINT_NICENESS = [sys.executable, "-c", "import os; print(os.nice(0))"]
 
@@ -83,16 +88,20 @@ def test_no_realtime_unless_asked(tmp_path: Path) -> None:
     assert (reported, granted) == (os.SCHED_OTHER, False)
 
 
-def test_the_systemd_units_use_the_same_realtime_order() -> None:
+def test_the_systemd_units_use_the_same_realtime_scheduling() -> None:
     """A deployment by systemd schedules its services like fogpilot up and the bench."""
     units = Path(__file__).resolve().parents[2] / "deploy" / "systemd"
     seen = {}
     for unit in units.glob("fogpilot-*.service"):
         command = unit.name.removeprefix("fogpilot-").split("@")[0].split(".")[0]
         lines = dict(line.split("=", 1) for line in unit.read_text().splitlines() if "=" in line)
-        assert lines.get("CPUSchedulingPolicy") == "rr", unit.name
-        seen[command] = int(lines["CPUSchedulingPriority"])
+        if "CPUSchedulingPolicy" in lines:
+            assert lines["CPUSchedulingPolicy"] == "rr", unit.name
+            seen[command] = int(lines["CPUSchedulingPriority"])
+        else:
+            assert int(lines.get("Nice", "0")) > 0, f"{unit.name}: neither real-time nor niced"
     assert seen == REALTIME_PRIORITY
+    assert "gesture" not in seen  # it sheds frames when the cores are full
 
 
 def test_realtime_thread_is_granted_when_allowed_and_always_restored() -> None:
@@ -103,3 +112,9 @@ def test_realtime_thread_is_granted_when_allowed_and_always_restored() -> None:
     assert os.sched_getscheduler(0) == os.SCHED_OTHER
     with realtime_thread(0) as granted:
         assert not granted and os.sched_getscheduler(0) == os.SCHED_OTHER
+
+
+def test_only_the_gesture_service_is_left_to_the_normal_scheduler() -> None:
+    assert realtime_priority("gesture") == 0 and realtime_priority("record") == 0
+    assert realtime_priority("radio") > 0
+    assert realtime_priority("radio", enabled=False) == 0
