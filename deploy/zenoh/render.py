@@ -19,6 +19,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from fogpilot.core.config import REALTIME_QUEUE_BATCHES
+
 HERE = Path(__file__).resolve().parent
 ETC = "/etc/fogpilot"
 P = "fogpilot"  # key root; a deployment with another --prefix re-renders with it
@@ -161,6 +163,13 @@ def access_control(host: str) -> dict[str, Any]:
     }
 
 
+def tx_queues() -> dict[str, Any]:
+    """The send queues every fogpilot session gets when built from flags (see
+    fogpilot.core.config.zenoh_config): a fleet stabilizer puts one real-time setpoint per
+    drone in the same instant, and zenoh's default of 2 batches drops part of the burst."""
+    return {"queue": {"size": {"real_time": REALTIME_QUEUE_BATCHES, "interactive_high": 8}}}
+
+
 def tls(connect: bool) -> dict[str, Any]:
     conf: dict[str, Any] = {
         "root_ca_certificate": f"{ETC}/tls/ca.pem",
@@ -185,7 +194,11 @@ def router_config(host: str) -> dict[str, Any]:
         "connect": {"endpoints": [f"tls/{uplink}:{INTER_PORT}"] if uplink else []},
         "scouting": {"multicast": {"enabled": False}, "gossip": {"enabled": False}},
         "transport": {
-            "link": {"protocols": ["tcp", "tls"], "tls": tls(connect=uplink is not None)},
+            "link": {
+                "protocols": ["tcp", "tls"],
+                "tls": tls(connect=uplink is not None),
+                "tx": tx_queues(),
+            },
             "auth": {"usrpwd": {"dictionary_file": f"{ETC}/users.txt"}},
         },
         "access_control": access_control(host),
@@ -198,6 +211,7 @@ def client_config(host: str) -> dict[str, Any]:
         "mode": "client",
         "connect": {"endpoints": [LOCAL]},
         "scouting": {"multicast": {"enabled": False}, "gossip": {"enabled": False}},
+        "transport": {"link": {"tx": tx_queues()}},
     }
 
 
