@@ -17,11 +17,12 @@ def test_default_mode_beats_paper_mode_on_held_out_clips(held_out_clips: Path) -
     assert robust["raw_accuracy"] > paper["raw_accuracy"]
     assert robust["command_accuracy"] > paper["command_accuracy"]
     assert robust["stroke_recall"] > paper["stroke_recall"]
-    assert robust["raw_accuracy"] >= 0.85  # measured 0.90 (0.91 before the background model)
+    assert robust["raw_accuracy"] >= 0.88  # measured 0.92 (0.90 before a91998b)
     assert robust["command_accuracy"] >= 0.9  # measured 1.0
-    # measured 0.64 (14/22; 0.77 before the background model: the 'fast' clip's hand
-    # rests at the start and becomes background, see the detector's known limitation)
-    assert robust["stroke_recall"] >= 0.6
+    # measured 0.73 (16/22; 0.64 before the hand size was taught only by strokes; the
+    # 'fast' clip's hand rests at the start and becomes background, see the detector's
+    # known limitation)
+    assert robust["stroke_recall"] >= 0.68
     assert (
         robust["latency_median_ms"] is not None and robust["latency_median_ms"] <= 150
     )  # measured 67

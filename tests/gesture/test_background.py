@@ -8,7 +8,10 @@ import cv2
 import numpy as np
 import pytest
 
+from fogpilot.services.gesture.colour import GloveConfig
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.segment import SegmentConfig, Segmenter
+from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult
 
 GLOVE = (170, 60, 20)  # BGR, a saturated blue
@@ -74,3 +77,52 @@ def test_a_resting_tracked_glove_does_not_fade_into_the_background() -> None:
     results = _run(RobustDetector(), xs, book=False)
     assert all(r.found for r in results[-100:])
     assert all(abs(r.x - 226.0) < 6 for r in results[-100:])
+
+
+def test_a_sunlit_glove_whose_blue_clipped_is_segmented() -> None:
+    """Strong sun clips the blue channel first while green keeps rising: the glove turns
+    pale cyan (hue ~92, saturation ~70). Near the clipping level it is still the glove;
+    a pale grey wall and a white sleeve are not."""
+    img = np.full((240, 320, 3), (228, 224, 230), np.uint8)  # a pale, sunlit wall
+    cv2.rectangle(img, (40, 60), (70, 230), (245, 245, 245), -1)  # a white sleeve
+    cv2.circle(img, (160, 120), 25, (250, 238, 180), -1)  # the washed-out glove
+    seg = Segmenter(GloveConfig()).segment(img)
+    disc, near = np.zeros((240, 320), np.uint8), np.zeros((240, 320), np.uint8)
+    cv2.circle(disc, (160, 120), 22, 255, -1)  # inside the glove's edge
+    cv2.circle(near, (160, 120), 28, 255, -1)  # the glove and its edge
+    assert cv2.countNonZero(cv2.bitwise_and(seg.mask, disc)) > 0.9 * cv2.countNonZero(disc)
+    assert cv2.countNonZero(cv2.bitwise_and(seg.mask, cv2.bitwise_not(near))) < 50
+    plain = Segmenter(GloveConfig(), SegmentConfig(clip_val=256)).segment(img)
+    assert cv2.countNonZero(cv2.bitwise_and(plain.mask, disc)) < 0.1 * cv2.countNonZero(disc)
+
+
+def test_a_glove_in_a_cloud_of_glove_coloured_fragments_makes_no_onset() -> None:
+    """Noise fragments of a large dim mover (or an arm's ghost on a blue shirt) come in
+    clouds whose centres wander with the cloud; a glove stands alone."""
+    det = RobustDetector()
+    t = Track(160.0, 120.0, np.pi * 15**2, TrackConfig())
+    alone = np.zeros((240, 320), np.uint8)
+    cv2.circle(alone, (160, 120), 15, 255, -1)
+    assert det._isolated(alone, t)
+    cloud = alone.copy()
+    rng = np.random.default_rng(0)
+    for x, y in rng.uniform((110, 70), (210, 170), (60, 2)).astype(int):
+        cv2.circle(cloud, (int(x), int(y)), 3, 255, -1)
+    cv2.circle(cloud, (160, 120), 15, 255, -1)
+    assert not det._isolated(cloud, t)
+
+
+def test_only_a_track_that_made_a_stroke_teaches_the_hand_size() -> None:
+    """A still flag acquired before the background was known (or a resting hand's
+    fragment) never defines the hand, which would gate the real hand out; it still
+    keeps a much bigger blob from being acquired."""
+    det = RobustDetector()
+    det.frames = det.cfg.bg_static
+    flag = Track(100.0, 100.0, 1300.0, TrackConfig())
+    flag.age = 10
+    for _ in range(5):
+        det._remember_size(flag, ambiguous=False)
+    assert det.hand_area is None and det.seen_area == pytest.approx(1300.0)
+    flag.proven = True  # the same blob, once it made a stroke
+    det._remember_size(flag, ambiguous=False)
+    assert det.hand_area == pytest.approx(1300.0)

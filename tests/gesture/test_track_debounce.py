@@ -15,8 +15,10 @@ from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult
 
 
-def _labels(points: Sequence[tuple[float, float]], area: float = 400.0) -> list[Gesture]:
-    t = Track(points[0][0], points[0][1], area, TrackConfig())
+def _labels(
+    points: Sequence[tuple[float, float]], area: float = 400.0, cfg: TrackConfig | None = None
+) -> list[Gesture]:
+    t = Track(points[0][0], points[0][1], area, cfg or TrackConfig())
     out: list[Gesture] = []
     for x, y in points[1:]:
         t.update(x, y, area, size_ok=True)
@@ -101,3 +103,23 @@ def test_paper_debouncer_publishes_the_mode_of_10_frames() -> None:
     right: list[Gesture] = ["right"]
     raws = up * 6 + none * 4 + left * 5 + right * 5
     assert _run(PaperDebouncer(), raws) == [(9, "up", False), (19, "none", False)]
+
+
+def _noisy_labels(step: float, sigma: float, cfg: TrackConfig) -> list[Gesture]:
+    """Labels of a centre moving ``step`` px/frame to the right, with Gaussian jitter
+    (the first second, while the jitter estimate settles, left out)."""
+    rng = np.random.default_rng(3)
+    pts = [(100 + step * i + rng.normal(0, sigma), 100 + rng.normal(0, sigma)) for i in range(150)]
+    return _labels(pts, cfg=cfg)[30:]
+
+
+def test_a_noisy_still_centre_is_none_because_its_jitter_raises_the_onset_speed() -> None:
+    """A dim scene's speckled mask makes the centre jitter (here 2 px on a hand 20 px
+    across, more than the plain onset speed of 1.4 px/frame); the measured jitter keeps
+    it from making strokes, a real stroke in the same noise still is one."""
+    assert set(_noisy_labels(0.0, 2.0, TrackConfig())) == {"none"}
+    plain = TrackConfig(jitter_k=0.0)
+    assert set(_noisy_labels(0.0, 2.0, plain)) != {"none"}  # what the jitter floor prevents
+    stroke = _noisy_labels(8.0, 2.0, TrackConfig())
+    assert stroke.count("right") > 0.8 * len(stroke)
+    assert set(stroke) <= {"right", "none"}

@@ -26,15 +26,22 @@ back to the full frame):
 Background and identity (the glove among other blue things):
 
 * a background model (:meth:`RobustDetector._foreground`), learned only where the image
-  matches it and never under a confirmed track: a pixel that has matched it for
-  ``bg_static`` frames is no glove, so a still blue object drops out of the mask and a
-  glove touching or crossing it stays a blob of its own;
+  matches it and never under a confirmed track (nor over the glove-coloured regions it
+  touches, within ``freeze_reach``: the rest of a hand tracked by a fragment): a pixel
+  that has matched it for ``bg_static`` frames is no glove, so a still blue object drops
+  out of the mask and a glove touching or crossing it stays a blob of its own;
 * a blob that grows into pixels that were no blob (a hand entering the view) is adopted;
   only absorbing another blob of the previous frame is a merge;
-* the remembered hand size is the identity: a track acquired while a hand is remembered
-  teaches it only within ``teach_band`` of it, gives no direction outside ``size_floor``
-  to ``size_confirm`` times it, and once it has been ``alien_size`` times it for
-  ``alien_frames`` frames it is "not the hand" for good (a walker acquired after a loss).
+* the remembered hand size is the identity: only a track that made a stroke
+  (``prove_frames`` frames of one direction) teaches it (any settled track only keeps a
+  blob ``size_gate`` times its size from being acquired); a track acquired while a hand
+  is remembered teaches it only within ``teach_band`` of it, gives no direction outside
+  ``size_floor`` to ``size_confirm`` times it, and once it has been ``alien_size`` times
+  it for ``alien_frames`` frames it is "not the hand" for good (a walker acquired after a
+  loss);
+* a stroke's onset needs the glove to stand alone (little glove-coloured foreground
+  around it: not a fragment in a cloud of noise or a ghost) and a speed above the
+  measured jitter of its centre (a dim scene's speckled mask).
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
@@ -50,6 +57,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -429,6 +437,16 @@ class RobustDetector:
         idle += 1
         return (None if idle > self.cfg.forget_size else mem), idle
 
+    def _classify(self, mask: Image, t: Track, moved: bool) -> Gesture:
+        """The track's direction; a new onset must also come from a glove standing
+        alone (checked only then)."""
+        before = t.direction
+        raw = t.classify(allow_onset=moved)
+        if raw != "none" and before == "none":
+            if not self._isolated(mask, t):
+                t.direction = raw = "none"
+        return raw
+
     def _isolated(self, mask: Image, t: Track) -> bool:
         """True when little glove-coloured foreground lies around the track: in a ring
         out to ``clutter_reach`` hand sizes, at most ``onset_clutter`` times its area.
@@ -652,8 +670,7 @@ class RobustDetector:
             # shrinks later)
             t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
             t.alien = t.alien or t.oversize >= self.cfg.alien_frames
-        moved = moved and self._isolated(mask, t)
-        raw = "none" if ambiguous else t.classify(allow_onset=moved)
+        raw = "none" if ambiguous else self._classify(mask, t, moved)
         if t.alien or not self._hand_sized(t):
             raw = "none"  # a person or car followed after a loss: no command from it
         t.run = t.run + 1 if raw != "none" and raw == t.run_dir else int(raw != "none")
