@@ -59,7 +59,7 @@ import numpy as np
 
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
-from fogpilot.services.gesture.segment import SegmentConfig, Segmenter
+from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
 
@@ -135,12 +135,6 @@ def _window(mask: Image, cx: float, cy: float, half: float) -> _Window:
     return _Window(
         x0 + m["m10"] / m["m00"], y0 + m["m01"] / m["m00"], float(m["m00"]), x0, y0, x1, y1
     )
-
-
-def median_u8(img: Image) -> float:
-    """Median of a uint8 image from its histogram (the lower middle value)."""
-    cdf = np.cumsum(cv2.calcHist([np.ascontiguousarray(img)], [0], None, [256], [0, 256]).ravel())
-    return float(np.searchsorted(cdf, 0.5 * cdf[-1]))
 
 
 def mean_shift(mask: Image, cx: float, cy: float, half: float, iters: int = 4) -> _Window:

@@ -47,6 +47,12 @@ class Segmented:
     mask: Image
 
 
+def median_u8(img: Image) -> float:
+    """Median of a uint8 image from its histogram (the lower middle value)."""
+    cdf = np.cumsum(cv2.calcHist([np.ascontiguousarray(img)], [0], None, [256], [0, 256]).ravel())
+    return float(np.searchsorted(cdf, 0.5 * cdf[-1]))
+
+
 class Segmenter:
     """Exposure- and white-balance-corrected colour segmentation; stateful (slow EMAs)."""
 
@@ -103,7 +109,7 @@ class Segmenter:
         # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
         # in a dim, noisy scene grey pixels get a random hue and a high saturation.
         chroma = cv2.multiply(hsv[:, :, 1], hsv[:, :, 2], scale=1.0 / 255.0)
-        floor = float(np.median(chroma[::4, ::4]))
+        floor = median_u8(chroma[::4, ::4])  # a histogram: np.median sorts (~30 us)
         c_min = float(np.clip(1.5 * floor, self.cfg.chroma_min, 3 * self.cfg.chroma_min))
         chroma_ok = cv2.inRange(chroma, int(c_min), 255)
         val_ok = cv2.inRange(hsv[:, :, 2], int(self.glove.val_min), 255)
