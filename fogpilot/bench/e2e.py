@@ -20,10 +20,10 @@ after a warm-up:
                       gesture commands published vs received (control is never shed)
   resources           CPU % of one core and RSS (start/end) of every process, summed per
                       role, the processes per role, the bench's own CPU and the load
-  scheduling          the processes of core.processes.REALTIME_PRIORITY (all but the
-                      gesture services) under SCHED_RR, as fogpilot up and the systemd
-                      units run them; the gesture services at --gesture-nice under the
-                      normal scheduler; --no-realtime: everything under the normal one
+  scheduling          every process under SCHED_RR at its role's priority (the gesture
+                      services one level below the rest, core.processes.REALTIME_PRIORITY),
+                      as fogpilot up and the systemd units run them; --no-realtime for the
+                      normal scheduler (the gesture services then at --gesture-nice)
 
 examples:
   fogpilot bench e2e --out bench/results/e2e.json
@@ -115,9 +115,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--realtime",
         action=argparse.BooleanOptionalAction,
         default=True,
-        help="run the sims, router, radios, stabilizers and cameras under SCHED_RR, as fogpilot "
-        "up and the systemd units do (default; needs root or CAP_SYS_NICE, else the normal "
-        "scheduler, reported in the JSON as realtime.granted)",
+        help="run every process under SCHED_RR, the gesture services one level below the rest, "
+        "as fogpilot up and the systemd units do (default; needs root or CAP_SYS_NICE, else "
+        "the normal scheduler, reported in the JSON as realtime.granted)",
     )
 
 

@@ -36,24 +36,25 @@ def fogpilot_argv(*args: str) -> list[str]:
 # the benchmarks start, as the systemd units do. On a 2-core machine six or more
 # processes wake up at 30-1000 Hz; under the normal scheduler a woken process often
 # waits milliseconds for a core (1 camera + 1 drone, measured: capture -> CRTP p99
-# 14-27 ms; with these processes under SCHED_RR 10-11 ms).
-# * One priority for all: they then never preempt one another, only everything else
-#   (builds, desktops, other jobs). Measured at 4 cameras + 8 drones, a ladder of
-#   priorities (sim > control > router > camera > gesture) did worse than none at all:
-#   every hop preempted the one before (the router used twice the CPU) and setpoints
-#   and frames were late.
-# * Not the gesture service: when the cores are full it is the one process that runs
-#   behind on purpose (it sheds frames, newest wins), and a CPU-bound real-time process
-#   would use up the kernel's real-time budget (95 % of each second,
-#   kernel.sched_rt_runtime_us) and pause the control path with it. It runs under the
-#   normal scheduler, below the rest.
-# Commands not listed (gesture, record, watch) stay under the normal scheduler.
+# 14-27 ms; under SCHED_RR 11-13 ms, also with other jobs loading both cores).
+# Two levels, measured at 4 cameras + 8 drones:
+# * the drone side, the router and the cameras share one priority, so they never
+#   preempt one another (a ladder sim > control > router > camera did worse than no
+#   real-time at all: every hop preempted the one before, the router used twice the
+#   CPU, setpoints and frames came late);
+# * the gesture services one level below: when the cores are full they are the ones
+#   that wait (they shed frames, newest wins). Under the normal scheduler instead, any
+#   other job on the machine delays them (p99 30 ms with a build running).
+# The kernel keeps 5 % of every second for the normal scheduler
+# (kernel.sched_rt_runtime_us), so a runaway process cannot lock the machine.
+# Commands not listed (record, watch) stay under the normal scheduler.
 REALTIME_PRIORITY: dict[str, int] = {
-    "sim": 10,
-    "router": 10,
-    "radio": 10,
-    "stabilizer": 10,
-    "camera": 10,
+    "sim": 20,
+    "router": 20,
+    "radio": 20,
+    "stabilizer": 20,
+    "camera": 20,
+    "gesture": 10,
 }
 
 
@@ -80,22 +81,23 @@ def realtime_thread(priority: int) -> Iterator[bool]:
         os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
 
 
-def _scheduling(nice: int, realtime: int) -> Callable[[], None] | None:
-    """Runs in the child before exec: lowers its priority by ``nice`` and, when
-    ``realtime`` > 0, asks for SCHED_RR at that priority. Without the privilege
-    (CAP_SYS_NICE or an RLIMIT_RTPRIO) the child keeps the normal scheduler;
-    :attr:`ManagedProcess.realtime_granted` tells the parent which it got."""
-    if not nice and not realtime:
-        return None
+def _scheduling(nice: int, realtime: int) -> Callable[[], None]:
+    """Runs in the child before exec: lowers its priority by ``nice``; asks for SCHED_RR
+    at ``realtime`` when > 0 (without the privilege, CAP_SYS_NICE or an RLIMIT_RTPRIO,
+    the child keeps the normal scheduler; :attr:`ManagedProcess.realtime_granted` tells
+    the parent which it got), and otherwise puts it under the normal scheduler even when
+    the parent runs real-time (a fork inherits its parent's policy)."""
 
     def apply() -> None:
         if nice:
             os.nice(nice)
-        if realtime:
-            try:
+        try:
+            if realtime > 0:
                 os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(realtime))
-            except OSError:
-                pass
+            elif os.sched_getscheduler(0) != os.SCHED_OTHER:
+                os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        except OSError:
+            pass
 
     return apply
 

@@ -88,9 +88,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--realtime",
         action=argparse.BooleanOptionalAction,
         default=True,
-        help="run the router, sim, radio, stabilizer and camera under SCHED_RR, ahead of "
-        "everything else on the machine (default; needs root or CAP_SYS_NICE, else they run "
-        "under the normal scheduler and a line says so)",
+        help="run the children under SCHED_RR, ahead of everything else on the machine, the "
+        "gesture service one level below the rest (default; needs root or CAP_SYS_NICE, else "
+        "they run under the normal scheduler and a line says so)",
     )
     sim = parser.add_argument_group("virtual Crazyflie (ignored with --uri)")
     sim.add_argument("--payload-g", type=float, default=None, metavar="G")

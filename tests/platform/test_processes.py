@@ -95,13 +95,9 @@ def test_the_systemd_units_use_the_same_realtime_scheduling() -> None:
     for unit in units.glob("fogpilot-*.service"):
         command = unit.name.removeprefix("fogpilot-").split("@")[0].split(".")[0]
         lines = dict(line.split("=", 1) for line in unit.read_text().splitlines() if "=" in line)
-        if "CPUSchedulingPolicy" in lines:
-            assert lines["CPUSchedulingPolicy"] == "rr", unit.name
-            seen[command] = int(lines["CPUSchedulingPriority"])
-        else:
-            assert int(lines.get("Nice", "0")) > 0, f"{unit.name}: neither real-time nor niced"
+        assert lines.get("CPUSchedulingPolicy") == "rr", unit.name
+        seen[command] = int(lines["CPUSchedulingPriority"])
     assert seen == REALTIME_PRIORITY
-    assert "gesture" not in seen  # it sheds frames when the cores are full
 
 
 def test_realtime_thread_is_granted_when_allowed_and_always_restored() -> None:
@@ -114,7 +110,14 @@ def test_realtime_thread_is_granted_when_allowed_and_always_restored() -> None:
         assert not granted and os.sched_getscheduler(0) == os.SCHED_OTHER
 
 
-def test_only_the_gesture_service_is_left_to_the_normal_scheduler() -> None:
-    assert realtime_priority("gesture") == 0 and realtime_priority("record") == 0
-    assert realtime_priority("radio") > 0
+def test_the_gesture_service_waits_for_the_rest_and_tools_are_not_realtime() -> None:
+    others = [p for command, p in REALTIME_PRIORITY.items() if command != "gesture"]
+    assert 0 < realtime_priority("gesture") < min(others)
+    assert realtime_priority("record") == 0 and realtime_priority("watch") == 0
     assert realtime_priority("radio", enabled=False) == 0
+
+
+def test_a_child_of_a_realtime_parent_asked_for_nothing_runs_normally(tmp_path: Path) -> None:
+    with realtime_thread(3) as granted:
+        reported, child_granted = _policy_of_child(tmp_path, 0)
+    assert (reported, child_granted) == (os.SCHED_OTHER, False), granted
