@@ -85,6 +85,7 @@ class RobustConfig:
     teach_band: tuple[float, float] = (0.4, 2.0)  # track / hand area that updates the hand
     prove_frames: int = 3  # frames of one direction in a row that prove a track a hand
     freeze_reach: float = 1.5  # glove-coloured px this many track sizes out are not learned
+    extent_every: int = 4  # frames between two labellings of those surroundings
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
@@ -227,6 +228,7 @@ class RobustDetector:
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
         self.freeze: Box | None = None  # not learned next frame
+        self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
 
@@ -385,19 +387,22 @@ class RobustDetector:
         """
         t = self.track
         if win is None or t is None or ambiguous or t.age < self.cfg.track.warmup:
-            self.freeze = None
+            self.freeze = self.extent = None
             return
         if t.is_still() and not t.proven:
             # a still track that never made a stroke may be a blue object acquired by
             # mistake: let the background learn it
-            self.freeze = None
+            self.freeze = self.extent = None
             return
         m = int(0.6 * t.size) + 2
         hh, ww = colour.shape[:2]
         box = (max(win.x0 - m, 0), max(win.y0 - m, 0), min(win.x1 + m, ww), min(win.y1 + m, hh))
-        self.freeze = _union(
-            box, _touching_extent(colour, win, int(self.cfg.freeze_reach * t.size))
-        )
+        if self.extent is None or self.frames % self.cfg.extent_every == 0:
+            # labelling the glove's surroundings costs ~0.2 ms; a resting hand fades
+            # into the background over ``bg_static`` frames, so a box a few frames old
+            # protects it as well
+            self.extent = _touching_extent(colour, win, int(self.cfg.freeze_reach * t.size))
+        self.freeze = _union(box, self.extent)
 
     def _remember_size(self, t: Track | None, ambiguous: bool) -> None:
         """Keep the hand's area from settled tracks; forget it after ~3 s without one.
