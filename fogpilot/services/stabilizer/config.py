@@ -59,6 +59,7 @@ class FlightConfig:
     liftoff_height_m: float = 0.05  # below this during take-off, thrust at least ...
     liftoff_boost: float = 1.15  # ... this many times the hover-thrust estimate
     liftoff_ramp_per_s: float = 10000.0  # hover estimate climb while stuck on the floor
+    touchdown_s: float = 0.3  # flying, resting below liftoff_height_m this long: touched down
 
 
 @dataclass(frozen=True)

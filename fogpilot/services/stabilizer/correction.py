@@ -81,6 +81,11 @@ class Correction:
     def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
         return command
 
+    @property
+    def respools(self) -> bool:
+        """A touchdown in flight goes back through the take-off's spool-up."""
+        return False
+
     def on_takeoff(self, t: float) -> None:
         """Motors about to spin up: the onboard integrators restart from zero."""
 
@@ -156,6 +161,10 @@ class TrimCorrection(Correction):
     @property
     def trim(self) -> tuple[float, float]:
         return (self.axes["roll"].total_deg, self.axes["pitch"].total_deg)
+
+    @property
+    def respools(self) -> bool:
+        return self.config.trim.spool
 
     def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
         dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))

@@ -108,6 +108,9 @@ class FlightLogic:
         self._last_z_rate = 0.0  # m/s, the target rate one tick ago
         self._land_rate: float | None = None  # m/s, a failsafe landing's faster descent
         self._spooled = False  # this take-off's thrust ramp already lifted the drone
+        self._low_since: float | None = None  # s, flying and resting on the floor since
+        self._relaunch = False  # this take-off follows a touchdown in flight: gestures count
+        self._yaw_pending = 0.0  # deg, heading steps asked during it, turned once airborne
         self.hover_observer = HoverObserver(config.hover_observer_rad_s)
 
     @property
@@ -141,9 +144,13 @@ class FlightLogic:
 
     def gesture(self, gesture: Gesture) -> bool:
         """One new gesture stroke: move the goal by one step (``none`` holds). True when a
-        goal changed (False at an altitude limit, for ``none`` or when not flying)."""
+        goal changed (False at an altitude limit, for ``none`` or when not flying; a
+        take-off after a touchdown in flight still counts, the operator was flying)."""
         cfg = self.config
-        if self.state != "flying" or self.z_goal is None or self.yaw_goal is None:
+        relaunch = self.state == "takeoff" and self._relaunch
+        if not (self.state == "flying" or relaunch) or self.z_goal is None:
+            return False
+        if self.yaw_goal is None:
             return False
         if gesture in ("up", "down"):
             step = cfg.altitude_step_m if gesture == "up" else -cfg.altitude_step_m
@@ -152,7 +159,11 @@ class FlightLogic:
             return self.z_goal != before
         if gesture in ("left", "right"):
             left = (gesture == "left") != cfg.mirror
-            self.yaw_goal += cfg.heading_step_deg if left else -cfg.heading_step_deg
+            step = cfg.heading_step_deg if left else -cfg.heading_step_deg
+            if relaunch:  # on the floor the goal follows the heading: turned once off it
+                self._yaw_pending += step
+            else:
+                self.yaw_goal += step
             return cfg.heading_step_deg != 0.0
         return False
 
@@ -190,6 +201,35 @@ class FlightLogic:
         self._target_z_rate = self._last_z_rate = 0.0
         self._spooled = True
 
+    def touched_down(self, est: Estimate, t: float) -> bool:
+        """Flying, yet resting on the floor for ``touchdown_s`` (a load that came in flight
+        and sank it faster than the motors' last few percent could stop): back to the
+        take-off, its goal kept; True on the tick it does. Why: pinned on its feet the frame
+        cannot follow the tilt the onboard controller and the trim ask for, so their
+        integrators wind up against the floor, the mixer clips the busiest motor and takes
+        the collective with it -- measured: rate integrals past 39,000 units, the drone
+        never lifted again. The take-off restarts them from zero thrust."""
+        cfg = self.config
+        z, vz = est.z, est.vz if est.vz is not None else 0.0
+        resting = (
+            self.state == "flying" and z is not None and z < cfg.liftoff_height_m and abs(vz) < 0.05
+        )
+        if not resting or z is None:
+            self._low_since = None
+            return False
+        if self._low_since is None:
+            self._low_since = t
+        if t - self._low_since < cfg.touchdown_s:
+            return False
+        self._low_since = None
+        self.z_target = z
+        self._target_z_rate = self._last_z_rate = 0.0
+        self._spooled, self._relaunch = False, True
+        self._yaw_pending = 0.0
+        self.hover_observer.reset()
+        self._go("takeoff", "touched down in flight: taking off again")
+        return True
+
     def hold(self) -> None:
         """Freeze the goals where the targets are (stale gesture input)."""
         self.z_goal = self.z_target if self.state == "flying" else self.z_goal
@@ -203,7 +243,8 @@ class FlightLogic:
         self.z_target = est.z if est.z is not None else 0.0
         self.z_goal = height
         self.yaw_goal = self.yaw_target = est.yaw
-        self._spooled = False
+        self._spooled = self._relaunch = False
+        self._yaw_pending = 0.0
         self._go("takeoff", f"take-off to {height:.2f} m")
         return True
 
@@ -242,6 +283,7 @@ class FlightLogic:
         if self._on_floor(est) and self.yaw_target is not None:
             self._follow_floor_heading(est, dt)
         elif self.yaw_target is not None and self.yaw_goal is not None:
+            self.yaw_goal, self._yaw_pending = self.yaw_goal + self._yaw_pending, 0.0
             self.yaw_target, self._target_yaw_rate = profile(
                 self.yaw_target,
                 self._target_yaw_rate,

@@ -173,10 +173,18 @@ class Stabilizer:
         self._last_tick = t
         est = self.estimate
         self._supervise(est, t)
+        restart = False
         if est is not None and self.flight.begin_takeoff_if_ready(est):
             self.correction.on_takeoff(t)
+        elif est is not None and self.correction.respools and self.flight.touched_down(est, t):
+            self.correction.on_takeoff(t)
+            restart = True
         if self._blind is not None and self.flight.airborne:
             cmd = Command("attitude", thrust=self._blind.thrust(t))
+        elif restart:
+            # One zero-thrust setpoint: the firmware resets its wound-up integrators (as
+            # before any take-off) and the spool-up starts from rest on the next tick.
+            cmd = Command("attitude")
         else:
             cmd = self._flight_command(est, t)
         self._after_transition(t)

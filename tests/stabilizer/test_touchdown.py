@@ -1,0 +1,73 @@
+"""A touchdown while flying goes back through the take-off spool-up (mode ``trim``):
+a load attached in hover that sank the drone to the floor no longer leaves it pinned
+there with the onboard integrators winding up (units: m, s, deg)."""
+
+from __future__ import annotations
+
+import pytest
+
+from fogpilot.services.stabilizer.config import FlightConfig
+from fogpilot.services.stabilizer.estimate import Estimate
+from fogpilot.services.stabilizer.evalsuite import LEFT_AT_S, UP_AT_S, draw, fly, metrics
+from fogpilot.services.stabilizer.flight import FlightLogic
+
+
+def est(t: float, z: float, vz: float = 0.0, yaw: float = 0.0) -> Estimate:
+    return Estimate(
+        t=t, roll=0.0, pitch=0.0, yaw=yaw, roll_rate=0.0, pitch_rate=0.0, yaw_rate=0.0,
+        roll_raw=0.0, pitch_raw=0.0, yaw_raw=yaw, thrust=40000.0, z=z, vz=vz,
+    )  # fmt: skip
+
+
+def flying(z_goal: float = 0.5) -> FlightLogic:
+    flight = FlightLogic(FlightConfig())
+    flight.state, flight.z_goal, flight.z_target = "flying", z_goal, z_goal
+    flight.yaw_goal = flight.yaw_target = 0.0
+    return flight
+
+
+def test_touchdown_is_resting_low_for_a_while_and_keeps_the_goal() -> None:
+    cfg = FlightConfig()
+    flight = flying(0.7)
+    # Sinking through the floor height is not resting yet; a short rest is not either.
+    assert not flight.touched_down(est(0.0, 0.02, vz=-0.2), 0.0)
+    assert not flight.touched_down(est(0.1, 0.009), 0.1)
+    assert not flight.touched_down(est(0.1 + 0.5 * cfg.touchdown_s, 0.009), 0.25)
+    assert flight.state == "flying"
+    assert flight.touched_down(est(0.1 + cfg.touchdown_s, 0.009), 0.1 + cfg.touchdown_s)
+    assert flight.state == "takeoff" and flight.z_goal == 0.7 and flight.z_target == 0.009
+    # High up, or landing, never.
+    assert not flying().touched_down(est(1.0, 0.3), 1.0)
+    landing = flying()
+    landing.state = "landing"
+    assert not landing.touched_down(est(0.0, 0.009), 0.0)
+    assert not landing.touched_down(est(1.0, 0.009), 1.0)
+
+
+def test_heading_step_asked_on_the_floor_is_turned_once_off_it() -> None:
+    flight = flying()
+    t = 0.0
+    while not flight.touched_down(est(t, 0.009, yaw=5.0), t):
+        t += 0.02
+    assert flight.gesture("left")  # re-taking off: gestures still count
+    flight.command(est(t, 0.009, yaw=5.0), t)  # on the floor: the goal is the heading
+    assert flight.yaw_goal == pytest.approx(5.0, abs=0.5)
+    flight.command(est(t + 0.02, 0.2, yaw=5.0), t + 0.02)  # off the floor
+    assert flight.yaw_goal == pytest.approx(5.0 + flight.config.heading_step_deg, abs=0.5)
+
+
+@pytest.mark.slow
+def test_load_that_sank_the_drone_to_the_floor_lifts_again_and_turns() -> None:
+    """Seed 7, run 99: 8 g at 40 mm attached in hover, busiest motor at 99.6 %. The sag
+    took the drone to the floor; flying on its feet, the trim and the onboard integrators
+    wound up (rate integrals past 30,000 units), the mixer clipped and it never lifted
+    again: no heading step. Now it spools up again, lifts and turns in < 2 s."""
+    d = draw(99, 7)
+    assert d.attach and d.feasible and d.busiest_motor_fraction > 0.99
+    run = fly(d, "trim")
+    m = metrics(run, attached=True)
+    assert not m["flipped"]
+    floor = [s for s in run.samples if UP_AT_S <= s.t < LEFT_AT_S and s.on_ground]
+    assert floor and any(s.flight == "takeoff" for s in floor)  # it did touch down
+    assert m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0
+    assert max(s.z for s in run.samples if s.t > LEFT_AT_S) > 0.05  # off the floor again
