@@ -7,7 +7,10 @@ Cases:
   live      router + ``fogpilot stabilizer`` as separate processes; this process feeds
             100 Hz telemetry and a take-off, and times the setpoints it receives: period
             jitter |period - 20 ms| at the subscriber (target p99 < 3 ms), and the
-            service's own ServiceStats (filter, tick and timer jitter)
+            service's own ServiceStats (filter, tick and timer jitter). Scheduled as
+            deployed: router and stabilizer under SCHED_RR at their priorities, this
+            process (in the radio's place) at the radio's (--no-realtime: the normal
+            scheduler; without the privilege it falls back to it and says so in the JSON)
 
 example:
   fogpilot bench stabilizer --out bench/results/stabilizer.json --seconds 10
@@ -25,7 +28,12 @@ from typing import Any
 from fogpilot.bench.common import machine, summarize_ms, write_report
 from fogpilot.core.bus import AliveWatcher, Bus, open_session
 from fogpilot.core.config import BusOptions
-from fogpilot.core.processes import ProcessGroup, free_port
+from fogpilot.core.processes import (
+    ProcessGroup,
+    free_port,
+    realtime_priority,
+    realtime_thread,
+)
 from fogpilot.core.stats import StatsRecorder
 from fogpilot.schemas import Control, Keys, ServiceStats, Setpoint, Telemetry
 from fogpilot.schemas.messages import Action
@@ -39,6 +47,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, help="JSON report path")
     parser.add_argument("--seconds", type=float, default=10.0, help="live duration (s)")
     parser.add_argument("--samples", type=int, default=5000, help="in-process samples")
+    parser.add_argument(
+        "--realtime",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="live case under SCHED_RR as fogpilot up and the systemd units run it (default)",
+    )
 
 
 def _telemetry(seq: int, t: float) -> Telemetry:
@@ -88,10 +102,14 @@ def bench_compute(samples: int) -> dict[str, Any]:
     return result
 
 
-def bench_live(seconds: float, workdir: Path) -> dict[str, Any]:
+def bench_live(seconds: float, workdir: Path, realtime: bool = False) -> dict[str, Any]:
     group = ProcessGroup(workdir)
     endpoint = f"tcp/127.0.0.1:{free_port()}"
-    group.start("router", ["router", "--listen", endpoint, "--instance", "router"])
+    group.start(
+        "router",
+        ["router", "--listen", endpoint, "--instance", "router"],
+        realtime=realtime_priority("router", realtime),
+    )
     stop = threading.Event()
     session = open_session(BusOptions(connect=(endpoint,)), stop)
     assert session is not None
@@ -102,12 +120,15 @@ def bench_live(seconds: float, workdir: Path) -> dict[str, Any]:
     stats: list[ServiceStats] = []
     try:
         group.start(
-            "stabilizer", ["stabilizer", "--uav", UAV, "--connect", endpoint, "--instance", "bench"]
+            "stabilizer",
+            ["stabilizer", "--uav", UAV, "--connect", endpoint, "--instance", "bench"],
+            realtime=realtime_priority("stabilizer", realtime),
         )
         if not alive.wait_for([keys.alive("stabilizer", "bench")], 20.0):
             raise RuntimeError("stabilizer did not come up")
         bus.subscribe(keys.setpoint(UAV), Setpoint, lambda _m: arrivals.append(time.monotonic()))
         bus.subscribe(keys.stats("stabilizer", "bench"), ServiceStats, stats.append)
+        granted = {name: p.realtime_granted for name, p in group.processes.items()}
         _feed(bus, keys, seconds)
     finally:
         alive.close()
@@ -123,6 +144,7 @@ def bench_live(seconds: float, workdir: Path) -> dict[str, Any]:
         "rate_hz": len(periods) / max(sum(periods) / 1e3, 1e-9),
         "subscriber_jitter": jitter,
         "service": {name: summary.model_dump() for name, summary in service.items()},
+        "realtime_granted": granted,
     }
 
 
@@ -144,7 +166,10 @@ def _feed(bus: Bus, keys: Keys, seconds: float) -> None:
 
 def run(args: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory(prefix="bench-stab-") as tmp:
-        live = bench_live(args.seconds, Path(tmp))
+        # This process plays the radio (telemetry in, setpoints out): scheduled like one.
+        with realtime_thread(realtime_priority("radio", args.realtime)) as granted:
+            live = bench_live(args.seconds, Path(tmp), args.realtime)
+        live["realtime_granted"]["bench"] = granted
     compute = bench_compute(args.samples)
     report = {"bench": "stabilizer", "machine": machine(), "compute": compute, "live": live}
     report["pass"] = (
