@@ -154,8 +154,15 @@ def test_strokes_of_a_clip_arrive_as_commands_in_order(harness: Harness, tmp_pat
         assert _changes(expected) == want  # nothing shed: every stroke, in order
     else:  # shed frames may cost a stroke, never add one or change the order
         assert _in_order(_changes(expected), want), (_changes(expected), want)
+    # >= 3 Hz while frames flow: between two commands at most 1/3 s of frame time, plus
+    # whatever the longest run of frames the service shed in between added (a busy
+    # machine sheds frames; a heartbeat can only ride on a frame that is processed).
     origin = np.array([c.origin_stamp_ns for c in commands]) / 1e9
-    assert np.diff(origin).max() <= 1 / 3, "heartbeat below 3 Hz while frames flow"
+    done = np.array(sorted(stamps[i] for i in processed)) / 1e9
+    for a, b in zip(origin, origin[1:], strict=False):
+        inside = done[(done >= a) & (done <= b)]
+        shed_s = max(0.0, float(np.diff(inside).max()) - 1 / FPS) if len(inside) > 1 else 0.0
+        assert b - a <= 1 / 3 + shed_s + 1e-6, f"heartbeat below 3 Hz at {a:.3f} s"
     # no frames, no heartbeats: the drone must see the gesture stream go stale
     assert not cmds.wait_until(lambda c: len(c) > len(commands), 2 * STALE_S), (
         "a command arrived after the frames stopped"

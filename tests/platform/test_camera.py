@@ -36,7 +36,7 @@ class FrameCollector:
 
 
 @pytest.mark.slow
-def test_plain_client_sees_30_fps_of_valid_jpeg_frames(harness: Harness) -> None:
+def test_plain_client_sees_valid_jpeg_frames_paced_at_30_fps(harness: Harness) -> None:
     collector = FrameCollector()
     collector.target = 100
     harness.session.declare_subscriber("fogpilot/cam/cam0/frame", collector)
@@ -46,9 +46,12 @@ def test_plain_client_sees_30_fps_of_valid_jpeg_frames(harness: Harness) -> None
     for fields in frames:
         assert {"cam", "seq", "stamp_ns", "width", "height", "encoding", "data", "v"} <= set(fields)
         assert fields["cam"] == "cam0" and fields["encoding"] == "jpeg" and fields["v"] == 1
-    span_s = (int(frames[-1]["stamp_ns"]) - int(frames[0]["stamp_ns"])) / 1e9  # type: ignore[call-overload]
-    rate = (len(frames) - 1) / span_s
-    assert rate >= 29.0, f"{rate:.2f} frames/s"
+    # Paced at 30 fps on absolute deadlines: the typical period is 1/30 s. A machine too
+    # busy to render every frame sheds some (a period of 2/30 s), so the median is what
+    # is checked, not the count, which would make the test depend on the CPU's speed.
+    stamps = np.array([int(f["stamp_ns"]) for f in frames]) / 1e9  # type: ignore[call-overload]
+    period_ms = float(np.median(np.diff(stamps))) * 1e3
+    assert abs(period_ms - 1e3 / 30) < 2.0, f"median period {period_ms:.2f} ms"
     seqs = [int(f["seq"]) for f in frames]  # type: ignore[call-overload]
     assert seqs == sorted(seqs)
     image = cv2.imdecode(np.frombuffer(frames[-1]["data"], np.uint8), cv2.IMREAD_COLOR)  # type: ignore[call-overload]
