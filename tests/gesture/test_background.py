@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fogpilot.services.gesture.colour import GloveConfig
-from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _components
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult
@@ -126,3 +126,31 @@ def test_only_a_track_that_made_a_stroke_teaches_the_hand_size() -> None:
     flag.proven = True  # the same blob, once it made a stroke
     det._remember_size(flag, ambiguous=False)
     assert det.hand_area == pytest.approx(1300.0)
+
+
+def _grow(blind: bool) -> tuple[bool, Track]:
+    """A settled 400 px^2 track, nothing proven yet, whose blob grows into empty pixels
+    (no merge) to 3000 px^2; returns whether it is still followed, and the track."""
+    det = RobustDetector()
+    det.seen_area = 400.0
+    edge = np.zeros((240, 320), np.uint8)
+    cv2.rectangle(edge, (0, 100), (19, 119), 255, -1)  # 400 px^2 at the border
+    grown = edge.copy()
+    cv2.rectangle(grown, (0, 80), (49, 139), 255, -1)  # 3000 px^2
+    det.prev_labels = cv2.connectedComponents(edge, connectivity=8)[1]
+    t = Track(10.0, 110.0, 400.0, TrackConfig())
+    t.age, t.ids, t.blind = 10, {1}, blind
+    win, _ = det._follow(grown, _components(grown), t)
+    return win is not None, t
+
+
+def test_a_track_acquired_before_the_background_was_known_does_not_grow_with_a_walker() -> None:
+    """Before the background is known every blue pixel may be glove, and the track may sit
+    on the leading edge of a blue walker (synth seed 301, a mixed clip: it grew with the
+    walker, made its "stroke", taught the walker's size as the hand's and sent 6 wrong
+    commands). With no hand proven, its own settled size bounds its growth; a track
+    acquired later is a hand filling out of the background it rested into, and grows."""
+    followed, t = _grow(blind=True)
+    assert not followed and t.missed > t.cfg.max_missed  # dropped, not coasting
+    followed, t = _grow(blind=False)
+    assert followed and t.area > 400.0

@@ -569,8 +569,15 @@ class RobustDetector:
             mwin, ambiguous = self._follow_merged(mask, motion, comps, t, half)
             return (win if mwin is None else mwin), ambiguous
         if grown:  # grew by itself: the hand entering the view, a fragment filling out
-            k = self.cfg.size_confirm
-            if k > 0 and self.hand_area is not None and area > k * self.hand_area:
+            k, ref = self.cfg.size_confirm, self.hand_area
+            if ref is None and t.blind:
+                # Acquired while every blue pixel could be glove, the track may sit on the
+                # leading edge of a walker: growing with it, it would make the walker's
+                # "stroke" and teach its size as the hand's. Its own settled size bounds it
+                # (not a track acquired later: that is a hand filling out of the
+                # background it rested into, several times its fragment).
+                ref = self.seen_area
+            if k > 0 and ref is not None and area > k * ref:
                 t.coast()  # grown past the known hand: a person or car entering
                 t.missed = self.cfg.track.max_missed + 1
                 return None, False
@@ -618,6 +625,7 @@ class RobustDetector:
         _, best = max(scored, key=lambda sb: sb[0])
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
         self.track.ref = self.hand_area
+        self.track.blind = self.cfg.background and self.frames < self.cfg.bg_static
         self.track.ids = {best.label}
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False

@@ -60,6 +60,7 @@ class Track:
         self.run_dir: Gesture = "none"
         self.merged = False  # its blob has absorbed another blob (not merely grown)
         self.ids: set[int] = set()  # component labels (previous frame) of its blob
+        self.blind = False  # acquired before the background was known (any blue was glove)
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy
