@@ -81,12 +81,15 @@ def realtime_thread(priority: int) -> Iterator[bool]:
         os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
 
 
-def _scheduling(nice: int, realtime: int) -> Callable[[], None]:
+def _scheduling(nice: int, realtime: int) -> Callable[[], None] | None:
     """Runs in the child before exec: lowers its priority by ``nice``; asks for SCHED_RR
     at ``realtime`` when > 0 (without the privilege, CAP_SYS_NICE or an RLIMIT_RTPRIO,
     the child keeps the normal scheduler; :attr:`ManagedProcess.realtime_granted` tells
     the parent which it got), and otherwise puts it under the normal scheduler even when
-    the parent runs real-time (a fork inherits its parent's policy)."""
+    the parent runs real-time (a fork inherits its parent's policy). None when there is
+    nothing to change (the common case: no hook in the fork)."""
+    if not nice and not realtime and os.sched_getscheduler(0) == os.SCHED_OTHER:
+        return None
 
     def apply() -> None:
         if nice:
