@@ -71,10 +71,21 @@ def test_publisher_delivers_typed_messages(harness: Harness, bus: Bus) -> None:
     )
     publisher = bus.publisher(bus.keys.setpoint("cf1"), Setpoint)
     matched_publisher(bus.session, "fogpilot/uav/cf1/setpoint").undeclare()
-    publisher.put(setpoint(5))
-    fields = msgpack.unpackb(got.get(timeout=10), raw=False)
+    # Setpoints are best effort ("drop" congestion control): on a loaded machine zenoh may
+    # drop one after its 1 ms wait, so the check repeats the put until one arrives.
+    puts = 0
+    payload = None
+    while payload is None and puts < 50:
+        publisher.put(setpoint(5))
+        puts += 1
+        try:
+            payload = got.get(timeout=0.2)
+        except queue.Empty:
+            continue
+    assert payload is not None, f"none of {puts} best-effort puts arrived"
+    fields = msgpack.unpackb(payload, raw=False)
     assert fields["seq"] == 5 and fields["v"] == 1
-    assert bus.stats.count("published", "setpoint") == 1
+    assert bus.stats.count("published", "setpoint") == puts
 
 
 def test_latest_slot_keeps_only_the_newest() -> None:
