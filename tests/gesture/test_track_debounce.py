@@ -46,6 +46,28 @@ def test_diagonal_motion_is_none_until_one_axis_dominates() -> None:
     assert set(_labels(pts)) == {"none"}
 
 
+def _min_jerk_stroke(n: int, amp: float, x0: float = 100.0) -> list[float]:
+    tau = np.linspace(0.0, 1.0, n + 1)
+    return [x0 + amp * float(10 * u**3 - 15 * u**4 + 6 * u**5) for u in tau]
+
+
+def test_a_stroke_ends_when_it_slows_to_a_fraction_of_its_peak() -> None:
+    """Released at ``release_frac`` of its peak speed, a decelerating stroke must not
+    start again in the same frame (the hand is still faster than the onset speed there):
+    without re-arming, the stroke's end lagged its true end by one or two frames."""
+    xs = [100.0] * 4 + _min_jerk_stroke(18, 120.0) + [220.0] * 6
+    pts = [(x, 100.0) for x in xs]
+    labels = _labels(pts, area=400.0)  # hand size 20 px: onset at 1.4 px/frame
+    speed = np.abs(np.diff(xs))
+    fast = [i for i, v in enumerate(speed) if v >= 0.3 * speed.max()]  # labels' 30 % rule
+    right = [i for i, g in enumerate(labels) if g == "right"]
+    assert set(labels) == {"none", "right"}
+    assert right == list(range(right[0], right[-1] + 1))  # one run, no re-onset
+    assert abs(right[-1] - fast[-1]) <= 1  # ends within a frame of the labelled end
+    old = _labels(pts, area=400.0, cfg=TrackConfig(rearm=False))
+    assert max(i for i, g in enumerate(old) if g == "right") >= right[-1] + 1
+
+
 def _run(
     deb: Debouncer | PaperDebouncer, raws: list[Gesture], fps: float = 30.0
 ) -> list[tuple[int, Gesture, bool]]:

@@ -31,6 +31,7 @@ class TrackConfig:
     release_frac: float = 0.35  # a stroke ends when its speed falls below this of its peak
     jitter_k: float = 1.0  # onset speed floor, times the measurement jitter (see Track)
     jitter_rate: float = 0.1  # EMA weight of one frame in the jitter estimate
+    rearm: bool = True  # after a release, no new onset until the speed fell below onset
 
 
 class Track:
@@ -48,6 +49,7 @@ class Track:
         self.history.append((x, y))
         self.direction: Gesture = "none"
         self.peak = 0.0  # fastest speed along the current direction (px/frame)
+        self.armed = True  # an onset may start (False from a release until the hand slowed)
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
         self.challenger = 0  # frames another blob has looked more like the hand
         self.held = 0  # consecutive frames without a trustworthy (unambiguous) measurement
@@ -139,12 +141,19 @@ class Track:
             self.peak = max(self.peak, speed)
             if speed >= max(cfg.off * self.size, cfg.release_frac * self.peak):
                 return self.direction
+            # Released. The same frame may not start a new stroke: the hand is still
+            # decelerating through the onset speed, and a re-onset there (its peak reset
+            # to this slow speed) would stretch every stroke by a frame or two.
+            self.armed = not cfg.rearm
         self.direction = "none"
         ax, ay = abs(vx), abs(vy)
         major, minor = max(ax, ay), min(ax, ay)
         # a noisy centre must move further before it counts as a stroke
         thr = max(cfg.on * self.size, cfg.min_px, cfg.jitter_k * self.jitter)
-        if allow_onset and major >= thr and major >= cfg.dominance * minor:
+        if major < thr:
+            self.armed = True  # slowed below the onset speed: the stroke is over
+        onset = allow_onset and self.armed
+        if onset and major >= thr and major >= cfg.dominance * minor:
             if ax >= ay:
                 self.direction = "left" if vx < 0 else "right"
             else:
