@@ -154,3 +154,33 @@ def test_a_track_acquired_before_the_background_was_known_does_not_grow_with_a_w
     assert not followed and t.missed > t.cfg.max_missed  # dropped, not coasting
     followed, t = _grow(blind=False)
     assert followed and t.area > 400.0
+
+
+def _dim_frame(x: float, t: int) -> np.ndarray:
+    """A dark room (grey 8, a little lighter above) with sensor noise, and a dark blue
+    glove whose grey level differs from the wall by ~12: less than the lit-scene motion
+    threshold (14)."""
+    rng = np.random.default_rng(t)
+    img = np.full((480, 640, 3), 8, np.uint8)
+    cv2.rectangle(img, (0, 0), (640, 200), (30, 34, 36), -1)
+    cv2.circle(img, (int(x), 300), 35, (62, 18, 8), -1)
+    return np.clip(img + rng.normal(0, 5, img.shape), 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("exposure", [True, False])
+def test_a_dim_glove_moves_once_the_motion_threshold_follows_the_exposure(
+    exposure: bool,
+) -> None:
+    """The segmenter lifts the dim scene ~4x; the motion threshold is divided by that gain
+    (above the noise), so the moving glove is acquired and its stroke seen. With the
+    lit-scene threshold the glove never "moves" and is never acquired."""
+    cfg = dataclasses.replace(RobustConfig(), motion_exposure=exposure)
+    det = RobustDetector(cfg=cfg)
+    xs = [150.0] * 10 + [150.0 + 6.0 * i for i in range(40)]
+    results = [det.process(_dim_frame(x, i)) for i, x in enumerate(xs)]
+    assert float(det.seg.gains.mean()) > 3.0
+    late = [r.raw for r in results[-30:]]
+    if exposure:
+        assert late.count("right") >= 25 and set(late) <= {"right", "none"}
+    else:
+        assert not any(r.found for r in results)

@@ -6,7 +6,8 @@ back to the full frame):
 1. segmentation (:mod:`.segment`): exposure gain, white balance, adaptive colour model,
    value and chroma floors, opening;
 2. a motion cue (grey frame difference, corrected for a global brightness change such
-   as flicker) and connected components, used to acquire a track (never a blob more
+   as flicker, its threshold divided by the exposure gain in a dim scene, above the
+   noise) and connected components, used to acquire a track (never a blob more
    than ``size_gate`` times the last settled hand's area: a passing person or car), to
    notice a still track that sits on a blue object while the hand moves, and to follow
    a glove merged with a still object;
@@ -76,7 +77,9 @@ class RobustConfig:
     window: float = 0.8  # half-side of the measurement window, hand sizes (sqrt area)
     grow: float = 2.0  # blob area / track area above which the glove is "merged"
     min_fill: float = 0.3  # window mask area / track area below which the glove is lost
-    motion_thr: int = 14  # grey levels of frame difference counted as motion
+    motion_thr: int = 14  # grey levels of frame difference counted as motion, at least
+    motion_exposure: bool = True  # ... divided by the exposure gain (a dim scene) ...
+    motion_noise: float = 3.0  # ... but then at least this many times the median difference
     learn_every: int = 3  # frames between colour-model updates from the tracked glove
     size_gate: float = 3.0  # acquire no blob > this x the last confirmed hand area (0: off)
     size_confirm: float = 2.0  # no direction from a track > this x the hand (0: off)
@@ -307,10 +310,28 @@ class RobustDetector:
             # still pixel (a blue flag) would count as moving.
             gain = (float(cv2.mean(grey)[0]) + 1.0) / (float(cv2.mean(prev)[0]) + 1.0)
             prev = cv2.convertScaleAbs(prev, alpha=gain)
-        _, moving = cv2.threshold(
-            cv2.absdiff(grey, prev), self.cfg.motion_thr, 255, cv2.THRESH_BINARY
-        )
+        diff = cv2.absdiff(grey, prev)
+        _, moving = cv2.threshold(diff, self._motion_threshold(diff), 255, cv2.THRESH_BINARY)
         return moving
+
+    def _motion_threshold(self, diff: Image) -> float:
+        """Grey levels of frame difference that count as motion.
+
+        ``motion_thr`` in a lit scene. A dim scene's glove (value ~30 of 255) changes the
+        raw image by a fraction of what a lit one does, so the threshold is divided by
+        the exposure gain the segmenter applies to bring the scene to a normal level
+        (without it a dim glove never "moves": it was never acquired), but kept above
+        the sensor noise (``motion_noise`` times the median difference), which that gain
+        does not lift.
+        """
+        thr = float(self.cfg.motion_thr)
+        gain = float(self.seg.gains.mean())
+        if not self.cfg.motion_exposure or gain <= 1.0:
+            return thr
+        thr /= gain
+        if self.cfg.motion_noise > 0:
+            thr = max(thr, self.cfg.motion_noise * median_u8(diff[::4, ::4]))
+        return min(thr, float(self.cfg.motion_thr))
 
     def _foreground(self, bgr: Image) -> Image | None:
         """Pixels (0/255) that may be the glove: all but the known, still background.
