@@ -17,11 +17,13 @@ def test_default_mode_beats_paper_mode_on_held_out_clips(held_out_clips: Path) -
     assert robust["raw_accuracy"] > paper["raw_accuracy"]
     assert robust["command_accuracy"] > paper["command_accuracy"]
     assert robust["stroke_recall"] > paper["stroke_recall"]
-    assert robust["raw_accuracy"] >= 0.88  # measured 0.92 (0.90 before a91998b)
+    # measured 0.96 (0.92 before f557940/83335de: re-arm, dim motion threshold; 0.90
+    # before a91998b)
+    assert robust["raw_accuracy"] >= 0.88
     assert robust["command_accuracy"] >= 0.9  # measured 1.0
-    # measured 0.73 (16/22; 0.64 before the hand size was taught only by strokes; the
-    # 'fast' clip's hand rests at the start and becomes background, see the detector's
-    # known limitation)
+    # measured 0.77 (17/22; 0.73 before f557940/83335de, 0.64 before the hand size was
+    # taught only by strokes; the 'fast' clip's hand rests at the start and becomes
+    # background, see the detector's known limitation)
     assert robust["stroke_recall"] >= 0.68
     assert (
         robust["latency_median_ms"] is not None and robust["latency_median_ms"] <= 150
