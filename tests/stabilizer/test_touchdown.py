@@ -46,14 +46,52 @@ def test_touchdown_is_resting_low_for_a_while_and_keeps_the_goal() -> None:
 
 def test_heading_step_asked_on_the_floor_is_turned_once_off_it() -> None:
     flight = flying()
+    step = flight.config.heading_step_deg
     t = 0.0
     while not flight.touched_down(est(t, 0.009, yaw=5.0), t):
         t += 0.02
-    assert flight.gesture("left")  # re-taking off: gestures still count
-    flight.command(est(t, 0.009, yaw=5.0), t)  # on the floor: the goal is the heading
+    for _ in range(10):  # on the floor: the goal is the heading
+        t += 0.02
+        flight.command(est(t, 0.009, yaw=5.0), t)
     assert flight.yaw_goal == pytest.approx(5.0, abs=0.5)
-    flight.command(est(t + 0.02, 0.2, yaw=5.0), t + 0.02)  # off the floor
-    assert flight.yaw_goal == pytest.approx(5.0 + flight.config.heading_step_deg, abs=0.5)
+    assert flight.gesture("left")  # re-taking off: gestures still count, from the heading
+    for _ in range(10):  # the floor swings it: the target follows ...
+        t += 0.02
+        flight.command(est(t, 0.009, yaw=3.0), t)
+    assert flight.yaw_target == pytest.approx(3.0, abs=0.5)
+    assert flight.yaw_goal == pytest.approx(5.0 + step, abs=0.5)  # ... the goal stays
+    t += 0.02
+    flight.command(est(t, 0.2, yaw=3.0), t)  # off the floor: turning toward it
+    assert flight.yaw_goal == pytest.approx(5.0 + step, abs=0.5)
+    assert flight.yaw_target is not None and flight.yaw_target > 3.0
+
+
+def test_a_turn_that_sags_the_drone_is_not_handed_back_to_the_floor() -> None:
+    """Taking off, the heading is the fog's once the drone is ``floor_heading_height_m``
+    up; a sag under it (a turn near full motors costs collective) keeps the turn going,
+    only the spool-up finding the drone back on its feet hands the heading to the floor."""
+    flight = flying()
+    t = 0.0
+    while not flight.touched_down(est(t, 0.009), t):
+        t += 0.02
+    assert flight.gesture("left")
+    high = flight.config.floor_heading_height_m
+    for z in (0.009, 0.009, high - 0.005, high + 0.002, high + 0.002):  # rising slowly
+        t += 0.02
+        flight.command(est(t, z), t)
+    assert flight.yaw_target is not None and flight.yaw_target > 0.0  # turning
+    t += 0.02
+    flight.command(est(t, high - 0.01, yaw=1.0), t)  # the sag
+    turning = flight.yaw_target
+    t += 0.02
+    flight.command(est(t, high - 0.01, yaw=1.2), t)
+    assert flight.yaw_target > turning  # the profile goes on, not the measured heading
+    flight.back_on_floor()
+    for _ in range(10):
+        t += 0.02
+        flight.command(est(t, 0.009, yaw=1.2), t)
+    assert flight.yaw_target == pytest.approx(1.2, abs=0.5)  # the floor's heading again
+    assert flight.yaw_goal == pytest.approx(flight.config.heading_step_deg, abs=0.5)
 
 
 @pytest.mark.slow
@@ -71,3 +109,20 @@ def test_load_that_sank_the_drone_to_the_floor_lifts_again_and_turns() -> None:
     assert floor and any(s.flight == "takeoff" for s in floor)  # it did touch down
     assert m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0
     assert max(s.z for s in run.samples if s.t > LEFT_AT_S) > 0.05  # off the floor again
+
+
+@pytest.mark.slow
+def test_heading_step_asked_during_a_slow_relift_is_turned_in_time() -> None:
+    """Seed 1, run 34: 8 g at 40 mm attached in hover, busiest motor at 99.6 % (the best
+    climb 0.04 m/s^2). It touched down, and the ``left`` came while it was re-taking off
+    on its feet. It rose so slowly that waiting for 5 cm before turning, and handing the
+    turn back to the floor when the turn's own sag took it under 5 cm, made the step
+    2.27 s; the bang-bang bound is 1.71 s."""
+    d = draw(34, 1)
+    assert d.attach and d.feasible and d.yaw_step_min_s < 2.0
+    run = fly(d, "trim")
+    m = metrics(run, attached=True)
+    assert not m["flipped"]
+    at_left = next(s for s in run.samples if s.t >= LEFT_AT_S)
+    assert at_left.flight == "takeoff" and at_left.z < 0.03  # asked on the floor
+    assert m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0

@@ -39,6 +39,7 @@ class FlightConfig:
     # ``FlightLogic._follow_floor_heading``), led by this (link + tick delay) ...
     floor_yaw_lead_s: float = 0.03
     floor_yaw_rate_dps: float = 120.0  # ... at a yaw rate of at most this (the envelope's)
+    floor_heading_height_m: float = 0.03  # ... until this high, taking off (m)
     z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
     z_accel_min_ms2: float = 0.1  # ... never below this, whatever the motor headroom
     z_headroom_use: float = 0.5  # fraction of the busiest motor's headroom a step may use

@@ -110,7 +110,11 @@ class FlightLogic:
         self._spooled = False  # this take-off's thrust ramp already lifted the drone
         self._low_since: float | None = None  # s, flying and resting on the floor since
         self._relaunch = False  # this take-off follows a touchdown in flight: gestures count
-        self._yaw_pending = 0.0  # deg, heading steps asked during it, turned once airborne
+        # Taking off, the floor owns the heading (``_follow_floor_heading``) until the drone
+        # is ``floor_heading_height_m`` up (see ``_floor_heading``) ...
+        self._heading_free = False
+        # ... and the heading goal follows the floor's heading, unless a gesture set it.
+        self._floor_owns_goal = True
         self.hover_observer = HoverObserver(config.hover_observer_rad_s)
 
     @property
@@ -160,10 +164,10 @@ class FlightLogic:
         if gesture in ("left", "right"):
             left = (gesture == "left") != cfg.mirror
             step = cfg.heading_step_deg if left else -cfg.heading_step_deg
-            if relaunch:  # on the floor the goal follows the heading: turned once off it
-                self._yaw_pending += step
-            else:
-                self.yaw_goal += step
+            # On the floor the goal follows the heading; from the heading the drone has now
+            # it becomes the operator's, turned to once off the floor and kept through it.
+            self.yaw_goal += step
+            self._floor_owns_goal = False
             return cfg.heading_step_deg != 0.0
         return False
 
@@ -201,6 +205,11 @@ class FlightLogic:
         self._target_z_rate = self._last_z_rate = 0.0
         self._spooled = True
 
+    def back_on_floor(self) -> None:
+        """The spool-up found the drone back on its feet after a lift-off (too heavy to
+        climb yet): the floor owns the heading again."""
+        self._heading_free = False
+
     def touched_down(self, est: Estimate, t: float) -> bool:
         """Flying, yet resting on the floor for ``touchdown_s`` (a load that came in flight
         and sank it faster than the motors' last few percent could stop): back to the
@@ -225,7 +234,7 @@ class FlightLogic:
         self.z_target = z
         self._target_z_rate = self._last_z_rate = 0.0
         self._spooled, self._relaunch = False, True
-        self._yaw_pending = 0.0
+        self._heading_free, self._floor_owns_goal = False, True
         self.hover_observer.reset()
         self._go("takeoff", "touched down in flight: taking off again")
         return True
@@ -243,8 +252,8 @@ class FlightLogic:
         self.z_target = est.z if est.z is not None else 0.0
         self.z_goal = height
         self.yaw_goal = self.yaw_target = est.yaw
-        self._spooled = self._relaunch = False
-        self._yaw_pending = 0.0
+        self._spooled = self._relaunch = self._heading_free = False
+        self._floor_owns_goal = True
         self._go("takeoff", f"take-off to {height:.2f} m")
         return True
 
@@ -280,10 +289,9 @@ class FlightLogic:
             self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
             self._target_z_rate = (self.z_target - previous) / dt if dt > 0 else 0.0
         z = est.z if est.z is not None else self.z_target
-        if self._on_floor(est) and self.yaw_target is not None:
+        if self._floor_heading(est) and self.yaw_target is not None:
             self._follow_floor_heading(est, dt)
         elif self.yaw_target is not None and self.yaw_goal is not None:
-            self.yaw_goal, self._yaw_pending = self.yaw_goal + self._yaw_pending, 0.0
             self.yaw_target, self._target_yaw_rate = profile(
                 self.yaw_target,
                 self._target_yaw_rate,
@@ -310,11 +318,28 @@ class FlightLogic:
         assert self.yaw_target is not None
         cfg = self.config
         goal = est.yaw + est.yaw_rate * cfg.floor_yaw_lead_s
-        self.yaw_goal = goal
+        if self._floor_owns_goal:
+            self.yaw_goal = goal
         limit = cfg.floor_yaw_rate_dps
         rate = max(-limit, min(limit, (goal - self.yaw_target) / dt)) if dt > 0.0 else 0.0
         self.yaw_target += rate * dt
         self._target_yaw_rate = rate
+
+    def _floor_heading(self, est: Estimate) -> bool:
+        """The floor owns the heading: taking off, until the drone first reaches
+        ``floor_heading_height_m``, and again only once the spool-up finds it back on its
+        feet (``back_on_floor``). Why not ``liftoff_height_m``, both ways: a load that sank
+        the drone to the floor leaves it a few per cent of climb, so it rises slowly, and a
+        turn sags it by ~2 cm (near full motors yaw torque costs collective). Waiting for
+        5 cm made heading steps ~1 s late (seed 1 run 34: 2.27 s), and a sag back under it
+        handed a half-done turn to the floor, which braked it. Not from the spool's
+        lift-off (2 cm up) either: the turn's sag put the drone back on its feet."""
+        if self.state != "takeoff":
+            return False
+        z = est.z if est.z is not None else 0.0
+        if z >= self.config.floor_heading_height_m:
+            self._heading_free = True
+        return not self._heading_free
 
     @property
     def _profiled(self) -> bool:

@@ -207,6 +207,8 @@ class Stabilizer:
                 thrust = spool.thrust if spool.override else thrust
                 if spool.liftoff is not None:
                     self.flight.lifted_off(spool.liftoff, est)
+                elif spool.state == "spooling":
+                    self.flight.back_on_floor()  # (also before the first lift-off: no-op)
                 elif spool.state == "stalled":
                     self.flight.abort_takeoff("take-off aborted: the motors cannot level the load")
                     return Command("attitude")
