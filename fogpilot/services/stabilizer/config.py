@@ -39,7 +39,9 @@ class FlightConfig:
     # ``FlightLogic._follow_floor_heading``), led by this (link + tick delay) ...
     floor_yaw_lead_s: float = 0.03
     floor_yaw_rate_dps: float = 120.0  # ... at a yaw rate of at most this (the envelope's)
-    floor_heading_height_m: float = 0.03  # ... until this high, taking off (m)
+    # ... until the centre of mass is this high (m): ~2 cm clear of the floor, more than
+    # the ~1.8 cm a turn near full motors sags the drone (measured, 8 g @ 40 mm)
+    floor_heading_height_m: float = 0.03
     z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
     z_accel_min_ms2: float = 0.1  # ... never below this, whatever the motor headroom
     z_headroom_use: float = 0.5  # fraction of the busiest motor's headroom a step may use
