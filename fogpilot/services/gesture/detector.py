@@ -59,6 +59,7 @@ import numpy as np
 
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
+from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
@@ -107,6 +108,9 @@ class RobustConfig:
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
+    onset_rest: bool = True  # an onset needs the speed to have risen from rest (:mod:`.onset`)
+    onset_border: bool = True  # no onset while the glove's blob touches the image border
+    passers: bool = True  # never track an object that moved steadily longer than a stroke
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -179,6 +183,16 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     )
 
 
+def _at_border(stats: Image, width: int, height: int) -> bool:
+    """Whether any of these components (cv2 stats rows) touches the image border."""
+    if len(stats) == 0:
+        return False
+    x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    x1 = x0 + stats[:, cv2.CC_STAT_WIDTH]
+    y1 = y0 + stats[:, cv2.CC_STAT_HEIGHT]
+    return bool(((x0 <= 0) | (y0 <= 0) | (x1 >= width) | (y1 >= height)).any())
+
+
 @dataclass(frozen=True)
 class _Components:
     """Connected components of the mask (cv2 label image, stats and centroids)."""
@@ -231,6 +245,8 @@ class RobustDetector:
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
+        self.objects = Objects()  # every blob followed: who is passing by (:mod:`.objects`)
+        self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
 
     @property
     def colour(self) -> ColourModel:
@@ -260,6 +276,9 @@ class RobustDetector:
         hh, ww = shape
         if motion is None or b.area / (hh * ww) > self.cfg.max_area_frac:
             return 0.0
+        thing = self.things.get(b.label)
+        if self.cfg.passers and thing is not None and thing.passer:
+            return 0.0  # it has moved steadily for longer than any stroke: passing by
         gate = self.cfg.size_gate
         ref = self.hand_area if self.hand_area is not None else self.seen_area
         if gate > 0 and ref is not None and b.area > gate * ref:
@@ -442,9 +461,31 @@ class RobustDetector:
         before = t.direction
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
-            if not self._isolated(mask, t):
+            if not self._isolated(mask, t) or not self._may_start(t, raw):
                 t.direction = raw = "none"
         return raw
+
+    def _on_passer(self, comps: _Components, t: Track) -> bool:
+        """Note whether the track's own blob is a suspect object (:mod:`.objects`), and
+        return True when it is a passer-by: the track follows a walker, not the hand.
+        A glove merged with a walker is not judged (the merged blob may carry either's
+        identity)."""
+        if t.merged or t.missed or not t.ids:
+            return False
+        label = max(t.ids, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA]))
+        thing = self.things.get(label)
+        if thing is None or thing.area > self.cfg.grow * t.area:
+            return False
+        t.suspect = t.suspect or thing.suspect
+        return self.cfg.passers and thing.passer
+
+    def _may_start(self, t: Track, raw: Gesture) -> bool:
+        """A stroke starts from rest (a walker moves steadily from the first frame it is
+        seen) and from a glove wholly in view (the centre of a blob the border cuts off
+        moves as it enters or leaves, whatever the object does)."""
+        if self.cfg.onset_border and t.at_border:
+            return False
+        return not (self.cfg.onset_rest and t.suspect) or t.centres.allows(raw)
 
     def _isolated(self, mask: Image, t: Track) -> bool:
         """True when little glove-coloured foreground lies around the track: in a ring
@@ -558,6 +599,7 @@ class RobustDetector:
         ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
+        t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
         grown = area > self.cfg.grow * t.area
         prev_ids, t.ids = t.ids, {int(i) for i in ids}
         if grown and not t.merged:
@@ -591,6 +633,19 @@ class RobustDetector:
         shape = (mask.shape[0], mask.shape[1])
         comps = _components(mask)
         blobs = self._blobs(comps, shape)
+        hh, ww = shape
+        self.things = self.objects.update(
+            [
+                BlobView(
+                    b.label,
+                    b.x,
+                    b.y,
+                    b.area,
+                    b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
+                )
+                for b in blobs
+            ]
+        )
         try:
             return self._track_on(mask, motion, comps, blobs, shape)
         finally:
@@ -611,7 +666,7 @@ class RobustDetector:
             # an ambiguous track held for ever (acquired on a merged mass) never lets go
             lost = t.missed > self.cfg.track.max_missed or 0 < self.cfg.max_hold < t.held
             big = self.cfg.drop_big and t.area > self.cfg.max_area_frac * shape[0] * shape[1]
-            lost = lost or big
+            lost = lost or big or self._on_passer(comps, t)
             if lost or self._challenged(blobs, t, shape, motion):
                 self.track = None
             else:
@@ -627,6 +682,8 @@ class RobustDetector:
         self.track.ref = self.hand_area
         self.track.blind = self.cfg.background and self.frames < self.cfg.bg_static
         self.track.ids = {best.label}
+        thing = self.things.get(best.label)
+        self.track.suspect = thing is not None and thing.suspect
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
@@ -682,6 +739,9 @@ class RobustDetector:
             raw = "none"  # a person or car followed after a loss: no command from it
         t.run = t.run + 1 if raw != "none" and raw == t.run_dir else int(raw != "none")
         t.run_dir = raw
+        if t.run > self.cfg.track.onset.stroke_max:
+            # one direction for longer than any stroke: a passing person, car or bag
+            t.alien, raw = True, "none"
         # proven: a stroke the debouncer would confirm, not one frame of jitter
         t.proven = t.proven or t.run >= self.cfg.prove_frames
         if not ambiguous and self.frames % self.cfg.learn_every == 0:

@@ -1,0 +1,139 @@
+"""Every blob of the glove mask followed from frame to frame: who is passing by.
+
+The glove detector follows one track, the hand. Other blue things in view are followed
+here too, cheaply (nearest-prediction association of the connected components, a
+constant-velocity filter each), so that the detector knows, for any blob, how long it
+has been in view, whether it entered through the image border and whether it has ever
+stood still. A hand rests between its strokes and a stroke lasts under a second; a
+person, a car or a bag passing by moves steadily for seconds, usually in from the edge
+of the view. So:
+
+* a **passer** has moved steadily for longer than ``stroke_max`` frames: it is never the
+  hand (not acquired, and a track that turns out to sit on one alone is dropped);
+* an object that came in through the border and has not stood still since is
+  **suspect**: a track on it may start a stroke only when its speed rose from rest
+  (:mod:`.onset`), which a hand does and a walker does not.
+
+Identity is kept only between blobs of similar area: a blob that merged with another one
+(a walker passing over the glove) or split off one is a new object. Sizes and speeds are
+in analysis px, frames; an object's size is the square root of its area.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ObjectsConfig:
+    gate: float = 1.0  # association radius around the prediction, object sizes (+ speed)
+    area_ratio: float = 2.0  # a blob this many times larger or smaller is another object
+    move_speed: float = 0.03  # speed (sizes/frame) above which an object is moving
+    stroke_max: int = 30  # frames of steady motion beyond which it is a passer-by
+    rest_frames: int = 3  # frames below ``move_speed`` in a row that count as standing still
+    max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
+    alpha: float = 0.7  # position gain of the per-object filter
+    beta: float = 0.3  # velocity gain
+
+
+@dataclass(frozen=True)
+class BlobView:
+    """What the registry needs of one blob: label, centroid (px), area (px^2), border."""
+
+    label: int
+    x: float
+    y: float
+    area: float
+    at_border: bool
+
+
+class Thing:
+    """One followed blob."""
+
+    def __init__(self, b: BlobView) -> None:
+        self.x, self.y, self.area = b.x, b.y, b.area
+        self.vx = self.vy = 0.0
+        self.age = 0
+        self.missed = 0
+        self.moving = 0  # frames in a row above ``move_speed``
+        self.still = 0  # frames in a row below it
+        self.rested = False  # has stood still since it appeared
+        self.entered = b.at_border  # appeared touching the image border
+        self.passer = False  # moved steadily longer than a stroke: not the hand
+
+    @property
+    def size(self) -> float:
+        return float(max(self.area, 1.0) ** 0.5)
+
+    @property
+    def suspect(self) -> bool:
+        """Came in through the border and never stood still since (or a passer)."""
+        return self.passer or (self.entered and not self.rested)
+
+
+class Objects:
+    """``update(blobs)`` per frame; returns each blob's :class:`Thing` by label."""
+
+    def __init__(self, cfg: ObjectsConfig | None = None) -> None:
+        self.cfg = cfg or ObjectsConfig()
+        self.things: list[Thing] = []
+
+    def _matches(self, blobs: list[BlobView]) -> dict[int, Thing]:
+        cfg = self.cfg
+        pairs: list[tuple[float, int, int]] = []
+        for i, th in enumerate(self.things):
+            px, py = th.x + th.vx, th.y + th.vy
+            reach = cfg.gate * th.size + abs(th.vx) + abs(th.vy)
+            for j, b in enumerate(blobs):
+                if not 1.0 / cfg.area_ratio <= b.area / max(th.area, 1.0) <= cfg.area_ratio:
+                    continue
+                d = abs(b.x - px) + abs(b.y - py)
+                if d <= reach:
+                    pairs.append((d / th.size, i, j))
+        pairs.sort()
+        taken_t: set[int] = set()
+        out: dict[int, Thing] = {}
+        for _, i, j in pairs:
+            if i in taken_t or blobs[j].label in out:
+                continue
+            taken_t.add(i)
+            out[blobs[j].label] = self.things[i]
+        return out
+
+    def _step(self, th: Thing, b: BlobView) -> None:
+        cfg = self.cfg
+        px, py = th.x + th.vx, th.y + th.vy
+        rx, ry = b.x - px, b.y - py
+        th.x, th.y = px + cfg.alpha * rx, py + cfg.alpha * ry
+        th.vx += cfg.beta * rx
+        th.vy += cfg.beta * ry
+        th.area = 0.7 * th.area + 0.3 * b.area
+        th.age += 1
+        th.missed = 0
+        if (th.vx**2 + th.vy**2) ** 0.5 >= cfg.move_speed * th.size:
+            th.moving, th.still = th.moving + 1, 0
+        else:
+            th.moving, th.still = 0, th.still + 1
+        th.rested = th.rested or th.still >= cfg.rest_frames
+        th.passer = th.passer or th.moving > cfg.stroke_max
+
+    def update(self, blobs: list[BlobView]) -> dict[int, Thing]:
+        matched = self._matches(blobs)
+        seen = {id(th) for th in matched.values()}
+        for b in blobs:
+            th = matched.get(b.label)
+            if th is None:
+                matched[b.label] = th = Thing(b)
+                self.things.append(th)
+                seen.add(id(th))
+            else:
+                self._step(th, b)
+        kept = []
+        for th in self.things:
+            if id(th) not in seen:
+                th.missed += 1
+                th.x, th.y = th.x + th.vx, th.y + th.vy
+            if th.missed <= self.cfg.max_missed:
+                kept.append(th)
+        self.things = kept
+        return matched
