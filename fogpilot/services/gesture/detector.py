@@ -111,6 +111,7 @@ class RobustConfig:
     onset_rest: bool = True  # an onset needs the speed to have risen from rest (:mod:`.onset`)
     onset_border: bool = True  # no onset while the glove's blob touches the image border
     passers: bool = True  # never track an object that moved steadily longer than a stroke
+    teach_alone: bool = True  # only a glove standing alone teaches the hand's size
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -423,7 +424,7 @@ class RobustDetector:
             self.extent = _touching_extent(colour, win, int(self.cfg.freeze_reach * t.size))
         self.freeze = _union(box, self.extent)
 
-    def _remember_size(self, t: Track | None, ambiguous: bool) -> None:
+    def _remember_size(self, t: Track | None, ambiguous: bool, alone: bool = True) -> None:
         """Keep the hand's area from settled tracks; forget it after ~3 s without one.
 
         Two memories: ``seen_area`` from any settled track (it only keeps a much bigger
@@ -431,6 +432,11 @@ class RobustDetector:
         that made a stroke (the identity: it gates directions). A still flag acquired
         before the background was known, or a resting hand's trembling fragment, would
         otherwise define a hand size that gates the real hand out.
+
+        ``alone``: the track stands alone (:meth:`_isolated`). Only then does it teach the
+        hand's size; a glove with other glove-coloured foreground around it may be
+        growing into a walker that is merging with it slowly (its area follows, frame by
+        frame, within the usual bounds), and the memory is held meanwhile.
         """
         settled = t is not None and not ambiguous and t.age >= self.cfg.track.warmup
         # the size is learned only from blobs cut out of a known background
@@ -438,6 +444,10 @@ class RobustDetector:
         ok = t is not None and settled and not t.missed
         self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, ok)
         proven = ok and t is not None and t.proven
+        if proven and not alone and self.cfg.teach_alone:
+            return
+        if t is not None and t.proof_area is not None:
+            proven = proven and t.area <= self.cfg.teach_band[1] * t.proof_area
         self.hand_area, self.untracked = self._remembered(self.hand_area, self.untracked, t, proven)
 
     def _remembered(
@@ -476,7 +486,7 @@ class RobustDetector:
         thing = self.things.get(label)
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
-        t.suspect = t.suspect or thing.suspect
+        t.suspect = thing.suspect
         return self.cfg.passers and thing.passer
 
     def _may_start(self, t: Track, raw: Gesture) -> bool:
@@ -600,6 +610,8 @@ class RobustDetector:
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
+        if t.at_border:  # the centre of a blob the border cuts off is not the object's
+            t.centres.gap(this_frame=True)
         grown = area > self.cfg.grow * t.area
         prev_ids, t.ids = t.ids, {int(i) for i in ids}
         if grown and not t.merged:
@@ -642,6 +654,7 @@ class RobustDetector:
                     b.y,
                     b.area,
                     b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
+                    (b.x0, b.y0, b.x0 + b.w, b.y0 + b.h),
                 )
                 for b in blobs
             ]
@@ -718,7 +731,8 @@ class RobustDetector:
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
         t = self.track
-        self._remember_size(t, ambiguous)
+        alone = t is None or win is None or self._isolated(mask, t)
+        self._remember_size(t, ambiguous, alone)
         if win is None or t is None:
             return FrameResult(mask=mask, scale=scale)
         roi = (slice(win.y0, win.y1), slice(win.x0, win.x1))
@@ -744,6 +758,12 @@ class RobustDetector:
             t.alien, raw = True, "none"
         # proven: a stroke the debouncer would confirm, not one frame of jitter
         t.proven = t.proven or t.run >= self.cfg.prove_frames
+        if t.proven and t.proof_area is None:
+            t.proof_area = t.area
+        if t.proof_area is not None and t.area > self.cfg.alien_size * t.proof_area:
+            # grown to several times the size it made its stroke at, slowly enough to pass
+            # every per-frame bound: a walker has merged into the glove's blob
+            t.alien = True
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
                 np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])

@@ -10,12 +10,15 @@ of the view. So:
 
 * a **passer** has moved steadily for longer than ``stroke_max`` frames: it is never the
   hand (not acquired, and a track that turns out to sit on one alone is dropped);
-* an object that came in through the border and has not stood still since is
-  **suspect**: a track on it may start a stroke only when its speed rose from rest
-  (:mod:`.onset`), which a hand does and a walker does not.
+* an object that came in through the border, or appeared on a moving object (a
+  fragment of a walker, a walker merged with something, a blob split off one), and has
+  not stood still since is **suspect**: a track on it may start a stroke only when its
+  speed rose from rest (:mod:`.onset`), which a hand does and a walker does not.
 
 Identity is kept only between blobs of similar area: a blob that merged with another one
-(a walker passing over the glove) or split off one is a new object. Sizes and speeds are
+(a walker passing over the glove) or split off one is a new object.
+"Moving" means a steady speed in a steady direction (a trembling hand's velocity turns
+round every few frames). Sizes and speeds are
 in analysis px, frames; an object's size is the square root of its area.
 """
 
@@ -28,7 +31,10 @@ from dataclasses import dataclass
 class ObjectsConfig:
     gate: float = 1.0  # association radius around the prediction, object sizes (+ speed)
     area_ratio: float = 2.0  # a blob this many times larger or smaller is another object
-    move_speed: float = 0.03  # speed (sizes/frame) above which an object is moving
+    move_speed: float = 0.01  # speed (sizes/frame) above which an object is moving ...
+    move_px: float = 0.5  # ... and at least this many px/frame
+    turn: float = 0.5  # cosine to the run's direction below which a motion is a new one
+    spawn_margin: float = 0.25  # object sizes around a moving object's box that count as on it
     stroke_max: int = 30  # frames of steady motion beyond which it is a passer-by
     rest_frames: int = 3  # frames below ``move_speed`` in a row that count as standing still
     max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
@@ -45,20 +51,23 @@ class BlobView:
     y: float
     area: float
     at_border: bool
+    box: tuple[int, int, int, int]  # x0, y0, x1, y1 (px, end exclusive)
 
 
 class Thing:
     """One followed blob."""
 
-    def __init__(self, b: BlobView) -> None:
+    def __init__(self, b: BlobView, spawned: bool = False) -> None:
         self.x, self.y, self.area = b.x, b.y, b.area
+        self.box = b.box
         self.vx = self.vy = 0.0
+        self.ux = self.uy = 0.0  # direction of the current run of motion
         self.age = 0
         self.missed = 0
         self.moving = 0  # frames in a row above ``move_speed``
         self.still = 0  # frames in a row below it
         self.rested = False  # has stood still since it appeared
-        self.entered = b.at_border  # appeared touching the image border
+        self.entered = b.at_border or spawned  # appeared at the border or on a moving object
         self.passer = False  # moved steadily longer than a stroke: not the hand
 
     @property
@@ -108,14 +117,34 @@ class Objects:
         th.vx += cfg.beta * rx
         th.vy += cfg.beta * ry
         th.area = 0.7 * th.area + 0.3 * b.area
+        th.box = b.box
         th.age += 1
         th.missed = 0
-        if (th.vx**2 + th.vy**2) ** 0.5 >= cfg.move_speed * th.size:
-            th.moving, th.still = th.moving + 1, 0
+        speed = (th.vx**2 + th.vy**2) ** 0.5
+        if speed >= max(cfg.move_speed * th.size, cfg.move_px):
+            ux, uy = th.vx / speed, th.vy / speed
+            if th.moving and ux * th.ux + uy * th.uy >= cfg.turn:
+                th.moving += 1
+            else:  # a new run of motion (from rest, or turned round)
+                th.moving, th.ux, th.uy = 1, ux, uy
+            th.still = 0
         else:
             th.moving, th.still = 0, th.still + 1
         th.rested = th.rested or th.still >= cfg.rest_frames
         th.passer = th.passer or th.moving > cfg.stroke_max
+
+    def _on_mover(self, b: BlobView) -> bool:
+        """Whether ``b``'s centre lies on (the predicted box of) an object in motion that
+        is not much smaller than ``b`` (a fragment of it, a piece split off it, or it
+        merged with something; not a fragment of the glove filling out to the whole)."""
+        for th in self.things:
+            if th.moving < 2 or th.area < 0.5 * b.area:
+                continue
+            m = self.cfg.spawn_margin * th.size
+            x0, y0, x1, y1 = th.box
+            if x0 + th.vx - m <= b.x <= x1 + th.vx + m and y0 + th.vy - m <= b.y <= y1 + th.vy + m:
+                return True
+        return False
 
     def update(self, blobs: list[BlobView]) -> dict[int, Thing]:
         matched = self._matches(blobs)
@@ -123,7 +152,7 @@ class Objects:
         for b in blobs:
             th = matched.get(b.label)
             if th is None:
-                matched[b.label] = th = Thing(b)
+                matched[b.label] = th = Thing(b, self._on_mover(b))
                 self.things.append(th)
                 seen.add(id(th))
             else:

@@ -69,13 +69,19 @@ class Centres:
     def __init__(self, cfg: OnsetConfig) -> None:
         self.cfg = cfg
         self.points: deque[tuple[float, float]] = deque(maxlen=cfg.window + 2)
+        self.skip = False  # the next measurement is no centre of the object either
 
     def measured(self, x: float, y: float) -> None:
+        if self.skip:
+            self.skip = False
+            return
         self.points.append((x, y))
 
-    def gap(self) -> None:
-        """A frame without a trustworthy measurement: the series starts again."""
+    def gap(self, this_frame: bool = False) -> None:
+        """A frame without a trustworthy measurement: the series starts again
+        (``this_frame``: the measurement about to be made this frame is untrustworthy)."""
         self.points.clear()
+        self.skip = this_frame
 
     def allows(self, direction: Gesture) -> bool:
         return accelerated(list(self.points), direction, self.cfg.rest_frac)

@@ -64,6 +64,7 @@ class Track:
         self.ids: set[int] = set()  # component labels (previous frame) of its blob
         self.blind = False  # acquired before the background was known (any blue was glove)
         self.centres = Centres(cfg.onset)  # consecutive measured centres (onset evidence)
+        self.proof_area: float | None = None  # its area (px^2) when it made its first stroke
         self.suspect = False  # on an object that came in through the border, never still
         self.at_border = False  # its blob touches the image border (cut off: centre unsure)
 
