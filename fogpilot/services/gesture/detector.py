@@ -112,6 +112,9 @@ class RobustConfig:
     onset_border: bool = True  # no onset while the glove's blob touches the image border
     passers: bool = True  # never track an object that moved steadily longer than a stroke
     teach_alone: bool = True  # only a glove standing alone teaches the hand's size
+    suspect_weight: float = 0.1  # acquisition score factor of a suspect object (objects.py)
+    challenge_suspect: bool = True  # a track on a suspect object gives way to a moving blob
+    challenge_by_hand: bool = True  # an unproven still track is challenged by hand-sized blobs
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -280,6 +283,9 @@ class RobustDetector:
         thing = self.things.get(b.label)
         if self.cfg.passers and thing is not None and thing.passer:
             return 0.0  # it has moved steadily for longer than any stroke: passing by
+        # came in through the border or off a walker and never stood still: taken only
+        # when nothing else moves (its strokes need a start from rest anyway)
+        suspect = self.cfg.suspect_weight if thing is not None and thing.suspect else 1.0
         gate = self.cfg.size_gate
         ref = self.hand_area if self.hand_area is not None else self.seen_area
         if gate > 0 and ref is not None and b.area > gate * ref:
@@ -291,7 +297,7 @@ class RobustDetector:
         moving = float(np.count_nonzero(roi)) / max(b.area, 1.0)
         if moving < 0.08:  # never acquire something that does not move at all
             return 0.0
-        return float(boxy * border * (0.05 + min(moving, 1.0)) * np.sqrt(b.area))
+        return float(suspect * boxy * border * (0.05 + min(moving, 1.0)) * np.sqrt(b.area))
 
     def _challenged(
         self, blobs: list[_Blob], t: Track, shape: tuple[int, int], motion: Image | None
@@ -303,14 +309,25 @@ class RobustDetector:
         for ever; a hand that rests does not lose it, because the challenger must move
         for several frames in a row, be of a similar size and lie outside the track.
         """
-        if not (t.is_still() or t.alien) or motion is None:
+        if not (t.is_still() or t.alien or (self.cfg.challenge_suspect and t.suspect)):
+            t.challenger = 0
+            return False
+        if motion is None:
             t.challenger = 0
             return False
         best = 0.0
+        # of a similar size to the hand, when one is remembered: a still fragment (of a
+        # walker, of noise) would otherwise keep the one track from a hand 20x its size
+        ref = t.area
+        if self.cfg.challenge_by_hand and self.hand_area is not None and not t.proven:
+            ref = self.hand_area
         for b in blobs:
             inside = abs(b.x - t.x) < t.size and abs(b.y - t.y) < t.size
-            if inside or not 0.3 < b.area / t.area < 3.0:
+            if inside or not 0.3 < b.area / ref < 3.0:
                 continue
+            other = self.things.get(b.label)
+            if t.suspect and not t.is_still() and other is not None and other.suspect:
+                continue  # one walker does not give way to another
             roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
                 best = max(best, self._acquire_score(b, shape, motion))

@@ -134,11 +134,13 @@ class Objects:
         th.passer = th.passer or th.moving > cfg.stroke_max
 
     def _on_mover(self, b: BlobView) -> bool:
-        """Whether ``b``'s centre lies on (the predicted box of) an object in motion that
-        is not much smaller than ``b`` (a fragment of it, a piece split off it, or it
-        merged with something; not a fragment of the glove filling out to the whole)."""
+        """Whether ``b``'s centre lies on (the predicted box of) an object in motion, or
+        a suspect one, that is not much smaller than ``b`` (a fragment of it, a piece
+        split off it, or it merged with something; not a fragment of the glove filling
+        out to the whole). A walker that merged with the resting glove moves slowly while
+        merged; the pieces it splits into are as suspect as it was."""
         for th in self.things:
-            if th.moving < 2 or th.area < 0.5 * b.area:
+            if not (th.moving >= 2 or th.suspect) or th.area < 0.5 * b.area:
                 continue
             m = self.cfg.spawn_margin * th.size
             x0, y0, x1, y1 = th.box

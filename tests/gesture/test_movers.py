@@ -1,0 +1,133 @@
+"""Blue objects passing by: onset from rest (onset.py), every blob followed (objects.py),
+and the robust detector on hand-made scenes with a walker."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig
+from fogpilot.services.gesture.onset import Centres, OnsetConfig, accelerated, along
+
+BLUE = (170, 60, 20)  # BGR, a saturated blue
+
+
+def _line(v: float, n: int, x0: float = 100.0) -> list[tuple[float, float]]:
+    return [(x0 + v * i, 50.0) for i in range(n)]
+
+
+def test_speeds_along_a_direction_use_two_frame_baselines() -> None:
+    pts = [(0.0, 0.0), (1.0, 0.0), (3.0, 0.0), (6.0, 0.0)]
+    assert along(pts, "right") == [1.5, 2.5]
+    assert along(pts, "left") == [-1.5, -2.5]
+    assert along(pts, "up") == [0.0, 0.0]
+
+
+def test_a_steady_motion_has_no_start_from_rest() -> None:
+    assert not accelerated(_line(4.0, 10), "right", 0.5)
+
+
+def test_a_motion_out_of_rest_or_out_of_a_reversal_starts_a_stroke() -> None:
+    rest_then_go = _line(0.0, 6) + [(100.0 + d, 50.0) for d in (1.0, 4.0, 9.0, 16.0)]
+    assert accelerated(rest_then_go, "right", 0.5)
+    back_and_forth = _line(-3.0, 5) + [(88.0 + 3.0 * i, 50.0) for i in range(1, 5)]
+    assert accelerated(back_and_forth, "right", 0.5)
+
+
+def test_too_short_a_series_is_no_evidence() -> None:
+    assert not accelerated([(0.0, 0.0), (0.0, 0.0), (5.0, 0.0)], "right", 0.5)
+
+
+def test_a_gap_restarts_the_centres_and_can_skip_this_frames_measurement() -> None:
+    c = Centres(OnsetConfig())
+    for x, y in _line(0.0, 5):
+        c.measured(x, y)
+    c.gap(this_frame=True)
+    c.measured(500.0, 50.0)  # a centre cut off by the border: not kept
+    assert len(c.points) == 0
+    c.measured(100.0, 50.0)
+    assert list(c.points) == [(100.0, 50.0)]
+
+
+def _view(label: int, x: float, area: float = 400.0, border: bool = False) -> BlobView:
+    r = int(np.sqrt(area) / 2)
+    return BlobView(label, x, 100.0, area, border, (int(x) - r, 100 - r, int(x) + r, 100 + r))
+
+
+def test_an_object_moving_steadily_for_longer_than_a_stroke_is_a_passer() -> None:
+    objs = Objects(ObjectsConfig(stroke_max=30))
+    things = [objs.update([_view(1, 50.0 + 3.0 * i)])[1] for i in range(40)]
+    assert things[0] is things[-1]  # one identity all along
+    assert not things[0].passer or any(t.moving > 30 for t in things)
+    assert things[-1].passer
+    assert not objs.update([_view(1, 50.0 + 3.0 * 40)])[1].entered
+
+
+def test_a_hand_that_strokes_and_rests_is_never_a_passer() -> None:
+    objs = Objects()
+    xs: list[float] = []
+    x = 100.0
+    for _ in range(6):  # 20 frames of stroke, 15 of rest, six times
+        for _ in range(20):
+            x += 4.0
+            xs.append(x)
+        xs += [x] * 15
+    thing = None
+    for x in xs:
+        thing = objs.update([_view(1, x)])[1]
+    assert thing is not None and not thing.passer and thing.rested
+
+
+def test_an_object_entering_through_the_border_is_suspect_until_it_stood_still() -> None:
+    objs = Objects()
+    th = objs.update([_view(1, 5.0, border=True)])[1]
+    for i in range(1, 10):
+        th = objs.update([_view(1, 5.0 + 3.0 * i)])[1]
+    assert th.entered and th.suspect
+    for _ in range(12):  # a hand rests half a second or more between strokes
+        th = objs.update([_view(1, 32.0)])[1]
+    assert th.rested and not th.suspect
+
+
+def test_a_fragment_appearing_on_a_moving_object_is_suspect_a_growing_one_is_not() -> None:
+    objs = Objects()
+    for i in range(5):
+        objs.update([_view(1, 100.0 + 4.0 * i, area=2500.0)])
+    # a small blob inside the walker's box appears (the walker split or fragmented)
+    frag = objs.update([_view(1, 120.0, area=2500.0), _view(2, 110.0, area=300.0)])[2]
+    assert frag.entered and frag.suspect
+    # a small moving blob that fills out to 3x its area: the same thing growing
+    objs2 = Objects()
+    for i in range(5):
+        objs2.update([_view(1, 300.0 + 2.0 * i, area=300.0)])
+    grown = objs2.update([_view(1, 312.0, area=1000.0)])[1]
+    assert not grown.suspect
+
+
+def _scene(walker_x: float | None, glove: tuple[float, float] | None) -> np.ndarray:
+    rng = np.random.default_rng(0)
+    img = np.clip(rng.normal(120, 6, (480, 640, 3)), 0, 255).astype(np.uint8)
+    if walker_x is not None:  # a person in a blue shirt, 2.5x the glove across
+        cv2.ellipse(img, (int(walker_x), 200), (55, 90), 0, 0, 360, BLUE, -1)
+    if glove is not None:
+        cv2.circle(img, (int(glove[0]), int(glove[1])), 25, BLUE, -1)
+    return img
+
+
+def test_a_walker_coming_in_from_the_edge_at_a_steady_speed_gives_no_direction() -> None:
+    det = RobustDetector()
+    raws = [det.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)]
+    assert set(raws) == {"none"}
+    # without the start-from-rest and border rules the same walker is a "right" stroke
+    old = RobustDetector(cfg=RobustConfig(onset_rest=False, onset_border=False, passers=False))
+    assert "right" in {old.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)}
+
+
+def test_a_glove_stroking_from_rest_still_gives_its_direction() -> None:
+    det = RobustDetector()
+    tremble = [320.0 + 3.0 * np.sin(i * 2.1) for i in range(30)]  # a resting hand trembles
+    stroke = [320.0 + 90.0 * (1 - np.cos(np.pi * k / 12)) for k in range(13)]
+    xs = tremble + stroke + [stroke[-1]] * 10
+    raws = [det.process(_scene(None, (x, 360.0))).raw for x in xs]
+    assert "right" in raws and not {"left", "up", "down"} & set(raws)
