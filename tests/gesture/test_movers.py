@@ -1,5 +1,5 @@
-"""Blue objects passing by: onset from rest (onset.py), every blob followed (objects.py),
-and the robust detector on hand-made scenes with a walker."""
+"""Blue objects passing by: every blob followed (objects.py), and the robust detector on
+hand-made scenes with a walker."""
 
 from __future__ import annotations
 
@@ -8,46 +8,8 @@ import numpy as np
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig
-from fogpilot.services.gesture.onset import Centres, OnsetConfig, accelerated, along
 
 BLUE = (170, 60, 20)  # BGR, a saturated blue
-
-
-def _line(v: float, n: int, x0: float = 100.0) -> list[tuple[float, float]]:
-    return [(x0 + v * i, 50.0) for i in range(n)]
-
-
-def test_speeds_along_a_direction_use_two_frame_baselines() -> None:
-    pts = [(0.0, 0.0), (1.0, 0.0), (3.0, 0.0), (6.0, 0.0)]
-    assert along(pts, "right") == [1.5, 2.5]
-    assert along(pts, "left") == [-1.5, -2.5]
-    assert along(pts, "up") == [0.0, 0.0]
-
-
-def test_a_steady_motion_has_no_start_from_rest() -> None:
-    assert not accelerated(_line(4.0, 10), "right", 0.5)
-
-
-def test_a_motion_out_of_rest_or_out_of_a_reversal_starts_a_stroke() -> None:
-    rest_then_go = _line(0.0, 6) + [(100.0 + d, 50.0) for d in (1.0, 4.0, 9.0, 16.0)]
-    assert accelerated(rest_then_go, "right", 0.5)
-    back_and_forth = _line(-3.0, 5) + [(88.0 + 3.0 * i, 50.0) for i in range(1, 5)]
-    assert accelerated(back_and_forth, "right", 0.5)
-
-
-def test_too_short_a_series_is_no_evidence() -> None:
-    assert not accelerated([(0.0, 0.0), (0.0, 0.0), (5.0, 0.0)], "right", 0.5)
-
-
-def test_a_gap_restarts_the_centres_and_can_skip_this_frames_measurement() -> None:
-    c = Centres(OnsetConfig())
-    for x, y in _line(0.0, 5):
-        c.measured(x, y)
-    c.gap(this_frame=True)
-    c.measured(500.0, 50.0)  # a centre cut off by the border: not kept
-    assert len(c.points) == 0
-    c.measured(100.0, 50.0)
-    assert list(c.points) == [(100.0, 50.0)]
 
 
 def _view(label: int, x: float, area: float = 400.0, border: bool = False) -> BlobView:
@@ -119,8 +81,8 @@ def test_a_walker_coming_in_from_the_edge_at_a_steady_speed_gives_no_direction()
     det = RobustDetector()
     raws = [det.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)]
     assert set(raws) == {"none"}
-    # without the start-from-rest and border rules the same walker is a "right" stroke
-    old = RobustDetector(cfg=RobustConfig(onset_rest=False, onset_border=False, passers=False))
+    # without the suspect and border rules the same walker is a "right" stroke
+    old = RobustDetector(cfg=RobustConfig(onset_suspect=False, onset_border=False, passers=False))
     assert "right" in {old.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)}
 
 

@@ -41,7 +41,17 @@ Background and identity (the glove among other blue things):
   loss);
 * a stroke's onset needs the glove to stand alone (little glove-coloured foreground
   around it: not a fragment in a cloud of noise or a ghost) and a speed above the
-  measured jitter of its centre (a dim scene's speckled mask).
+  measured jitter of its centre (a dim scene's speckled mask);
+* passers-by (:mod:`.objects`: every blob is followed, cheaply): a blob that has moved
+  steadily for longer than a stroke lasts is never acquired and a track alone on one is
+  dropped; a blob that came in through the border or off a moving one and has not
+  stood still since is "suspect": acquired only when nothing else moves, challenged by
+  any other moving blob, and no onset on it (a hand rests between its strokes, a person
+  or car walking past does not); no onset either while the glove's blob touches the
+  border, and a direction held for longer than ``stroke_max`` frames makes the track
+  "not the hand" for good; a proven track that grows to ``alien_size`` times its size
+  at its stroke (a walker merging in slowly) likewise, and it teaches no size past
+  ``teach_band`` times it.
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
@@ -108,7 +118,8 @@ class RobustConfig:
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
-    onset_rest: bool = True  # an onset needs the speed to have risen from rest (:mod:`.onset`)
+    onset_suspect: bool = True  # no onset on a suspect object until it stood still (objects)
+    stroke_max: int = 30  # frames of one direction in a row beyond which it is no stroke
     onset_border: bool = True  # no onset while the glove's blob touches the image border
     passers: bool = True  # never track an object that moved steadily longer than a stroke
     teach_alone: bool = True  # only a glove standing alone teaches the hand's size
@@ -488,7 +499,7 @@ class RobustDetector:
         before = t.direction
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
-            if not self._isolated(mask, t) or not self._may_start(t, raw):
+            if not self._isolated(mask, t) or not self._may_start(t):
                 t.direction = raw = "none"
         return raw
 
@@ -506,13 +517,14 @@ class RobustDetector:
         t.suspect = thing.suspect
         return self.cfg.passers and thing.passer
 
-    def _may_start(self, t: Track, raw: Gesture) -> bool:
-        """A stroke starts from rest (a walker moves steadily from the first frame it is
-        seen) and from a glove wholly in view (the centre of a blob the border cuts off
-        moves as it enters or leaves, whatever the object does)."""
+    def _may_start(self, t: Track) -> bool:
+        """A stroke starts from a glove wholly in view (the centre of a blob the border
+        cuts off moves as it enters or leaves, whatever the object does) that is not a
+        suspect object (:mod:`.objects`: in through the border or off a walker, and not
+        stood still since: a hand rests between strokes, a walker never does)."""
         if self.cfg.onset_border and t.at_border:
             return False
-        return not (self.cfg.onset_rest and t.suspect) or t.centres.allows(raw)
+        return not (self.cfg.onset_suspect and t.suspect)
 
     def _isolated(self, mask: Image, t: Track) -> bool:
         """True when little glove-coloured foreground lies around the track: in a ring
@@ -627,8 +639,6 @@ class RobustDetector:
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
-        if t.at_border:  # the centre of a blob the border cuts off is not the object's
-            t.centres.gap(this_frame=True)
         grown = area > self.cfg.grow * t.area
         prev_ids, t.ids = t.ids, {int(i) for i in ids}
         if grown and not t.merged:
@@ -770,7 +780,7 @@ class RobustDetector:
             raw = "none"  # a person or car followed after a loss: no command from it
         t.run = t.run + 1 if raw != "none" and raw == t.run_dir else int(raw != "none")
         t.run_dir = raw
-        if t.run > self.cfg.track.onset.stroke_max:
+        if t.run > self.cfg.stroke_max:
             # one direction for longer than any stroke: a passing person, car or bag
             t.alien, raw = True, "none"
         # proven: a stroke the debouncer would confirm, not one frame of jitter

@@ -12,8 +12,8 @@ of the view. So:
   hand (not acquired, and a track that turns out to sit on one alone is dropped);
 * an object that came in through the border, or appeared on a moving object (a
   fragment of a walker, a walker merged with something, a blob split off one), and has
-  not stood still since is **suspect**: a track on it may start a stroke only when its
-  speed rose from rest (:mod:`.onset`), which a hand does and a walker does not.
+  not stood still since is **suspect**: a track on it starts no stroke (a hand rests
+  between its strokes, a walker does not stop) and gives way to any other moving blob.
 
 Identity is kept only between blobs of similar area: a blob that merged with another one
 (a walker passing over the glove) or split off one is a new object.

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from fogpilot.schemas.messages import Gesture
-from fogpilot.services.gesture.onset import Centres, OnsetConfig
 
 
 @dataclass(frozen=True)
@@ -32,7 +31,6 @@ class TrackConfig:
     release_frac: float = 0.35  # a stroke ends when its speed falls below this of its peak
     jitter_k: float = 1.0  # onset speed floor, times the measurement jitter (see Track)
     jitter_rate: float = 0.1  # EMA weight of one frame in the jitter estimate
-    onset: OnsetConfig = OnsetConfig()  # what may start a stroke (:mod:`.onset`)
 
 
 class Track:
@@ -63,7 +61,6 @@ class Track:
         self.merged = False  # its blob has absorbed another blob (not merely grown)
         self.ids: set[int] = set()  # component labels (previous frame) of its blob
         self.blind = False  # acquired before the background was known (any blue was glove)
-        self.centres = Centres(cfg.onset)  # consecutive measured centres (onset evidence)
         self.proof_area: float | None = None  # its area (px^2) when it made its first stroke
         self.suspect = False  # on an object that came in through the border, never still
         self.at_border = False  # its blob touches the image border (cut off: centre unsure)
@@ -93,7 +90,6 @@ class Track:
         self.age += 1
         self.history.append((mx, my))
         self.recent.append((mx, my))
-        self.centres.measured(mx, my)
         self._update_jitter()
 
     def _update_jitter(self) -> None:
@@ -121,7 +117,6 @@ class Track:
         self.vy *= 0.5
         self.missed += 1
         self.history.clear()  # no direction across a gap in the measurements
-        self.centres.gap()
         self.direction = "none"
 
     def hold(self) -> None:
@@ -129,7 +124,6 @@ class Track:
         distractor): no velocity, no direction across the gap."""
         self.vx = self.vy = 0.0
         self.history.clear()
-        self.centres.gap()
         self.direction = "none"
 
     def classify(self, allow_onset: bool) -> Gesture:
