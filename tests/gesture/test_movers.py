@@ -93,3 +93,27 @@ def test_a_glove_stroking_from_rest_still_gives_its_direction() -> None:
     xs = tremble + stroke + [stroke[-1]] * 10
     raws = [det.process(_scene(None, (x, 360.0))).raw for x in xs]
     assert "right" in raws and not {"left", "up", "down"} & set(raws)
+
+
+def test_an_object_moving_since_it_appeared_becomes_suspect_one_that_rested_does_not() -> None:
+    objs = Objects(ObjectsConfig(restless=8))
+    th = objs.update([_view(1, 200.0)])[1]
+    for i in range(1, 10):  # appeared mid-view, moving steadily from the start
+        th = objs.update([_view(1, 200.0 + 3.0 * i)])[1]
+    assert not th.entered and th.suspect
+    calm = Objects(ObjectsConfig(restless=8))
+    for _ in range(12):  # stood still first (a resting hand), then moves the same way
+        hand = calm.update([_view(1, 400.0)])[1]
+    for i in range(1, 10):
+        hand = calm.update([_view(1, 400.0 + 3.0 * i)])[1]
+    assert hand.rested and not hand.suspect
+
+
+def test_a_piece_split_off_a_walker_is_suspect_whichever_piece_keeps_its_identity() -> None:
+    objs = Objects()
+    for i in range(5):  # a walker, moving right, 2500 px^2
+        objs.update([_view(1, 100.0 + 4.0 * i, area=2500.0)])
+    # it splits: the bigger piece (listed first) keeps the identity and moves its box on,
+    # the smaller piece lies where the walker's box was
+    out = objs.update([_view(1, 126.0, area=1600.0), _view(2, 88.0, area=500.0)])
+    assert out[2].suspect

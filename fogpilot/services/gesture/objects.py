@@ -11,8 +11,9 @@ of the view. So:
 * a **passer** has moved steadily for longer than ``stroke_max`` frames: it is never the
   hand (not acquired, and a track that turns out to sit on one alone is dropped);
 * an object that came in through the border, or appeared on a moving object (a
-  fragment of a walker, a walker merged with something, a blob split off one), and has
-  not stood still since is **suspect**: a track on it starts no stroke (a hand rests
+  fragment of a walker, a walker merged with something, a blob split off one), or has
+  moved steadily for ``restless`` frames since it appeared, and has not stood still
+  since is **suspect**: a track on it starts no stroke (a hand rests
   between its strokes, a walker does not stop) and gives way to any other moving blob.
 
 Identity is kept only between blobs of similar area: a blob that merged with another one
@@ -37,6 +38,7 @@ class ObjectsConfig:
     spawn_margin: float = 0.25  # object sizes around a moving object's box that count as on it
     stroke_max: int = 30  # frames of steady motion beyond which it is a passer-by
     rest_frames: int = 3  # frames below ``move_speed`` in a row that count as standing still
+    restless: int = 8  # frames of steady motion, never still since it appeared: suspect
     max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
     alpha: float = 0.7  # position gain of the per-object filter
     beta: float = 0.3  # velocity gain
@@ -69,6 +71,7 @@ class Thing:
         self.rested = False  # has stood still since it appeared
         self.entered = b.at_border or spawned  # appeared at the border or on a moving object
         self.passer = False  # moved steadily longer than a stroke: not the hand
+        self.restless = False  # moving steadily since it appeared, for a while
 
     @property
     def size(self) -> float:
@@ -76,8 +79,9 @@ class Thing:
 
     @property
     def suspect(self) -> bool:
-        """Came in through the border and never stood still since (or a passer)."""
-        return self.passer or (self.entered and not self.rested)
+        """Came in through the border or off a moving object, or has moved steadily
+        since it appeared, and never stood still since (or a passer)."""
+        return self.passer or (not self.rested and (self.entered or self.restless))
 
 
 class Objects:
@@ -132,6 +136,7 @@ class Objects:
             th.moving, th.still = 0, th.still + 1
         th.rested = th.rested or th.still >= cfg.rest_frames
         th.passer = th.passer or th.moving > cfg.stroke_max
+        th.restless = th.restless or th.moving >= cfg.restless
 
     def _on_mover(self, b: BlobView) -> bool:
         """Whether ``b``'s centre lies on (the predicted box of) an object in motion, or
@@ -150,11 +155,13 @@ class Objects:
 
     def update(self, blobs: list[BlobView]) -> dict[int, Thing]:
         matched = self._matches(blobs)
+        # judged on last frame's objects, before any of them moves on to a new blob
+        spawned = {b.label: self._on_mover(b) for b in blobs if b.label not in matched}
         seen = {id(th) for th in matched.values()}
         for b in blobs:
             th = matched.get(b.label)
             if th is None:
-                matched[b.label] = th = Thing(b, self._on_mover(b))
+                matched[b.label] = th = Thing(b, spawned[b.label])
                 self.things.append(th)
                 seen.add(id(th))
             else:
