@@ -52,18 +52,11 @@ def test_an_object_entering_through_the_border_is_suspect_until_it_stood_still()
     assert th.rested and not th.suspect
 
 
-def test_a_fragment_appearing_on_a_moving_object_is_suspect_a_growing_one_is_not() -> None:
+def test_a_glove_fragment_filling_out_is_the_same_thing_not_a_new_suspect() -> None:
     objs = Objects()
     for i in range(5):
-        objs.update([_view(1, 100.0 + 4.0 * i, area=2500.0)])
-    # a small blob inside the walker's box appears (the walker split or fragmented)
-    frag = objs.update([_view(1, 120.0, area=2500.0), _view(2, 110.0, area=300.0)])[2]
-    assert frag.entered and frag.suspect
-    # a small moving blob that fills out to 3x its area: the same thing growing
-    objs2 = Objects()
-    for i in range(5):
-        objs2.update([_view(1, 300.0 + 2.0 * i, area=300.0)])
-    grown = objs2.update([_view(1, 312.0, area=1000.0)])[1]
+        objs.update([_view(1, 300.0 + 2.0 * i, area=300.0)])
+    grown = objs.update([_view(1, 312.0, area=1000.0)])[1]  # 3x its area: a new object
     assert not grown.suspect
 
 
@@ -109,11 +102,20 @@ def test_an_object_moving_since_it_appeared_becomes_suspect_one_that_rested_does
     assert hand.rested and not hand.suspect
 
 
-def test_a_piece_split_off_a_walker_is_suspect_whichever_piece_keeps_its_identity() -> None:
+def test_pieces_of_a_walker_that_broke_up_are_suspect() -> None:
     objs = Objects()
     for i in range(5):  # a walker, moving right, 2500 px^2
         objs.update([_view(1, 100.0 + 4.0 * i, area=2500.0)])
-    # it splits: the bigger piece (listed first) keeps the identity and moves its box on,
-    # the smaller piece lies where the walker's box was
-    out = objs.update([_view(1, 126.0, area=1600.0), _view(2, 88.0, area=500.0)])
-    assert out[2].suspect
+    # it breaks up into two pieces, neither of which carries on as the walker
+    out = objs.update([_view(1, 105.0, area=1000.0), _view(2, 130.0, area=1000.0)])
+    assert out[1].suspect and out[2].suspect
+
+
+def test_a_blob_left_behind_by_a_walker_that_carries_on_is_not_its_piece() -> None:
+    objs = Objects()
+    for i in range(5):
+        objs.update([_view(1, 100.0 + 4.0 * i, area=2500.0)])
+    # the walker goes on at its speed; a hand it had covered stays where it was
+    out = objs.update([_view(1, 126.0, area=1800.0), _view(2, 88.0, area=500.0)])
+    assert out[1].passer is False and out[1].moving >= 2
+    assert not out[2].suspect

@@ -10,8 +10,9 @@ of the view. So:
 
 * a **passer** has moved steadily for longer than ``stroke_max`` frames: it is never the
   hand (not acquired, and a track that turns out to sit on one alone is dropped);
-* an object that came in through the border, or appeared on a moving object (a
-  fragment of a walker, a walker merged with something, a blob split off one), or has
+* an object that came in through the border, or appeared on a moving object that did
+  not carry on as before (a walker that broke up, merged with something or was slowed
+  by a merge: not a hand left behind by a walker that walks on), or has
   moved steadily for ``restless`` frames since it appeared, and has not stood still
   since is **suspect**: a track on it starts no stroke (a hand rests
   between its strokes, a walker does not stop) and gives way to any other moving blob.
@@ -38,6 +39,7 @@ class ObjectsConfig:
     spawn_margin: float = 0.25  # object sizes around a moving object's box that count as on it
     stroke_max: int = 30  # frames of steady motion beyond which it is a passer-by
     rest_frames: int = 3  # frames below ``move_speed`` in a row that count as standing still
+    leaving: bool = True  # a piece beside a mover that carries on steadily is not its piece
     restless: int = 8  # frames of steady motion, never still since it appeared: suspect
     max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
     alpha: float = 0.7  # position gain of the per-object filter
@@ -138,7 +140,7 @@ class Objects:
         th.passer = th.passer or th.moving > cfg.stroke_max
         th.restless = th.restless or th.moving >= cfg.restless
 
-    def _on_mover(self, b: BlobView) -> bool:
+    def _on_mover(self, b: BlobView, matched: set[int] | None = None) -> bool:
         """Whether ``b``'s centre lies on (the predicted box of) an object in motion, or
         a suspect one, that is not much smaller than ``b`` (a fragment of it, a piece
         split off it, or it merged with something; not a fragment of the glove filling
@@ -147,6 +149,8 @@ class Objects:
         for th in self.things:
             if not (th.moving >= 2 or th.suspect) or th.area < 0.5 * b.area:
                 continue
+            if matched is not None and id(th) in matched and th.moving >= 2:
+                continue  # it carries on as before: this piece is something leaving it
             m = self.cfg.spawn_margin * th.size
             x0, y0, x1, y1 = th.box
             if x0 + th.vx - m <= b.x <= x1 + th.vx + m and y0 + th.vy - m <= b.y <= y1 + th.vy + m:
@@ -156,7 +160,8 @@ class Objects:
     def update(self, blobs: list[BlobView]) -> dict[int, Thing]:
         matched = self._matches(blobs)
         # judged on last frame's objects, before any of them moves on to a new blob
-        spawned = {b.label: self._on_mover(b) for b in blobs if b.label not in matched}
+        going = {id(th) for th in matched.values()} if self.cfg.leaving else None
+        spawned = {b.label: self._on_mover(b, going) for b in blobs if b.label not in matched}
         seen = {id(th) for th in matched.values()}
         for b in blobs:
             th = matched.get(b.label)
