@@ -758,7 +758,8 @@ class RobustDetector:
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
         t = self.track
-        alone = t is None or win is None or self._isolated(mask, t)
+        # (only a proven track may teach: the surroundings are counted only for one)
+        alone = t is None or win is None or not t.proven or self._isolated(mask, t)
         self._remember_size(t, ambiguous, alone)
         if win is None or t is None:
             return FrameResult(mask=mask, scale=scale)

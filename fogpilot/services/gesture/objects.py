@@ -63,6 +63,7 @@ class Thing:
 
     def __init__(self, b: BlobView, spawned: bool = False) -> None:
         self.x, self.y, self.area = b.x, b.y, b.area
+        self.size = max(b.area, 1.0) ** 0.5  # px
         self.box = b.box
         self.vx = self.vy = 0.0
         self.ux = self.uy = 0.0  # direction of the current run of motion
@@ -75,9 +76,6 @@ class Thing:
         self.passer = False  # moved steadily longer than a stroke: not the hand
         self.restless = False  # moving steadily since it appeared, for a while
 
-    @property
-    def size(self) -> float:
-        return float(max(self.area, 1.0) ** 0.5)
 
     @property
     def suspect(self) -> bool:
@@ -123,6 +121,7 @@ class Objects:
         th.vx += cfg.beta * rx
         th.vy += cfg.beta * ry
         th.area = 0.7 * th.area + 0.3 * b.area
+        th.size = max(th.area, 1.0) ** 0.5
         th.box = b.box
         th.age += 1
         th.missed = 0
