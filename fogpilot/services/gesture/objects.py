@@ -40,7 +40,7 @@ class ObjectsConfig:
     stroke_max: int = 30  # frames of steady motion beyond which it is a passer-by
     rest_frames: int = 3  # frames below ``move_speed`` in a row that count as standing still
     leaving: bool = True  # a piece beside a mover that carries on steadily is not its piece
-    restless: int = 8  # frames of steady motion, never still since it appeared: suspect
+    restless: int = 6  # frames of steady motion, never still since it appeared: suspect
     max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
     alpha: float = 0.7  # position gain of the per-object filter
     beta: float = 0.3  # velocity gain
