@@ -76,7 +76,6 @@ class Thing:
         self.passer = False  # moved steadily longer than a stroke: not the hand
         self.restless = False  # moving steadily since it appeared, for a while
 
-
     @property
     def suspect(self) -> bool:
         """Came in through the border or off a moving object, or has moved steadily
