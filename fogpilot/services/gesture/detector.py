@@ -42,7 +42,17 @@ Background and identity (the glove among other blue things):
   loss);
 * a stroke's onset needs the glove to stand alone (little glove-coloured foreground
   around it: not a fragment in a cloud of noise or a ghost) and a speed above the
-  measured jitter of its centre (a dim scene's speckled mask).
+  measured jitter of its centre (a dim scene's speckled mask);
+* passers-by (:mod:`.objects`: every blob is followed, cheaply): a blob that has moved
+  steadily for longer than a stroke lasts is never acquired and a track alone on one is
+  dropped; a blob that came in through the border or off a moving one and has not
+  stood still since is "suspect": acquired only when nothing else moves, challenged by
+  any other moving blob, and no onset on it (a hand rests between its strokes, a person
+  or car walking past does not); no onset either while the glove's blob touches the
+  border, and a direction held for longer than ``stroke_max`` frames makes the track
+  "not the hand" for good; a proven track that grows to ``alien_size`` times its size
+  at its stroke (a walker merging in slowly) likewise, and it teaches no size past
+  ``teach_band`` times it.
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
@@ -60,6 +70,7 @@ import numpy as np
 
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
+from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
@@ -110,6 +121,14 @@ class RobustConfig:
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
+    onset_suspect: bool = True  # no onset on a suspect object until it stood still (objects)
+    stroke_max: int = 30  # frames of one direction in a row beyond which it is no stroke
+    onset_border: bool = True  # no onset while the glove's blob touches the image border
+    passers: bool = True  # never track an object that moved steadily longer than a stroke
+    teach_alone: bool = True  # only a glove standing alone teaches the hand's size
+    suspect_weight: float = 0.1  # acquisition score factor of a suspect object (objects.py)
+    challenge_suspect: bool = True  # a track on a suspect object gives way to a moving blob
+    challenge_by_hand: bool = True  # an unproven still track is challenged by hand-sized blobs
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -182,6 +201,16 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     )
 
 
+def _at_border(stats: Image, width: int, height: int) -> bool:
+    """Whether any of these components (cv2 stats rows) touches the image border."""
+    if len(stats) == 0:
+        return False
+    x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    x1 = x0 + stats[:, cv2.CC_STAT_WIDTH]
+    y1 = y0 + stats[:, cv2.CC_STAT_HEIGHT]
+    return bool(((x0 <= 0) | (y0 <= 0) | (x1 >= width) | (y1 >= height)).any())
+
+
 @dataclass(frozen=True)
 class _Components:
     """Connected components of the mask (cv2 label image, stats and centroids)."""
@@ -234,6 +263,8 @@ class RobustDetector:
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
+        self.objects = Objects()  # every blob followed: who is passing by (:mod:`.objects`)
+        self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
 
     @property
     def colour(self) -> ColourModel:
@@ -263,6 +294,12 @@ class RobustDetector:
         hh, ww = shape
         if motion is None or b.area / (hh * ww) > self.cfg.max_area_frac:
             return 0.0
+        thing = self.things.get(b.label)
+        if self.cfg.passers and thing is not None and thing.passer:
+            return 0.0  # it has moved steadily for longer than any stroke: passing by
+        # came in through the border or off a walker and never stood still: taken only
+        # when nothing else moves (its strokes need a start from rest anyway)
+        suspect = self.cfg.suspect_weight if thing is not None and thing.suspect else 1.0
         gate = self.cfg.size_gate
         ref = self.hand_area if self.hand_area is not None else self.seen_area
         if gate > 0 and ref is not None and b.area > gate * ref:
@@ -274,7 +311,7 @@ class RobustDetector:
         moving = float(np.count_nonzero(roi)) / max(b.area, 1.0)
         if moving < 0.08:  # never acquire something that does not move at all
             return 0.0
-        return float(boxy * border * (0.05 + min(moving, 1.0)) * np.sqrt(b.area))
+        return float(suspect * boxy * border * (0.05 + min(moving, 1.0)) * np.sqrt(b.area))
 
     def _challenged(
         self, blobs: list[_Blob], t: Track, shape: tuple[int, int], motion: Image | None
@@ -286,14 +323,25 @@ class RobustDetector:
         for ever; a hand that rests does not lose it, because the challenger must move
         for several frames in a row, be of a similar size and lie outside the track.
         """
-        if not (t.is_still() or t.alien) or motion is None:
+        if not (t.is_still() or t.alien or (self.cfg.challenge_suspect and t.suspect)):
+            t.challenger = 0
+            return False
+        if motion is None:
             t.challenger = 0
             return False
         best = 0.0
+        # of a similar size to the hand, when one is remembered: a still fragment (of a
+        # walker, of noise) would otherwise keep the one track from a hand 20x its size
+        ref = t.area
+        if self.cfg.challenge_by_hand and self.hand_area is not None and not t.proven:
+            ref = self.hand_area
         for b in blobs:
             inside = abs(b.x - t.x) < t.size and abs(b.y - t.y) < t.size
-            if inside or not 0.3 < b.area / t.area < 3.0:
+            if inside or not 0.3 < b.area / ref < 3.0:
                 continue
+            other = self.things.get(b.label)
+            if t.suspect and not t.is_still() and other is not None and other.suspect:
+                continue  # one walker does not give way to another
             roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
                 best = max(best, self._acquire_score(b, shape, motion))
@@ -425,7 +473,7 @@ class RobustDetector:
             self.extent = _touching_extent(colour, win, int(self.cfg.freeze_reach * t.size))
         self.freeze = _union(box, self.extent)
 
-    def _remember_size(self, t: Track | None, ambiguous: bool) -> None:
+    def _remember_size(self, t: Track | None, ambiguous: bool, alone: bool = True) -> None:
         """Keep the hand's area from settled tracks; forget it after ~3 s without one.
 
         Two memories: ``seen_area`` from any settled track (it only keeps a much bigger
@@ -433,6 +481,11 @@ class RobustDetector:
         that made a stroke (the identity: it gates directions). A still flag acquired
         before the background was known, or a resting hand's trembling fragment, would
         otherwise define a hand size that gates the real hand out.
+
+        ``alone``: the track stands alone (:meth:`_isolated`). Only then does it teach the
+        hand's size; a glove with other glove-coloured foreground around it may be
+        growing into a walker that is merging with it slowly (its area follows, frame by
+        frame, within the usual bounds), and the memory is held meanwhile.
         """
         settled = t is not None and not ambiguous and t.age >= self.cfg.track.warmup
         # the size is learned only from blobs cut out of a known background
@@ -440,6 +493,10 @@ class RobustDetector:
         ok = t is not None and settled and not t.missed
         self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, ok)
         proven = ok and t is not None and t.proven
+        if proven and not alone and self.cfg.teach_alone:
+            return
+        if t is not None and t.proof_area is not None:
+            proven = proven and t.area <= self.cfg.teach_band[1] * t.proof_area
         self.hand_area, self.untracked = self._remembered(self.hand_area, self.untracked, t, proven)
 
     def _remembered(
@@ -463,9 +520,32 @@ class RobustDetector:
         before = t.direction
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
-            if not self._isolated(mask, t):
+            if not self._isolated(mask, t) or not self._may_start(t):
                 t.direction = raw = "none"
         return raw
+
+    def _on_passer(self, comps: _Components, t: Track) -> bool:
+        """Note whether the track's own blob is a suspect object (:mod:`.objects`), and
+        return True when it is a passer-by: the track follows a walker, not the hand.
+        A glove merged with a walker is not judged (the merged blob may carry either's
+        identity)."""
+        if t.merged or t.missed or not t.ids:
+            return False
+        label = max(t.ids, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA]))
+        thing = self.things.get(label)
+        if thing is None or thing.area > self.cfg.grow * t.area:
+            return False
+        t.suspect = thing.suspect
+        return self.cfg.passers and thing.passer
+
+    def _may_start(self, t: Track) -> bool:
+        """A stroke starts from a glove wholly in view (the centre of a blob the border
+        cuts off moves as it enters or leaves, whatever the object does) that is not a
+        suspect object (:mod:`.objects`: in through the border or off a walker, and not
+        stood still since: a hand rests between strokes, a walker never does)."""
+        if self.cfg.onset_border and t.at_border:
+            return False
+        return not (self.cfg.onset_suspect and t.suspect)
 
     def _isolated(self, mask: Image, t: Track) -> bool:
         """True when little glove-coloured foreground lies around the track: in a ring
@@ -579,6 +659,7 @@ class RobustDetector:
         ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
+        t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
         grown = area > self.cfg.grow * t.area
         prev_ids, t.ids = t.ids, {int(i) for i in ids}
         if grown and not t.merged:
@@ -612,6 +693,20 @@ class RobustDetector:
         shape = (mask.shape[0], mask.shape[1])
         comps = _components(mask)
         blobs = self._blobs(comps, shape)
+        hh, ww = shape
+        self.things = self.objects.update(
+            [
+                BlobView(
+                    b.label,
+                    b.x,
+                    b.y,
+                    b.area,
+                    b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
+                    (b.x0, b.y0, b.x0 + b.w, b.y0 + b.h),
+                )
+                for b in blobs
+            ]
+        )
         try:
             return self._track_on(mask, motion, comps, blobs, shape)
         finally:
@@ -632,7 +727,7 @@ class RobustDetector:
             # an ambiguous track held for ever (acquired on a merged mass) never lets go
             lost = t.missed > self.cfg.track.max_missed or 0 < self.cfg.max_hold < t.held
             big = self.cfg.drop_big and t.area > self.cfg.max_area_frac * shape[0] * shape[1]
-            lost = lost or big
+            lost = lost or big or self._on_passer(comps, t)
             if lost or self._challenged(blobs, t, shape, motion):
                 self.track = None
             else:
@@ -648,6 +743,8 @@ class RobustDetector:
         self.track.ref = self.hand_area
         self.track.blind = self.cfg.background and self.frames < self.cfg.bg_static
         self.track.ids = {best.label}
+        thing = self.things.get(best.label)
+        self.track.suspect = thing is not None and thing.suspect
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
@@ -682,7 +779,9 @@ class RobustDetector:
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
         t = self.track
-        self._remember_size(t, ambiguous)
+        # (only a proven track may teach: the surroundings are counted only for one)
+        alone = t is None or win is None or not t.proven or self._isolated(mask, t)
+        self._remember_size(t, ambiguous, alone)
         if win is None or t is None:
             return FrameResult(mask=mask, scale=scale)
         roi = (slice(win.y0, win.y1), slice(win.x0, win.x1))
@@ -703,8 +802,17 @@ class RobustDetector:
             raw = "none"  # a person or car followed after a loss: no command from it
         t.run = t.run + 1 if raw != "none" and raw == t.run_dir else int(raw != "none")
         t.run_dir = raw
+        if t.run > self.cfg.stroke_max:
+            # one direction for longer than any stroke: a passing person, car or bag
+            t.alien, raw = True, "none"
         # proven: a stroke the debouncer would confirm, not one frame of jitter
         t.proven = t.proven or t.run >= self.cfg.prove_frames
+        if t.proven and t.proof_area is None:
+            t.proof_area = t.area
+        if t.proof_area is not None and t.area > self.cfg.alien_size * t.proof_area:
+            # grown to several times the size it made its stroke at, slowly enough to pass
+            # every per-frame bound: a walker has merged into the glove's blob
+            t.alien = True
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
                 np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])

@@ -63,6 +63,9 @@ class Track:
         self.merged = False  # its blob has absorbed another blob (not merely grown)
         self.ids: set[int] = set()  # component labels (previous frame) of its blob
         self.blind = False  # acquired before the background was known (any blue was glove)
+        self.proof_area: float | None = None  # its area (px^2) when it made its first stroke
+        self.suspect = False  # on an object that came in through the border, never still
+        self.at_border = False  # its blob touches the image border (cut off: centre unsure)
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy
