@@ -50,6 +50,12 @@ class FlightConfig:
     z_kd: float = 28000.0  # units per m/s
     z_ki: float = 30000.0  # units per m s, adapts the hover-thrust estimate
     hover_observer_rad_s: float = 3.0  # weight from the vertical speed (0: off), see hover
+    # ... and, while holding a height (target at rest this long), a residual acceleration
+    # beyond this over the window is a load arriving: the weight is taken at once (0: off).
+    # The window's slope noise is ~0.1-0.2 m/s^2; 1 m/s^2 is a 10 % change of weight.
+    load_catch_ms2: float = 1.0
+    load_catch_window_s: float = 0.06
+    load_catch_after_s: float = 0.5
     yaw_kp: float = 0.5  # deg/s per deg beyond the deadband: heading drift correction
     yaw_deadband_deg: float = 1.0  # heading error the drift correction leaves alone
     velocity_kp_deg: float = 6.0  # deg of tilt per m/s of horizontal speed (damping)

@@ -22,6 +22,7 @@ Kind = Literal["attitude", "stop"]
 AIRBORNE: frozenset[str] = frozenset({"takeoff", "flying", "landing"})
 GRAVITY_MS2 = 9.81
 MOTOR_FULL = 65535.0  # motor command at full thrust
+CLIP_EXCESS = 200.0  # units of thrust the mixer takes off beyond rounding: clipping
 YAWRATE_SIGN = -1.0  # firmware yaw rate = -(send_setpoint yawrate)
 # Tilt that accelerates the drone along +x / +y of its body (cflib convention): pitch
 # positive is nose down (forward), roll positive is right side down (toward -y).
@@ -87,6 +88,16 @@ def acting_collective(est: Estimate, sent: float) -> float:
     return acting
 
 
+def collective_limited(est: Estimate) -> bool:
+    """The collective cannot rise: the thrust is at the firmware's cap or the mixer is
+    clipping the busiest motor (the mean of the motors is below the thrust)."""
+    if est.thrust >= THRUST_CAP - 1.0:
+        return True
+    if est.motors is None or est.thrust <= 0.0:
+        return False
+    return est.thrust - sum(est.motors) / 4.0 > CLIP_EXCESS
+
+
 class FlightLogic:
     """State machine and hold loops. Call ``control``/``gesture`` on events and
     ``targets``/``command`` every tick."""
@@ -111,7 +122,12 @@ class FlightLogic:
         self._low_since: float | None = None  # s, flying and resting on the floor since
         self._relaunch = False  # this take-off follows a touchdown in flight: gestures count
         self._yaw_pending = 0.0  # deg, heading steps asked during it, turned once airborne
-        self.hover_observer = HoverObserver(config.hover_observer_rad_s)
+        self.hover_observer = HoverObserver(
+            config.hover_observer_rad_s,
+            catch_ms2=config.load_catch_ms2,
+            catch_window_s=config.load_catch_window_s,
+        )
+        self._moved_t: float | None = None  # s, when the altitude target last moved
 
     @property
     def airborne(self) -> bool:
@@ -186,6 +202,10 @@ class FlightLogic:
         self.z_goal = z_goal if z_goal is not None else self.z_goal
         self.z_target = est.z if est.z is not None else self.z_target
         self.yaw_target = est.yaw
+        # Blind, the observer was not fed: its speed and the thrust it remembers are from
+        # before the gap (a blind descent's sink would read as a weight change).
+        self.hover_observer.reset()
+        self._moved_t = None
         self._go(state, reason)
 
     def lifted_off(self, thrust: float, est: Estimate) -> None:
@@ -373,11 +393,20 @@ class FlightLogic:
         scale = max(1.0, self.hover_thrust / cfg.hover_thrust)
         tilt = math.cos(math.radians(est.roll)) * math.cos(math.radians(est.pitch))
         observing = z > 0.03 and est.vz is not None and cfg.hover_observer_rad_s > 0.0
+        if self.state != "flying" or self._target_z_rate != 0.0 or self._moved_t is None:
+            self._moved_t = est.t  # the target moved (or not holding): see holding
         if observing and est.vz is not None:
-            self.hover_thrust = self.hover_observer.update(est.t, est.vz, self.hover_thrust, dt)
+            self.hover_thrust = self.hover_observer.update(
+                est.t, est.vz, self.hover_thrust, dt, self.holding(est.t)
+            )
         else:
             self.hover_observer.reset()
-        if z > 0.03 and not stepping:  # on the floor the error says nothing either
+        # Anti-windup: with the collective already at its limit (the firmware's cap, or the
+        # mixer taking the busiest motor's excess off all four) more hover thrust cannot
+        # lift; integrating the sag it cannot climb out of wound the estimate 14 % past the
+        # weight (8 g attached in hover: 53,800 for a 47,300 load), which later overshot.
+        limited = error > 0.0 and collective_limited(est)
+        if z > 0.03 and not stepping and not limited:  # on the floor the error says nothing
             self.hover_thrust += scale * cfg.z_ki * error * dt
         self.hover_thrust = max(
             0.5 * cfg.hover_thrust, min(1.6 * cfg.hover_thrust, self.hover_thrust)
@@ -395,6 +424,14 @@ class FlightLogic:
         thrust = max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
         self.hover_observer.sent(est.t, acting_collective(est, thrust), tilt)
         return thrust
+
+    def holding(self, t: float) -> bool:
+        """Flying with the altitude target at rest for ``load_catch_after_s`` (``t`` s): a
+        change of weight now is a load arriving. Not during a step or just after it: the
+        thrust's own transients there (motor lag, slew, the brake) look like one."""
+        if self._moved_t is None:
+            return False
+        return t - self._moved_t >= self.config.load_catch_after_s
 
     def _yawrate(self, est: Estimate) -> float:
         """The heading target's rate, fed forward: the firmware integrates the yaw rate it

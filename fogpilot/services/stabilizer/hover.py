@@ -10,6 +10,15 @@ moves ``H`` by the innovation (a two-state observer, speed and weight, bandwidth
 ``bandwidth_rad_s``). It runs only in the air (on the floor the speed says nothing) and
 at any target motion: the model already contains the thrust that moved it.
 
+A load that arrives at once (attached in hover) is a step of weight, and near full motors
+the first 0.1-0.2 s decide the sag: every 0.1 m/s of sinking taken on before the thrust
+catches up costs ~0.5-1 s to stop at the ~0.1-0.2 m/s^2 the motors have left (measured:
+8 g @ 40 mm attached at 3 rad/s sank at 0.29 m/s, 0.30 m). So while holding a height the
+observer also fits the slope of the measured speed against the model's over a short
+window (``catch_window_s``): a residual acceleration beyond ``catch_ms2`` -- far above the
+speed's noise -- is taken as a new weight at once (the estimate jumps to the weight that
+explains it), not integrated through the slow innovation gain.
+
 Time is an argument (s); thrusts in command units, speeds m/s.
 """
 
@@ -23,16 +32,29 @@ GRAVITY_MS2 = 9.81
 class HoverObserver:
     """Feed ``update`` once per tick with the speed measured and the thrust sent."""
 
-    def __init__(self, bandwidth_rad_s: float = 3.0, delay_s: float = 0.04) -> None:
+    def __init__(
+        self,
+        bandwidth_rad_s: float = 3.0,
+        delay_s: float = 0.04,
+        catch_ms2: float = 0.0,
+        catch_window_s: float = 0.06,
+    ) -> None:
         self.l1 = 2.0 * bandwidth_rad_s  # 1/s, speed innovation gain (damping ~1)
         self.l2 = bandwidth_rad_s**2  # 1/s^2, weight innovation gain
         self.delay_s = delay_s
+        self.catch_ms2 = catch_ms2  # residual acceleration taken as a new weight (0: off)
+        self.catch_window_s = catch_window_s
         self.vz_hat: float | None = None
+        self.catches = 0  # weight steps taken at once (diagnostics)
         self._sent: deque[tuple[float, float]] = deque()  # (t s, thrust x cos tilt)
+        # (t s, measured speed - the model's speed integrated since the window began)
+        self._residual: deque[tuple[float, float]] = deque()
+        self._model_v = 0.0  # m/s, the model's acceleration integrated
 
     def reset(self) -> None:
         self.vz_hat = None
         self._sent.clear()
+        self._residual.clear()
 
     def sent(self, t: float, thrust: float, tilt_cos: float) -> None:
         """The thrust (units) that went out at ``t`` and the attitude it acts through."""
@@ -40,10 +62,16 @@ class HoverObserver:
         while len(self._sent) > 2 and self._sent[1][0] <= t - self.delay_s:
             self._sent.popleft()
 
-    def update(self, t: float, vz: float, hover: float, dt: float) -> float:
-        """The hover thrust (units) corrected by one step of the observer."""
+    def update(
+        self, t: float, vz: float, hover: float, dt: float, catching: bool = False
+    ) -> float:
+        """The hover thrust (units) corrected by one step of the observer. ``catching``:
+        the height is held (a weight step now is a load, not the thrust's own transient
+        at a step's start or end), so a residual acceleration beyond ``catch_ms2`` is
+        taken as the new weight at once."""
         if self.vz_hat is None or not self._sent or dt <= 0.0:
             self.vz_hat = vz
+            self._residual.clear()
             return hover
         acting = self._sent[0][1]  # the oldest kept: sent about ``delay_s`` ago
         accel = GRAVITY_MS2 * (acting / max(hover, 1.0) - 1.0)
@@ -51,4 +79,47 @@ class HoverObserver:
         innovation = vz - self.vz_hat
         self.vz_hat += self.l1 * innovation * dt
         # Climbing faster than the model: the weight is less than it believes.
-        return hover * (1.0 - self.l2 * innovation * dt / GRAVITY_MS2)
+        corrected = hover * (1.0 - self.l2 * innovation * dt / GRAVITY_MS2)
+        caught = self._catch(t, vz, accel, dt, acting) if catching else None
+        if not catching:
+            self._residual.clear()
+        if caught is None:
+            return corrected
+        self.catches += 1
+        self.vz_hat = vz
+        self._residual.clear()
+        return caught
+
+    def _catch(self, t: float, vz: float, accel: float, dt: float, acting: float) -> float | None:
+        """The weight (units) that explains the speed's slope over the window, when it is
+        off the model's by more than ``catch_ms2``; None otherwise."""
+        if self.catch_ms2 <= 0.0:
+            return None
+        if not self._residual:
+            self._model_v = 0.0
+        else:
+            self._model_v += accel * dt
+        points = self._residual
+        points.append((t, vz - self._model_v))
+        while points and points[0][0] < t - self.catch_window_s - 1e-9:
+            points.popleft()
+        if len(points) < 3 or points[-1][0] - points[0][0] < 0.5 * self.catch_window_s:
+            return None
+        mean_t = sum(p[0] for p in points) / len(points)
+        mean_r = sum(p[1] for p in points) / len(points)
+        spread = sum((p[0] - mean_t) ** 2 for p in points)
+        slope = sum((p[0] - mean_t) * (p[1] - mean_r) for p in points) / spread
+        if abs(slope) < self.catch_ms2:
+            return None
+        # The window's fit is significant but spans the moment the weight changed, so it
+        # underestimates the step: the newest points alone (all after it) tell its size.
+        recent = [p for p in points if p[0] >= t - 0.5 * self.catch_window_s - 1e-9]
+        if len(recent) >= 2:
+            newest = (recent[-1][1] - recent[0][1]) / (recent[-1][0] - recent[0][0])
+            if newest * slope > 0.0 and abs(newest) > abs(slope):
+                slope = newest
+        # Measured acceleration g (acting / H' - 1) = model's + slope: solve for H'.
+        specific = (accel + slope) / GRAVITY_MS2 + 1.0  # acting / H'
+        if specific <= 0.05:
+            return None
+        return acting / specific
