@@ -161,10 +161,15 @@ class FlightLogic:
     def gesture(self, gesture: Gesture) -> bool:
         """One new gesture stroke: move the goal by one step (``none`` holds). True when a
         goal changed (False at an altitude limit, for ``none`` or when not flying; a
-        take-off after a touchdown in flight still counts, the operator was flying)."""
+        take-off after a touchdown in flight still counts, the operator was flying).
+        During any take-off ``up``/``down`` move the height it climbs to: a pilot who
+        asks for higher while a heavy drone is still climbing expects it to end up
+        higher, not the stroke to be lost (it was, and the drone then hovered 0.2 m
+        below where it was asked to be); the climb itself keeps its take-off pace."""
         cfg = self.config
         relaunch = self.state == "takeoff" and self._relaunch
-        if not (self.state == "flying" or relaunch) or self.z_goal is None:
+        altitude = gesture in ("up", "down") and self.state == "takeoff"
+        if not (self.state == "flying" or relaunch or altitude) or self.z_goal is None:
             return False
         if self.yaw_goal is None:
             return False

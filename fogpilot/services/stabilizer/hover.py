@@ -38,6 +38,7 @@ class HoverObserver:
         delay_s: float = 0.04,
         catch_ms2: float = 0.0,
         catch_window_s: float = 0.06,
+        catch_gain: float = 0.8,
     ) -> None:
         self.l1 = 2.0 * bandwidth_rad_s  # 1/s, speed innovation gain (damping ~1)
         self.l2 = bandwidth_rad_s**2  # 1/s^2, weight innovation gain
@@ -47,14 +48,20 @@ class HoverObserver:
         self.vz_hat: float | None = None
         self.catches = 0  # weight steps taken at once (diagnostics)
         self._sent: deque[tuple[float, float]] = deque()  # (t s, thrust x cos tilt)
-        # (t s, measured speed - the model's speed integrated since the window began)
-        self._residual: deque[tuple[float, float]] = deque()
+        # (t s, measured speed - the model's speed integrated since the window began,
+        # the thrust acting then)
+        self._residual: deque[tuple[float, float, float]] = deque()
         self._model_v = 0.0  # m/s, the model's acceleration integrated
+        self._quiet_until = 0.0  # s, no catch before (the last one's thrust not acting yet)
+        # Share of the weight step a catch takes, the rest left to the observer: a catch
+        # is a dead-beat step through the thrust's delay, at full gain two in a row rang.
+        self.catch_gain = catch_gain
 
     def reset(self) -> None:
         self.vz_hat = None
         self._sent.clear()
         self._residual.clear()
+        self._quiet_until = 0.0
 
     def sent(self, t: float, thrust: float, tilt_cos: float) -> None:
         """The thrust (units) that went out at ``t`` and the attitude it acts through."""
@@ -62,9 +69,7 @@ class HoverObserver:
         while len(self._sent) > 2 and self._sent[1][0] <= t - self.delay_s:
             self._sent.popleft()
 
-    def update(
-        self, t: float, vz: float, hover: float, dt: float, catching: bool = False
-    ) -> float:
+    def update(self, t: float, vz: float, hover: float, dt: float, catching: bool = False) -> float:
         """The hover thrust (units) corrected by one step of the observer. ``catching``:
         the height is held (a weight step now is a load, not the thrust's own transient
         at a step's start or end), so a residual acceleration beyond ``catch_ms2`` is
@@ -80,7 +85,7 @@ class HoverObserver:
         self.vz_hat += self.l1 * innovation * dt
         # Climbing faster than the model: the weight is less than it believes.
         corrected = hover * (1.0 - self.l2 * innovation * dt / GRAVITY_MS2)
-        caught = self._catch(t, vz, accel, dt, acting) if catching else None
+        caught = self._catch(t, vz, accel, dt, acting, hover) if catching else None
         if not catching:
             self._residual.clear()
         if caught is None:
@@ -90,36 +95,53 @@ class HoverObserver:
         self._residual.clear()
         return caught
 
-    def _catch(self, t: float, vz: float, accel: float, dt: float, acting: float) -> float | None:
-        """The weight (units) that explains the speed's slope over the window, when it is
-        off the model's by more than ``catch_ms2``; None otherwise."""
+    def _catch(
+        self, t: float, vz: float, accel: float, dt: float, acting: float, hover: float
+    ) -> float | None:
+        """The weight (units) that explains the speed's slope over the window (``accel``:
+        the model's acceleration with ``hover`` and the ``acting`` thrust), when it is off
+        the model's by more than ``catch_ms2``; None otherwise."""
         if self.catch_ms2 <= 0.0:
             return None
-        if not self._residual:
+        points = self._residual
+        if not points:
             self._model_v = 0.0
         else:
             self._model_v += accel * dt
-        points = self._residual
-        points.append((t, vz - self._model_v))
+        points.append((t, vz - self._model_v, acting))
         while points and points[0][0] < t - self.catch_window_s - 1e-9:
             points.popleft()
-        if len(points) < 3 or points[-1][0] - points[0][0] < 0.5 * self.catch_window_s:
+        if t < self._quiet_until or len(points) < 3:
             return None
-        mean_t = sum(p[0] for p in points) / len(points)
-        mean_r = sum(p[1] for p in points) / len(points)
-        spread = sum((p[0] - mean_t) ** 2 for p in points)
-        slope = sum((p[0] - mean_t) * (p[1] - mean_r) for p in points) / spread
+        if points[-1][0] - points[0][0] < 0.5 * self.catch_window_s:
+            return None
+        slope = _slope(list(points))
         if abs(slope) < self.catch_ms2:
             return None
-        # The window's fit is significant but spans the moment the weight changed, so it
-        # underestimates the step: the newest points alone (all after it) tell its size.
+        # The window's fit is significant but may span the moment the weight changed, so
+        # it underestimates the step: the newest points alone (all after it) tell its size.
         recent = [p for p in points if p[0] >= t - 0.5 * self.catch_window_s - 1e-9]
         if len(recent) >= 2:
-            newest = (recent[-1][1] - recent[0][1]) / (recent[-1][0] - recent[0][0])
+            newest = _slope(recent)
             if newest * slope > 0.0 and abs(newest) > abs(slope):
-                slope = newest
-        # Measured acceleration g (acting / H' - 1) = model's + slope: solve for H'.
-        specific = (accel + slope) / GRAVITY_MS2 + 1.0  # acting / H'
+                slope, points = newest, deque(recent)
+        # Over the window the drone accelerated at g (acting / H' - 1), the model's
+        # g (acting / H - 1) plus the slope: H' from the thrust that acted then.
+        mean_acting = sum(p[2] for p in points) / len(points)
+        specific = mean_acting / max(hover, 1.0) + slope / GRAVITY_MS2  # acting / H'
         if specific <= 0.05:
             return None
-        return acting / specific
+        # The new thrust acts only ``delay_s`` later: until then the speed still shows
+        # the old weight's deficit, and a second look would count it twice.
+        self._quiet_until = t + self.delay_s + 0.5 * self.catch_window_s
+        return hover + self.catch_gain * (mean_acting / specific - hover)
+
+
+def _slope(points: list[tuple[float, float, float]] | deque[tuple[float, float, float]]) -> float:
+    """Least-squares slope of the residual speed over time (m/s^2)."""
+    mean_t = sum(p[0] for p in points) / len(points)
+    mean_r = sum(p[1] for p in points) / len(points)
+    spread = sum((p[0] - mean_t) ** 2 for p in points)
+    if spread <= 0.0:
+        return 0.0
+    return sum((p[0] - mean_t) * (p[1] - mean_r) for p in points) / spread
