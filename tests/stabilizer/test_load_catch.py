@@ -101,14 +101,18 @@ def test_no_hover_estimate_wind_up_while_the_thrust_is_at_its_cap() -> None:
     assert results[40000.0] > 2000.0
 
 
-def test_up_during_take_off_raises_the_height_it_climbs_to() -> None:
+def test_strokes_during_a_take_off_are_not_lost() -> None:
     flight = FlightLogic(FlightConfig())
     flight.state = "armed"
     flight.zero_thrust_sent = 1
     assert flight.control("takeoff", est(0.0, z=0.0), 0.5)
     assert flight.begin_takeoff_if_ready(est(0.0, z=0.0))
     assert flight.gesture("up") and flight.z_goal == pytest.approx(0.7)
-    assert not flight.gesture("left")  # heading steps still wait for the flight
+    assert flight.gesture("left")  # a heading step waits until off the floor ...
+    flight.command(est(0.02, z=0.0), 0.02)
+    assert flight.yaw_goal == pytest.approx(0.0)
+    flight.command(est(0.04, z=0.2), 0.04)
+    assert flight.yaw_goal == pytest.approx(30.0)  # ... then turns
     for _ in range(3):
         assert flight.gesture("down")
     assert flight.z_goal == pytest.approx(FlightConfig().min_height_m)  # 0.1 m: clamped

@@ -120,7 +120,6 @@ class FlightLogic:
         self._land_rate: float | None = None  # m/s, a failsafe landing's faster descent
         self._spooled = False  # this take-off's thrust ramp already lifted the drone
         self._low_since: float | None = None  # s, flying and resting on the floor since
-        self._relaunch = False  # this take-off follows a touchdown in flight: gestures count
         self._yaw_pending = 0.0  # deg, heading steps asked during it, turned once airborne
         self.hover_observer = HoverObserver(
             config.hover_observer_rad_s,
@@ -160,16 +159,15 @@ class FlightLogic:
 
     def gesture(self, gesture: Gesture) -> bool:
         """One new gesture stroke: move the goal by one step (``none`` holds). True when a
-        goal changed (False at an altitude limit, for ``none`` or when not flying; a
-        take-off after a touchdown in flight still counts, the operator was flying).
-        During any take-off ``up``/``down`` move the height it climbs to: a pilot who
-        asks for higher while a heavy drone is still climbing expects it to end up
-        higher, not the stroke to be lost (it was, and the drone then hovered 0.2 m
-        below where it was asked to be); the climb itself keeps its take-off pace."""
+        goal changed (False at an altitude limit, for ``none`` or when not airborne before
+        landing). During a take-off a stroke is not lost either: a pilot who asks for
+        higher while a heavy drone is still climbing expects it to end up higher (the
+        stroke used to be dropped, and the drone hovered 0.2 m below where it was asked
+        to be), and a heading step waits until the drone is off the floor (there the
+        goal follows the heading), then turns."""
         cfg = self.config
-        relaunch = self.state == "takeoff" and self._relaunch
-        altitude = gesture in ("up", "down") and self.state == "takeoff"
-        if not (self.state == "flying" or relaunch or altitude) or self.z_goal is None:
+        taking_off = self.state == "takeoff"
+        if not (self.state == "flying" or taking_off) or self.z_goal is None:
             return False
         if self.yaw_goal is None:
             return False
@@ -181,7 +179,7 @@ class FlightLogic:
         if gesture in ("left", "right"):
             left = (gesture == "left") != cfg.mirror
             step = cfg.heading_step_deg if left else -cfg.heading_step_deg
-            if relaunch:  # on the floor the goal follows the heading: turned once off it
+            if taking_off:  # on the floor the goal follows the heading: turned once off it
                 self._yaw_pending += step
             else:
                 self.yaw_goal += step
@@ -249,7 +247,7 @@ class FlightLogic:
         self._low_since = None
         self.z_target = z
         self._target_z_rate = self._last_z_rate = 0.0
-        self._spooled, self._relaunch = False, True
+        self._spooled = False
         self._yaw_pending = 0.0
         self.hover_observer.reset()
         self._go("takeoff", "touched down in flight: taking off again")
@@ -268,7 +266,7 @@ class FlightLogic:
         self.z_target = est.z if est.z is not None else 0.0
         self.z_goal = height
         self.yaw_goal = self.yaw_target = est.yaw
-        self._spooled = self._relaunch = False
+        self._spooled = False
         self._yaw_pending = 0.0
         self._go("takeoff", f"take-off to {height:.2f} m")
         return True

@@ -13,11 +13,12 @@ at any target motion: the model already contains the thrust that moved it.
 A load that arrives at once (attached in hover) is a step of weight, and near full motors
 the first 0.1-0.2 s decide the sag: every 0.1 m/s of sinking taken on before the thrust
 catches up costs ~0.5-1 s to stop at the ~0.1-0.2 m/s^2 the motors have left (measured:
-8 g @ 40 mm attached at 3 rad/s sank at 0.29 m/s, 0.30 m). So while holding a height the
-observer also fits the slope of the measured speed against the model's over a short
-window (``catch_window_s``): a residual acceleration beyond ``catch_ms2`` -- far above the
-speed's noise -- is taken as a new weight at once (the estimate jumps to the weight that
-explains it), not integrated through the slow innovation gain.
+8 g @ 40 mm attached, the observer at 3 rad/s: it sank at 0.29 m/s, from 0.5 to 0.20 m).
+So while holding a height the observer also fits the slope of the measured speed against
+the model's over a short window (``catch_window_s``): a residual acceleration beyond
+``catch_ms2`` -- far above the speed's noise -- is taken as a new weight at once (the
+estimate jumps most of the way to the weight that explains it), not integrated through
+the slow innovation gain. Measured there: the sag ends at 0.33 m, the step 3.5 -> 2.0 s.
 
 Time is an argument (s); thrusts in command units, speeds m/s.
 """
