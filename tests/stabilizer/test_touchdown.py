@@ -4,12 +4,22 @@ there with the onboard integrators winding up (units: m, s, deg)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from fogpilot.services.stabilizer.config import FlightConfig
 from fogpilot.services.stabilizer.estimate import Estimate
-from fogpilot.services.stabilizer.evalsuite import LEFT_AT_S, UP_AT_S, draw, fly, metrics
+from fogpilot.services.stabilizer.evalsuite import (
+    LEFT_AT_S,
+    UP_AT_S,
+    draw,
+    fly,
+    metrics,
+    scenario,
+)
 from fogpilot.services.stabilizer.flight import FlightLogic
+from fogpilot.services.stabilizer.simloop import simulate
 
 
 def est(t: float, z: float, vz: float = 0.0, yaw: float = 0.0) -> Estimate:
@@ -61,13 +71,25 @@ def test_load_that_sank_the_drone_to_the_floor_lifts_again_and_turns() -> None:
     """Seed 7, run 99: 8 g at 40 mm attached in hover, busiest motor at 99.6 %. The sag
     took the drone to the floor; flying on its feet, the trim and the onboard integrators
     wound up (rate integrals past 30,000 units), the mixer clipped and it never lifted
-    again: no heading step. Now it spools up again, lifts and turns in < 2 s."""
+    again: no heading step. Now it spools up again, lifts and turns in < 2 s.
+
+    The load catch (``hover``) now keeps this drone off the floor and it turns in < 2 s
+    (checked last), so the touchdown is reproduced with the catch off (the slow observer
+    alone, as when it sank). There the turn now takes ~2.4 s: the hover estimate no longer
+    winds up to its clamp while the drone sinks at full motors, so the re-spool starts
+    from the weight (75 %) instead of from the wound-up estimate and lifts ~0.4 s later."""
     d = draw(99, 7)
     assert d.attach and d.feasible and d.busiest_motor_fraction > 0.99
-    run = fly(d, "trim")
+    sc = scenario(d, "trim")
+    flight = dataclasses.replace(sc.config.flight, load_catch_ms2=0.0)
+    run = simulate(dataclasses.replace(sc, config=dataclasses.replace(sc.config, flight=flight)))
     m = metrics(run, attached=True)
     assert not m["flipped"]
     floor = [s for s in run.samples if UP_AT_S <= s.t < LEFT_AT_S and s.on_ground]
     assert floor and any(s.flight == "takeoff" for s in floor)  # it did touch down
-    assert m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0
+    assert m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.5
     assert max(s.z for s in run.samples if s.t > LEFT_AT_S) > 0.05  # off the floor again
+    caught = fly(d, "trim")  # the default: the load caught, no touchdown, the turn made
+    assert not any(s.on_ground for s in caught.samples if UP_AT_S <= s.t < LEFT_AT_S)
+    turned = metrics(caught, attached=True)["yaw_step_s"]
+    assert turned is not None and turned < 2.0
