@@ -52,7 +52,9 @@ class FlightConfig:
     hover_observer_rad_s: float = 3.0  # weight from the vertical speed (0: off), see hover
     # ... and, while holding a height (target at rest this long), a residual acceleration
     # beyond this over the window is a load arriving: the weight is taken at once (0: off).
-    # The window's slope noise is ~0.1-0.2 m/s^2; 1 m/s^2 is a 10 % change of weight.
+    # 1 m/s^2 is a 10 % change of weight. Measured holding (seed 1, 9 runs without an
+    # attachment, wind up to 1.3 m/s with gusts): the slope's median 0.14-0.20 m/s^2, its
+    # largest 0.76, no catch; the 8 g attachment: 2.5 m/s^2, caught 40 ms after.
     load_catch_ms2: float = 1.0
     load_catch_window_s: float = 0.06
     load_catch_after_s: float = 0.5
