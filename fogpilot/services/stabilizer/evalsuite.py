@@ -341,7 +341,7 @@ def metrics(run: Run, attached: bool = False) -> dict[str, float | bool | None]:
         else None,
         "drift_m": max(math.hypot(s.x - origin.x, s.y - origin.y) for s in air) if air else 0.0,
         "saturation_s": saturated,
-        # a gesture moves a target only in flight: still taking off, the step was lost
+        # whether the step came in flight (during a take-off it moves the height climbed to)
         "flying_at_up": _flight_at(samples, UP_AT_S) == "flying",
         "flying_at_left": _flight_at(samples, LEFT_AT_S) == "flying",
     }
