@@ -176,11 +176,13 @@ def test_a_dim_glove_moves_once_the_motion_threshold_follows_the_exposure(
     lit-scene threshold the glove never "moves" and is never acquired."""
     cfg = dataclasses.replace(RobustConfig(), motion_exposure=exposure)
     det = RobustDetector(cfg=cfg)
-    xs = [150.0] * 10 + [150.0 + 6.0 * i for i in range(40)]
+    # A stroke of 24 frames (0.8 s) between two rests: a hand's, not a passer's (a blob
+    # moving steadily for longer than a stroke lasts is taken for a walker, objects.py).
+    xs = [150.0] * 10 + [150.0 + 6.0 * i for i in range(1, 25)] + [294.0] * 10
     results = [det.process(_dim_frame(x, i)) for i, x in enumerate(xs)]
     assert float(det.seg.gains.mean()) > 3.0
-    late = [r.raw for r in results[-30:]]
+    stroke = [r.raw for r in results[10:34]]
     if exposure:
-        assert late.count("right") >= 25 and set(late) <= {"right", "none"}
+        assert stroke.count("right") >= 18 and {r.raw for r in results} <= {"right", "none"}
     else:
         assert not any(r.found for r in results)
