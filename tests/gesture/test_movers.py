@@ -119,3 +119,49 @@ def test_a_blob_left_behind_by_a_walker_that_carries_on_is_not_its_piece() -> No
     out = objs.update([_view(1, 126.0, area=1800.0), _view(2, 88.0, area=500.0)])
     assert out[1].passer is False and out[1].moving >= 2
     assert not out[2].suspect
+
+
+def _min_jerk(a: float, b: float, n: int) -> list[float]:
+    return [a + (b - a) * (10 * s**3 - 15 * s**4 + 6 * s**5) for s in np.linspace(0, 1, n + 1)[1:]]
+
+
+def _tremble(p: tuple[float, float], n: int) -> list[tuple[float, float]]:
+    return [(p[0] + 2.0 * np.sin(i * 2.1), p[1] + 2.0 * np.cos(i * 1.7)) for i in range(n)]
+
+
+def _leave_and_come_back(cfg: RobustConfig) -> tuple[list[str], int]:
+    """A glove strokes right, drops out of view through the bottom, and is raised back
+    in (an "up" stroke from the border) to rest elsewhere. Returns the raw directions
+    and the frame the glove is raised back at."""
+    path = _tremble((200.0, 240.0), 30)
+    path += [(x, 240.0) for x in _min_jerk(200.0, 300.0, 12)] + _tremble((300.0, 240.0), 25)
+    path += [(300.0, y) for y in _min_jerk(240.0, 540.0, 12)] + [(300.0, 540.0)] * 20
+    back = len(path)
+    path += [(420.0, y) for y in _min_jerk(540.0, 300.0, 12)] + _tremble((420.0, 300.0), 25)
+    det = RobustDetector(cfg=cfg)
+    return [det.process(_scene(None, p)).raw for p in path], back
+
+
+def test_a_glove_raised_back_into_view_gives_its_up_stroke_once_it_stops() -> None:
+    raws, back = _leave_and_come_back(RobustConfig())
+    assert "right" in raws[:back] and "down" in raws[:back]
+    late = raws[back:]
+    assert "up" in late and not {"left", "right", "down"} & set(late)
+    # reported within the stroke's 0.5 s grace after it ended
+    assert late.index("up") <= 12 + 15 - 3
+    # without the re-entry rule the border rules keep it out (a walker's way in)
+    old, _ = _leave_and_come_back(RobustConfig(reentry=False))
+    assert "up" not in old[back:]
+
+
+def test_a_hand_sized_object_coming_in_from_the_edge_without_stopping_gives_nothing() -> None:
+    """A hand-sized blue thing (a ball, a bag) enters through the border and crosses the
+    view at a steady speed after a glove was seen: it never stops, so the inward stroke
+    held back at its entry is never let through."""
+    det = RobustDetector()
+    for p in _tremble((320.0, 360.0), 30) + [(x, 360.0) for x in _min_jerk(320.0, 420.0, 12)]:
+        det.process(_scene(None, p))
+    for _ in range(30):  # the glove leaves the view (its size is still remembered)
+        det.process(_scene(None, None))
+    raws = [det.process(_scene(None, (-30.0 + 9.0 * i, 200.0))).raw for i in range(70)]
+    assert set(raws) == {"none"}

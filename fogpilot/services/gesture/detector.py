@@ -102,6 +102,7 @@ class RobustConfig:
     extent_every: int = 4  # frames between two labellings of those surroundings
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
+    seen_clean: bool = False  # only a track never ambiguous teaches ``seen_area``
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
     merged_follow: bool = True  # a glove merged with a still object: follow its moving pixels
     merged_min: float = 0.15  # moving mask area / track area needed to follow a merged glove
@@ -120,6 +121,12 @@ class RobustConfig:
     bg_noise: float = 3.0  # ... and this many times the median difference (noise, shimmer)
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
+    bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
+    bg_track_unknown: bool = False  # a pixel not yet known follows the image until it is still
+    reentry: bool = True  # a hand-sized object in through the border that stops: its stroke
+    reentry_within: int = 30  # frames from the held-back onset to the stop (one stroke)
+    reentry_band: tuple[float, float] = (0.5, 2.0)  # area / remembered hand area allowed
+    reentry_frames: int = 4  # frames it is then reported (the debouncer confirms after 3)
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
     onset_suspect: bool = True  # no onset on a suspect object until it stood still (objects)
     stroke_max: int = 30  # frames of one direction in a row beyond which it is no stroke
@@ -435,15 +442,49 @@ class RobustDetector:
         newly = cv2.threshold(self.stable, self.cfg.bg_static - 1, 255, cv2.THRESH_BINARY)[1]
         self.known = cv2.bitwise_or(self.known, newly)
         lasting = cv2.threshold(self.changed, self.cfg.bg_replace - 1, 255, cv2.THRESH_BINARY)[1]
+        if 0 < self.cfg.bg_replace_unknown < self.cfg.bg_replace:
+            lasting = cv2.bitwise_or(lasting, self._uncovered())
         if cv2.countNonZero(lasting):
             np.copyto(self.bg, bgr.astype(np.float32), where=lasting[:, :, None] > 0)
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
         cv2.accumulateWeighted(bgr, self.bg, self.cfg.bg_rate, cv2.bitwise_and(match, free))
+        if self.cfg.bg_track_unknown:
+            self._track_unknown(bgr, fg, free)
         self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
         return out
+
+    def _uncovered(self) -> Image:
+        """Pixels (0/255) not known yet that have differed from their background guess
+        for ``bg_replace_unknown`` frames in a row: the guess is what covered them when
+        the detector started (the arm, the moving hand), not the background.
+
+        Compared with that guess, a blue shirt uncovered by the arm differed for
+        ``bg_replace`` frames (3 s) and stayed a glove-coloured band merged with the
+        hand, which made every stroke of the first seconds ambiguous. Replaced after a
+        few frames, the shirt is known background ``bg_static`` frames later, as fast as
+        a pixel seen from the start. Sensor noise does not differ frames in a row.
+        """
+        assert self.changed is not None and self.known is not None
+        k = self.cfg.bg_replace_unknown
+        soon = cv2.threshold(self.changed, k - 1, 255, cv2.THRESH_BINARY)[1]
+        out: Image = cv2.bitwise_and(soon, cv2.bitwise_not(self.known))
+        return out
+
+    def _track_unknown(self, bgr: Image, fg: Image, free: Image) -> None:
+        """Where the background is not known yet, it is the current image.
+
+        The first frame is only a guess at the background: what covered a pixel then (the
+        arm, the moving hand) is not background. Following the image until it has been
+        still for ``bg_static`` frames makes an uncovered blue flag known background as
+        fast as a pixel seen from the start. Not under the confirmed glove (``free``): a
+        resting hand is still not learned.
+        """
+        assert self.bg is not None and self.known is not None
+        unknown = cv2.bitwise_and(cv2.bitwise_and(fg, free), cv2.bitwise_not(self.known))
+        cv2.accumulateWeighted(bgr, self.bg, 1.0, unknown)
 
     def _freeze_window(self, win: _Window | None, ambiguous: bool, colour: Image) -> None:
         """The region the background must not learn next frame: the confirmed glove.
@@ -491,7 +532,14 @@ class RobustDetector:
         # the size is learned only from blobs cut out of a known background
         settled = settled and (not self.cfg.background or self.frames >= self.cfg.bg_static)
         ok = t is not None and settled and not t.missed
-        self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, ok)
+        if t is not None and ambiguous:
+            t.was_ambiguous = True
+        # A fragment or a ghost (a blue flag uncovered by the arm) merges with what
+        # surrounds it and is followed for a few frames at a time between ambiguous
+        # ones; it taught a size a tenth of the hand's, and the size gate then kept the
+        # real hand from being acquired for 3 s.
+        clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
+        self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:
             return
@@ -518,11 +566,51 @@ class RobustDetector:
         """The track's direction; a new onset must also come from a glove standing
         alone (checked only then)."""
         before = t.direction
+        if t.replay > 0:
+            t.replay -= 1
+            return t.direction
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
             if not self._isolated(mask, t) or not self._may_start(t):
+                self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
+        elif raw == "none" and self._reentered(mask, t):
+            raw = t.direction
         return raw
+
+    def _defer(self, t: Track, raw: Gesture, shape: tuple[int, ...]) -> None:
+        """Hold back a stroke blocked only because its object came in through the border
+        (:meth:`_reentered` lets it through later), when it points away from the nearest
+        border: a hand raised back into view comes in with its arm, from the edge."""
+        if not self.cfg.reentry or t.deferred is not None or not t.via_border:
+            return
+        h, w = shape
+        gaps = {"up": h - t.y, "down": t.y, "left": w - t.x, "right": t.x}
+        if min(gaps, key=lambda d: gaps[d]) == raw:
+            t.deferred = (raw, self.frames)
+
+    def _reentered(self, mask: Image, t: Track) -> bool:
+        """Whether a held-back inward stroke (:meth:`_defer`) is a hand coming back: its
+        object stood still within ``reentry_within`` frames of the onset (a walker does
+        not stop; a hand ends its stroke and rests), wholly in view, alone and the size
+        of the hand remembered from before it left. It is then reported for
+        ``reentry_frames`` frames (late, but inside the stroke's grace)."""
+        if t.deferred is None:
+            return False
+        direction, since = t.deferred
+        if self.frames - since > self.cfg.reentry_within:
+            t.deferred = None
+            return False
+        if t.suspect or t.at_border or t.missed or t.merged:
+            return False
+        t.deferred = None
+        mem = self.hand_area if self.hand_area is not None else self.seen_area
+        lo, hi = self.cfg.reentry_band
+        if mem is None or not lo * mem <= t.area <= hi * mem or not self._isolated(mask, t):
+            return False
+        t.direction = direction
+        t.replay = self.cfg.reentry_frames - 1
+        return True
 
     def _on_passer(self, comps: _Components, t: Track) -> bool:
         """Note whether the track's own blob is a suspect object (:mod:`.objects`), and
@@ -536,6 +624,7 @@ class RobustDetector:
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
         t.suspect = thing.suspect
+        t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
 
     def _may_start(self, t: Track) -> bool:
@@ -745,6 +834,7 @@ class RobustDetector:
         self.track.ids = {best.label}
         thing = self.things.get(best.label)
         self.track.suspect = thing is not None and thing.suspect
+        self.track.via_border = thing is not None and thing.via_border and not thing.passer
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 

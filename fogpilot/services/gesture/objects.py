@@ -73,6 +73,7 @@ class Thing:
         self.still = 0  # frames in a row below it
         self.rested = False  # has stood still since it appeared
         self.entered = b.at_border or spawned  # appeared at the border or on a moving object
+        self.via_border = b.at_border and not spawned  # appeared at the border (not off a mover)
         self.passer = False  # moved steadily longer than a stroke: not the hand
         self.restless = False  # moving steadily since it appeared, for a while
 

@@ -34,6 +34,8 @@ class SegmentConfig:
     clip_val: int = 225  # value (0..255) from which a pixel counts as near clipping
     clip_hue_lo: int = 84  # ... and then may be this cyan (OpenCV hue) ...
     clip_sat: int = 25  # ... and this pale, and still be the glove
+    neutral_frac: float = 0.3  # a pixel is near-neutral (white balance) when max - min of
+    neutral_add: float = 8.0  # ... B, G, R < neutral_frac * max + neutral_add
 
 
 @dataclass(frozen=True)
@@ -76,7 +78,7 @@ class Segmenter:
         b, g, r = cv2.split(sub)
         hi = cv2.max(cv2.max(b, g), r)
         spread = cv2.subtract(hi, cv2.min(cv2.min(b, g), r))
-        lim = cv2.addWeighted(hi, 0.3, hi, 0.0, 8.0)  # 0.3 * hi + 8, saturating
+        lim = cv2.addWeighted(hi, self.cfg.neutral_frac, hi, 0.0, self.cfg.neutral_add)
         neutral = cv2.bitwise_and(
             cv2.compare(spread, lim, cv2.CMP_LT), cv2.threshold(hi, 10, 255, cv2.THRESH_BINARY)[1]
         )

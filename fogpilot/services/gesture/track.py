@@ -53,6 +53,7 @@ class Track:
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
         self.challenger = 0  # frames another blob has looked more like the hand
         self.held = 0  # consecutive frames without a trustworthy (unambiguous) measurement
+        self.was_ambiguous = False  # it has been ambiguous at least once (the detector's)
         self.ref: float | None = None  # remembered hand area (px^2) when it was acquired
         self.oversize = 0  # consecutive frames bigger than the remembered hand allows
         self.alien = False  # once bigger than the remembered hand on its own: not the hand
@@ -66,6 +67,9 @@ class Track:
         self.proof_area: float | None = None  # its area (px^2) when it made its first stroke
         self.suspect = False  # on an object that came in through the border, never still
         self.at_border = False  # its blob touches the image border (cut off: centre unsure)
+        self.via_border = False  # its object came in through the border (objects.py)
+        self.deferred: tuple[Gesture, int] | None = None  # (inward stroke held back, frame)
+        self.replay = 0  # frames the deferred stroke is still reported
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy
