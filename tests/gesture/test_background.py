@@ -184,3 +184,55 @@ def test_a_dim_glove_moves_once_the_motion_threshold_follows_the_exposure(
         assert late.count("right") >= 25 and set(late) <= {"right", "none"}
     else:
         assert not any(r.found for r in results)
+
+
+def test_a_track_once_ambiguous_does_not_teach_the_seen_size() -> None:
+    """A fragment or a ghost (a blue band the arm uncovered) merges with what surrounds
+    it and is followed between ambiguous frames; with ``seen_clean`` it never teaches
+    ``seen_area`` (a tenth of the hand's, which gated the real hand out for 3 s),
+    while a track never ambiguous still does."""
+    for clean in (True, False):
+        det = RobustDetector(cfg=RobustConfig(seen_clean=clean))
+        det.frames = det.cfg.bg_static
+        ghost = Track(100.0, 100.0, 120.0, TrackConfig())
+        ghost.age = 10
+        det._remember_size(ghost, ambiguous=True)
+        for _ in range(5):
+            det._remember_size(ghost, ambiguous=False)
+        assert (det.seen_area is None) == clean
+    det = RobustDetector(cfg=RobustConfig(seen_clean=True))
+    det.frames = det.cfg.bg_static
+    hand = Track(100.0, 100.0, 1000.0, TrackConfig())
+    hand.age = 10
+    det._remember_size(hand, ambiguous=False)
+    assert det.seen_area == pytest.approx(1000.0)
+
+
+def _uncovered_book_foreground(cfg: RobustConfig, frames: int) -> int:
+    """Foreground pixels (of 90x90) on a blue book that an arm covered in the first
+    frame the detector saw, ``frames`` frames after the arm moved off it."""
+    rng = np.random.default_rng(0)
+    wall = np.clip(rng.normal(120, 6, (240, 320, 3)), 0, 255).astype(np.uint8)
+    scene = wall.copy()
+    cv2.rectangle(scene, (170, 75), (259, 164), BOOK, -1)
+    covered = scene.copy()
+    cv2.rectangle(covered, (150, 60), (280, 180), (90, 110, 150), -1)  # a sleeve
+    det = RobustDetector(cfg=cfg)
+    det._foreground(covered)
+    fg = None
+    for _ in range(frames):
+        fg = det._foreground(scene)
+    assert fg is not None
+    return int(cv2.countNonZero(fg[75:165, 170:260]))
+
+
+def test_a_blue_book_the_arm_uncovered_soon_becomes_background() -> None:
+    """The first frame is only a guess at the background: where the arm covered a blue
+    book then, the book differed from the guess and stayed a glove-coloured band for
+    ``bg_replace`` (90) frames. Not known yet, it is replaced after
+    ``bg_replace_unknown`` frames and known background ``bg_static`` frames later."""
+    quick = RobustConfig(bg_replace_unknown=15)
+    slow = RobustConfig(bg_replace_unknown=0)
+    n = 15 + quick.bg_static + 2
+    assert _uncovered_book_foreground(quick, n) == 0
+    assert _uncovered_book_foreground(slow, n) == 90 * 90

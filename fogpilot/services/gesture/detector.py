@@ -103,6 +103,7 @@ class RobustConfig:
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
     seen_clean: bool = False  # only a track never ambiguous teaches ``seen_area``
+    seen_steady: int = 0  # settled frames in a row before a track teaches ``seen_area``
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
     merged_follow: bool = True  # a glove merged with a still object: follow its moving pixels
     merged_min: float = 0.15  # moving mask area / track area needed to follow a merged glove
@@ -539,6 +540,9 @@ class RobustDetector:
         # ones; it taught a size a tenth of the hand's, and the size gate then kept the
         # real hand from being acquired for 3 s.
         clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
+        if t is not None:
+            t.steady = t.steady + 1 if ok else 0
+            clean = clean and t.steady >= self.cfg.seen_steady
         self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:
