@@ -52,7 +52,12 @@ Background and identity (the glove among other blue things):
   border, and a direction held for longer than ``stroke_max`` frames makes the track
   "not the hand" for good; a proven track that grows to ``alien_size`` times its size
   at its stroke (a walker merging in slowly) likewise, and it teaches no size past
-  ``teach_band`` times it.
+  ``teach_band`` times it. The one exception, a hand raised back into view: an inward
+  stroke of an object in through the border is held back and reported once the
+  object stands still within a stroke's time, alone and the remembered hand's size
+  (``reentry``; a walker does not stop);
+* only a track never ambiguous teaches the seen size (``seen_clean``): a ghost or a
+  fragment followed between ambiguous frames taught a tenth of the hand's area.
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
@@ -102,7 +107,7 @@ class RobustConfig:
     extent_every: int = 4  # frames between two labellings of those surroundings
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
-    seen_clean: bool = False  # only a track never ambiguous teaches ``seen_area``
+    seen_clean: bool = True  # only a track never ambiguous teaches ``seen_area``
     seen_steady: int = 0  # settled frames in a row before a track teaches ``seen_area``
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
     merged_follow: bool = True  # a glove merged with a still object: follow its moving pixels
