@@ -102,6 +102,9 @@ class TrimConfig:
     ki_target_fraction: float = 0.7  # raise ki until the onboard torque sits here
     att_fraction: float = 0.8  # attitude integral output / its 60 deg/s limit: running out
     ki_ramp_per_s: float = 150.0  # ki slew: at the clamp the output rises <= 5,000 units/s
+    ki_relax_per_s: float = 1500.0  # ki slew back toward stock while the mixer clips
+    relax_margin_units: float = 2000.0  # ... i.e. the busiest motor's margin is below this
+    relax_after_s: float = 0.0  # ... for this long
     ki_send_every_s: float = 0.1  # at most one write per axis this often while ramping
     # The integral *range* stops growing at 1200 (1200 x 33.3 = 40,000 > the +-32,767 rate
     # output range) but its wind-up speed does not: the radio allows up to 2000.

@@ -157,6 +157,7 @@ class TrimCorrection(Correction):
         self.spool = SpoolUp(config.trim, float(config.envelope.max_thrust))
         self._spool_pending = False
         self.priority = ThrustPriority(config.trim)
+        self._clipped_since: float | None = None  # mixer clipping the collective since
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -170,6 +171,8 @@ class TrimCorrection(Correction):
         dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
         self._last_t = t
         roll, pitch = self.axes["roll"], self.axes["pitch"]
+        relaxing = airborne and self._collective_clipped(t)
+        self.gains.lowering = relaxing
         if airborne and dt > 0.0:
             self._step_axis(
                 roll, command.roll, est.roll, est.rate_roll_outi, est.att_roll_outi, est, t, dt
@@ -177,6 +180,9 @@ class TrimCorrection(Correction):
             self._step_axis(
                 pitch, command.pitch, est.pitch, est.rate_pitch_outi, est.att_pitch_outi, est, t, dt
             )
+        if relaxing:
+            for axis in self.axes.values():
+                self.gains.relax(axis.name, t)
         # Near full thrust the flight logic's tilt (station keeping) yields to the collective.
         share = self.priority.factor(est, t) if airborne else 1.0
         return Attitude(
@@ -184,6 +190,17 @@ class TrimCorrection(Correction):
             share * command.pitch + pitch.total_deg,
             command.yaw_target,
         )
+
+    def _collective_clipped(self, t: float) -> bool:
+        """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
+        cfg = self.config.trim
+        margin = self.priority.margin
+        if self._lifting or margin is None or margin >= cfg.relax_margin_units:
+            self._clipped_since = None
+            return False
+        if self._clipped_since is None:
+            self._clipped_since = t
+        return t - self._clipped_since >= cfg.relax_after_s
 
     def _step_axis(
         self,
@@ -270,6 +287,7 @@ class TrimCorrection(Correction):
     def on_ground(self, t: float) -> None:
         self.spool.state, self._spool_pending = "idle", False
         self.priority.reset()
+        self._clipped_since, self.gains.lowering = None, False
         for axis in self.axes.values():
             axis.integral_deg = axis.feedforward_deg = axis.pending_ff_deg = 0.0
         self.gains.restore(t)

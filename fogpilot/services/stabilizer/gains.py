@@ -74,6 +74,9 @@ class GainAdapter:
         self.axes = {"roll": AxisGain("pid_rate.roll_ki"), "pitch": AxisGain("pid_rate.pitch_ki")}
         self.requests: list[ParamRequest] = []
         self._t = 0.0
+        # Set by the correction while the mixer clips the collective: no raise then (the
+        # gain is slewing back toward stock, see ``relax``).
+        self.lowering = False
 
     def _write(self, axis: AxisGain, value: float, reason: str, t: float) -> None:
         value = round(value, 1)
@@ -107,16 +110,29 @@ class GainAdapter:
     def _ramp(self, axis: AxisGain, t: float) -> None:
         cfg = self.config
         dt = t - axis.last_send_t
-        if axis.target <= axis.sent + 0.5 or dt < cfg.ki_send_every_s:
+        if self.lowering or axis.target <= axis.sent + 0.5 or dt < cfg.ki_send_every_s:
             return
         step = cfg.ki_ramp_per_s * min(dt, 2.0 * cfg.ki_send_every_s)
         self._write(axis, min(axis.target, axis.sent + step), "rate integral near its limit", t)
+
+    def relax(self, name: str, t: float) -> None:
+        """The collective is clipped: ki slews back toward stock (see TrimConfig)."""
+        cfg, axis = self.config, self.axes[name]
+        if axis.given_up or cfg.ki_relax_per_s <= 0.0 or axis.sent <= RATE_KI_DEFAULT + 0.5:
+            return
+        dt = t - axis.last_send_t
+        if dt < cfg.ki_send_every_s:
+            return
+        step = cfg.ki_relax_per_s * min(dt, 2.0 * cfg.ki_send_every_s)
+        value = max(RATE_KI_DEFAULT, axis.sent - step)
+        axis.target = value
+        self._write(axis, value, "collective clipped: rate gain back toward stock", t)
 
     def preload(self, name: str, ki: float, t: float) -> None:
         """Before lift-off (integrals at zero, so a step is harmless): set ki at once."""
         axis = self.axes[name]
         ki = min(self.config.ki_max, ki)
-        if not axis.given_up and ki > axis.sent + 0.5:
+        if not axis.given_up and not self.lowering and ki > axis.sent + 0.5:
             axis.target = ki
             self._write(axis, ki, "learnt trim beyond the stock range", t)
 
