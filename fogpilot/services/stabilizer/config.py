@@ -102,7 +102,12 @@ class TrimConfig:
     ki_target_fraction: float = 0.7  # raise ki until the onboard torque sits here
     att_fraction: float = 0.8  # attitude integral output / its 60 deg/s limit: running out
     ki_ramp_per_s: float = 150.0  # ki slew: at the clamp the output rises <= 5,000 units/s
-    ki_relax_per_s: float = 1500.0  # ki slew back toward stock while the mixer clips
+    # While the busiest motor has no margin (the mixer clips the collective) off the floor,
+    # ki slews back to stock: the drone leans and drifts toward the load, and the rotor
+    # drag of the drift relieves the busiest motor (``gains``). Measured on the attach runs
+    # (seeds 1 and 7): 300/s: step 1.9-2.8 s, peak tilt unchanged; 600/s: 1.9-2.4 s, <= 8
+    # deg; 1500/s: 1.4-2.0 s, <= 10.9 deg (stock's attach peak: ~10). 0: off.
+    ki_relax_per_s: float = 1500.0
     relax_margin_units: float = 2000.0  # ... i.e. the busiest motor's margin is below this
     relax_after_s: float = 0.0  # ... for this long
     ki_send_every_s: float = 0.1  # at most one write per axis this often while ramping

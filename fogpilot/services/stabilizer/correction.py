@@ -30,6 +30,9 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   flight, and integrates the remaining attitude error into a setpoint trim only when the
   onboard has no authority left, clamped (anti-windup), leaking back when it has room;
   (4) can feed the learnt trim forward after take-off (off by default: measured worse).
+  (5) slews ki back to stock while the busiest motor has no margin off the floor (the
+  mixer then pays for the held torque with collective thrust; leaning and drifting
+  toward the load lets rotor drag carry part of it, see ``gains``).
 """
 
 from __future__ import annotations

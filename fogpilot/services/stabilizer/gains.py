@@ -13,8 +13,17 @@ small increments. Why early: the integral is predicted ``lookahead_s`` ahead fro
 so the raise starts while it is still climbing (take-off), not after it has clamped.
 The target is the gain at which the torque the onboard integrators hold (rate integral
 plus the attitude integral through the rate kp) would sit at ``ki_target_fraction`` of
-the rate integral range. Gains are never lowered in flight (that is a torque step too);
-stock gains come back on the ground.
+the rate integral range. Stock gains come back on the ground.
+
+Lowered in flight only while the mixer clips the collective (``relax``, driven by the
+correction; no raise meanwhile): the torque the raised gain holds is then paid for with
+collective thrust on the busiest motor. Measured (8 g at 40 mm attached in hover, busiest
+motor at 99 %): at ki 2000 the drone hangs level, 12,000 units taken off the collective,
+and the +0.2 m step takes 3.3 s; with ki back at stock the integral clamps at 16,650, the
+drone leans ~1 deg and drifts toward the load at ~1 m/s, the rotor drag of that drift
+carries part of the load's torque, the busiest motor gets its margin back and the step
+takes 1.7 s. The cost is a tilt transient (peak 6 -> 10 deg, stock's own attach peak) and
+the drift. The slew (``ki_relax_per_s``) bounds the torque drop per second.
 
 Refusals: the radio answers every write with a ParamResult. A refused write reverts the
 belief to the last confirmed value, is retried ``param_retries`` times
