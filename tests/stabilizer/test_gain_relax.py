@@ -29,8 +29,11 @@ def est(t: float, thrust: float, motors: tuple[float, float, float, float]) -> E
     )  # fmt: skip
 
 
+RELAX = TrimConfig(ki_relax_per_s=1500.0)  # off by default
+
+
 def test_relax_slews_down_to_stock_and_blocks_raises() -> None:
-    cfg = TrimConfig()
+    cfg = RELAX
     gains = GainAdapter(cfg)
     gains.preload("pitch", 2000.0, 0.0)
     assert [r.value for r in gains.take_requests()] == [2000.0]
@@ -53,7 +56,7 @@ def test_relax_slews_down_to_stock_and_blocks_raises() -> None:
 def pitch_gain_after(motors: tuple[float, float, float, float], seconds: float) -> float:
     """The pitch ki the trim correction runs after ``seconds`` in the air with the rate
     integral near its limit, the take-off preset (2000) written on the floor."""
-    correction = TrimCorrection(StabilizerConfig())
+    correction = TrimCorrection(dataclasses.replace(StabilizerConfig(), trim=RELAX))
     correction.on_takeoff(0.0)
     correction._lifting = False  # off the floor
     thrust = 60000.0 if motors is CLIPPED else 35000.0
@@ -65,6 +68,7 @@ def pitch_gain_after(motors: tuple[float, float, float, float], seconds: float) 
 
 
 def test_trim_relaxes_only_while_the_collective_is_clipped() -> None:
+    assert TrimConfig().ki_relax_per_s == 0.0  # the default keeps the preset
     assert pitch_gain_after(CLIPPED, 0.5) < 2000.0 - 500.0
     assert pitch_gain_after(CLIPPED, 2.0) == RATE_KI_DEFAULT
     assert pitch_gain_after(ROOMY, 2.0) == 2000.0  # room on the busiest motor: kept
@@ -73,17 +77,17 @@ def test_trim_relaxes_only_while_the_collective_is_clipped() -> None:
 @pytest.mark.slow
 def test_load_attached_in_hover_climbs_the_step_in_under_two_seconds() -> None:
     """Seed 1, run 99: 8 g at 40 mm attached at 3 s, busiest motor at 99.1 %, zero-torque
-    climb bound 1.98 s. With ki held at the preset the drone hung level at full motors
-    (the busiest one clipped, 12,000 units taken off the collective) and the step took
-    3.3 s; with the gain back at stock it leans and drifts toward the load, the rotor
-    drag of that drift carries part of the load's torque, and it climbs in < 2 s."""
+    climb bound 1.98 s. With ki held at the preset (the default) the drone hangs level at
+    full motors (the busiest one clipped, 12,000 units taken off the collective) and the
+    step takes 3.3 s; with the relax on (1500/s) the gain goes back to stock, the drone
+    leans and drifts toward the load, the rotor drag of that drift carries part of the
+    load's torque, and it climbs in < 2 s."""
     d = draw(99, 1)
     assert d.attach and d.feasible and d.busiest_motor_fraction > 0.99
-    m = metrics(fly(d, "trim"), attached=True)
+    held = metrics(fly(d, "trim"), attached=True)  # the default: ki stays at the preset
+    assert held["alt_step_s"] is not None and held["alt_step_s"] > 2.5
+    relax = dataclasses.replace(StabilizerConfig(), trim=RELAX)
+    run = simulate(dataclasses.replace(scenario(d, "trim"), config=relax))
+    m = metrics(run, attached=True)
     assert not m["flipped"]
     assert m["alt_step_s"] is not None and m["alt_step_s"] < 2.0
-    held = dataclasses.replace(
-        StabilizerConfig(), trim=dataclasses.replace(TrimConfig(), ki_relax_per_s=0.0)
-    )
-    old = metrics(simulate(dataclasses.replace(scenario(d, "trim"), config=held)), attached=True)
-    assert old["alt_step_s"] is not None and old["alt_step_s"] > 2.5

@@ -106,8 +106,11 @@ class TrimConfig:
     # ki slews back to stock: the drone leans and drifts toward the load, and the rotor
     # drag of the drift relieves the busiest motor (``gains``). Measured on the attach runs
     # (seeds 1 and 7): 300/s: step 1.9-2.8 s, peak tilt unchanged; 600/s: 1.9-2.4 s, <= 8
-    # deg; 1500/s: 1.4-2.0 s, <= 10.9 deg (stock's attach peak: ~10). 0: off.
-    ki_relax_per_s: float = 1500.0
+    # deg; 1500/s: 1.4-2.0 s, <= 10.9 deg (stock's attach peak: ~10). But over all 100
+    # runs of seed 1 at 1500/s the heavy-end flight peak tilt reduction fell from 0.51 to
+    # 0.24 (target >= 0.30: the heavy take-offs clip after lift-off too and lean the same
+    # way) for one more step met (55/59 vs 54/59), so it is off by default (0).
+    ki_relax_per_s: float = 0.0
     relax_margin_units: float = 2000.0  # ... i.e. the busiest motor's margin is below this
     relax_after_s: float = 0.0  # ... for this long
     ki_send_every_s: float = 0.1  # at most one write per axis this often while ramping

@@ -198,7 +198,8 @@ class TrimCorrection(Correction):
         """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
         cfg = self.config.trim
         margin = self.priority.margin
-        if self._lifting or margin is None or margin >= cfg.relax_margin_units:
+        off = cfg.ki_relax_per_s <= 0.0  # off: raises stay allowed, as before
+        if off or self._lifting or margin is None or margin >= cfg.relax_margin_units:
             self._clipped_since = None
             return False
         if self._clipped_since is None:

@@ -23,7 +23,8 @@ and the +0.2 m step takes 3.3 s; with ki back at stock the integral clamps at 16
 drone leans ~1 deg and drifts toward the load at ~1 m/s, the rotor drag of that drift
 carries part of the load's torque, the busiest motor gets its margin back and the step
 takes 1.7 s. The cost is a tilt transient (peak 6 -> 10 deg, stock's own attach peak) and
-the drift. The slew (``ki_relax_per_s``) bounds the torque drop per second.
+the drift. The slew (``ki_relax_per_s``) bounds the torque drop per second; off by
+default (the tilt it costs the heavy take-offs, see ``TrimConfig``).
 
 Refusals: the radio answers every write with a ParamResult. A refused write reverts the
 belief to the last confirmed value, is retried ``param_retries`` times
