@@ -81,7 +81,9 @@ class Correction:
         """Current (roll, pitch) trim added to the command, deg."""
         return (0.0, 0.0)
 
-    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+    def correct(
+        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+    ) -> Attitude:
         return command
 
     @property
@@ -121,7 +123,9 @@ class PaperCorrection(Correction):
 
     mode = "paper"
 
-    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+    def correct(
+        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+    ) -> Attitude:
         floor = self.config.paper_min_estimate_deg
         return Attitude(
             roll=command.roll + paper_delta(est.roll, est.roll_raw, floor),
@@ -170,11 +174,16 @@ class TrimCorrection(Correction):
     def respools(self) -> bool:
         return self.config.trim.spool
 
-    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+    def correct(
+        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+    ) -> Attitude:
         dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
         self._last_t = t
         roll, pitch = self.axes["roll"], self.axes["pitch"]
-        relaxing = airborne and self._collective_clipped(t)
+        # Not during the take-off's climb: a heavy drone clips there too, and the lean the
+        # relax costs is what the take-off tilt target judges (measured, seed 1: heavy-end
+        # flight peak tilt reduction 0.51 -> 0.24 with the relax on in the climb).
+        relaxing = airborne and self._collective_clipped(t, taking_off)
         self.gains.lowering = relaxing
         if airborne and dt > 0.0:
             self._step_axis(
@@ -194,12 +203,12 @@ class TrimCorrection(Correction):
             command.yaw_target,
         )
 
-    def _collective_clipped(self, t: float) -> bool:
+    def _collective_clipped(self, t: float, taking_off: bool) -> bool:
         """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
         cfg = self.config.trim
         margin = self.priority.margin
         off = cfg.ki_relax_per_s <= 0.0  # off: raises stay allowed, as before
-        if off or self._lifting or margin is None or margin >= cfg.relax_margin_units:
+        if off or taking_off or self._lifting or margin is None or margin >= cfg.relax_margin_units:
             self._clipped_since = None
             return False
         if self._clipped_since is None:

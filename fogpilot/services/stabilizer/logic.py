@@ -213,7 +213,10 @@ class Stabilizer:
                     self.flight.abort_takeoff("take-off aborted: the motors cannot level the load")
                     return Command("attitude")
         target = self.flight.yaw_target if self.flight.yaw_target is not None else est.yaw
-        att = self.correction.correct(Attitude(cmd.roll, cmd.pitch, target), est, t, True)
+        taking_off = self.flight.state == "takeoff"
+        att = self.correction.correct(
+            Attitude(cmd.roll, cmd.pitch, target), est, t, True, taking_off=taking_off
+        )
         yaw_extra = YAWRATE_SIGN * self.config.flight.yaw_kp * (att.yaw_target - target)
         return Command("attitude", att.roll, att.pitch, cmd.yawrate + yaw_extra, thrust)
 
