@@ -30,6 +30,9 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   flight, and integrates the remaining attitude error into a setpoint trim only when the
   onboard has no authority left, clamped (anti-windup), leaking back when it has room;
   (4) can feed the learnt trim forward after take-off (off by default: measured worse).
+  (5) slews ki back to stock while the busiest motor has no margin off the floor (the
+  mixer then pays for the held torque with collective thrust; leaning and drifting
+  toward the load lets rotor drag carry part of it, see ``gains``).
 """
 
 from __future__ import annotations
@@ -78,7 +81,9 @@ class Correction:
         """Current (roll, pitch) trim added to the command, deg."""
         return (0.0, 0.0)
 
-    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+    def correct(
+        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+    ) -> Attitude:
         return command
 
     @property
@@ -118,7 +123,9 @@ class PaperCorrection(Correction):
 
     mode = "paper"
 
-    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+    def correct(
+        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+    ) -> Attitude:
         floor = self.config.paper_min_estimate_deg
         return Attitude(
             roll=command.roll + paper_delta(est.roll, est.roll_raw, floor),
@@ -157,6 +164,7 @@ class TrimCorrection(Correction):
         self.spool = SpoolUp(config.trim, float(config.envelope.max_thrust))
         self._spool_pending = False
         self.priority = ThrustPriority(config.trim)
+        self._clipped_since: float | None = None  # mixer clipping the collective since
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -166,10 +174,17 @@ class TrimCorrection(Correction):
     def respools(self) -> bool:
         return self.config.trim.spool
 
-    def correct(self, command: Attitude, est: Estimate, t: float, airborne: bool) -> Attitude:
+    def correct(
+        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+    ) -> Attitude:
         dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
         self._last_t = t
         roll, pitch = self.axes["roll"], self.axes["pitch"]
+        # Not during the take-off's climb: a heavy drone clips there too, and the lean the
+        # relax costs is what the take-off tilt target judges (measured, seed 1: heavy-end
+        # flight peak tilt reduction 0.51 -> 0.24 with the relax on in the climb).
+        relaxing = airborne and self._collective_clipped(t, taking_off)
+        self.gains.lowering = relaxing
         if airborne and dt > 0.0:
             self._step_axis(
                 roll, command.roll, est.roll, est.rate_roll_outi, est.att_roll_outi, est, t, dt
@@ -177,6 +192,9 @@ class TrimCorrection(Correction):
             self._step_axis(
                 pitch, command.pitch, est.pitch, est.rate_pitch_outi, est.att_pitch_outi, est, t, dt
             )
+        if relaxing:
+            for axis in self.axes.values():
+                self.gains.relax(axis.name, t)
         # Near full thrust the flight logic's tilt (station keeping) yields to the collective.
         share = self.priority.factor(est, t) if airborne else 1.0
         return Attitude(
@@ -184,6 +202,18 @@ class TrimCorrection(Correction):
             share * command.pitch + pitch.total_deg,
             command.yaw_target,
         )
+
+    def _collective_clipped(self, t: float, taking_off: bool) -> bool:
+        """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
+        cfg = self.config.trim
+        margin = self.priority.margin
+        off = cfg.ki_relax_per_s <= 0.0  # off: raises stay allowed, as before
+        if off or taking_off or self._lifting or margin is None or margin >= cfg.relax_margin_units:
+            self._clipped_since = None
+            return False
+        if self._clipped_since is None:
+            self._clipped_since = t
+        return t - self._clipped_since >= cfg.relax_after_s
 
     def _step_axis(
         self,
@@ -270,6 +300,7 @@ class TrimCorrection(Correction):
     def on_ground(self, t: float) -> None:
         self.spool.state, self._spool_pending = "idle", False
         self.priority.reset()
+        self._clipped_since, self.gains.lowering = None, False
         for axis in self.axes.values():
             axis.integral_deg = axis.feedforward_deg = axis.pending_ff_deg = 0.0
         self.gains.restore(t)

@@ -13,8 +13,18 @@ small increments. Why early: the integral is predicted ``lookahead_s`` ahead fro
 so the raise starts while it is still climbing (take-off), not after it has clamped.
 The target is the gain at which the torque the onboard integrators hold (rate integral
 plus the attitude integral through the rate kp) would sit at ``ki_target_fraction`` of
-the rate integral range. Gains are never lowered in flight (that is a torque step too);
-stock gains come back on the ground.
+the rate integral range. Stock gains come back on the ground.
+
+Lowered in flight only while the mixer clips the collective (``relax``, driven by the
+correction; no raise meanwhile): the torque the raised gain holds is then paid for with
+collective thrust on the busiest motor. Measured (8 g at 40 mm attached in hover, busiest
+motor at 99 %): at ki 2000 the drone hangs level, 12,000 units taken off the collective,
+and the +0.2 m step takes 3.3 s; with ki back at stock the integral clamps at 16,650, the
+drone leans ~1 deg and drifts toward the load at ~1 m/s, the rotor drag of that drift
+carries part of the load's torque, the busiest motor gets its margin back and the step
+takes 1.7 s. The cost is a tilt transient (peak 6 -> 10 deg, stock's own attach peak) and
+the drift. The slew (``ki_relax_per_s``) bounds the torque drop per second; off by
+default (the tilt it costs the heavy take-offs, see ``TrimConfig``).
 
 Refusals: the radio answers every write with a ParamResult. A refused write reverts the
 belief to the last confirmed value, is retried ``param_retries`` times
@@ -74,6 +84,9 @@ class GainAdapter:
         self.axes = {"roll": AxisGain("pid_rate.roll_ki"), "pitch": AxisGain("pid_rate.pitch_ki")}
         self.requests: list[ParamRequest] = []
         self._t = 0.0
+        # Set by the correction while the mixer clips the collective: no raise then (the
+        # gain is slewing back toward stock, see ``relax``).
+        self.lowering = False
 
     def _write(self, axis: AxisGain, value: float, reason: str, t: float) -> None:
         value = round(value, 1)
@@ -107,16 +120,29 @@ class GainAdapter:
     def _ramp(self, axis: AxisGain, t: float) -> None:
         cfg = self.config
         dt = t - axis.last_send_t
-        if axis.target <= axis.sent + 0.5 or dt < cfg.ki_send_every_s:
+        if self.lowering or axis.target <= axis.sent + 0.5 or dt < cfg.ki_send_every_s:
             return
         step = cfg.ki_ramp_per_s * min(dt, 2.0 * cfg.ki_send_every_s)
         self._write(axis, min(axis.target, axis.sent + step), "rate integral near its limit", t)
+
+    def relax(self, name: str, t: float) -> None:
+        """The collective is clipped: ki slews back toward stock (see TrimConfig)."""
+        cfg, axis = self.config, self.axes[name]
+        if axis.given_up or cfg.ki_relax_per_s <= 0.0 or axis.sent <= RATE_KI_DEFAULT + 0.5:
+            return
+        dt = t - axis.last_send_t
+        if dt < cfg.ki_send_every_s:
+            return
+        step = cfg.ki_relax_per_s * min(dt, 2.0 * cfg.ki_send_every_s)
+        value = max(RATE_KI_DEFAULT, axis.sent - step)
+        axis.target = value
+        self._write(axis, value, "collective clipped: rate gain back toward stock", t)
 
     def preload(self, name: str, ki: float, t: float) -> None:
         """Before lift-off (integrals at zero, so a step is harmless): set ki at once."""
         axis = self.axes[name]
         ki = min(self.config.ki_max, ki)
-        if not axis.given_up and ki > axis.sent + 0.5:
+        if not axis.given_up and not self.lowering and ki > axis.sent + 0.5:
             axis.target = ki
             self._write(axis, ki, "learnt trim beyond the stock range", t)
 
