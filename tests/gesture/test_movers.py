@@ -143,7 +143,7 @@ def _leave_and_come_back(cfg: RobustConfig) -> tuple[list[str], int]:
 
 
 def test_a_glove_raised_back_into_view_gives_its_up_stroke_once_it_stops() -> None:
-    raws, back = _leave_and_come_back(RobustConfig())
+    raws, back = _leave_and_come_back(RobustConfig(reentry=True))  # off by default
     assert "right" in raws[:back] and "down" in raws[:back]
     late = raws[back:]
     assert "up" in late and not {"left", "right", "down"} & set(late)
@@ -157,11 +157,15 @@ def test_a_glove_raised_back_into_view_gives_its_up_stroke_once_it_stops() -> No
 def test_a_hand_sized_object_coming_in_from_the_edge_without_stopping_gives_nothing() -> None:
     """A hand-sized blue thing (a ball, a bag) enters through the border and crosses the
     view at a steady speed after a glove was seen: it never stops, so the inward stroke
-    held back at its entry is never let through."""
-    det = RobustDetector()
+    held back at its entry is never let through, with the re-entry rule on or off."""
+    for reentry in (True, False):
+        assert _crossing_raws(RobustConfig(reentry=reentry)) == {"none"}
+
+
+def _crossing_raws(cfg: RobustConfig) -> set[str]:
+    det = RobustDetector(cfg=cfg)
     for p in _tremble((320.0, 360.0), 30) + [(x, 360.0) for x in _min_jerk(320.0, 420.0, 12)]:
         det.process(_scene(None, p))
     for _ in range(30):  # the glove leaves the view (its size is still remembered)
         det.process(_scene(None, None))
-    raws = [det.process(_scene(None, (-30.0 + 9.0 * i, 200.0))).raw for i in range(70)]
-    assert set(raws) == {"none"}
+    return {det.process(_scene(None, (-30.0 + 9.0 * i, 200.0))).raw for i in range(70)}

@@ -55,7 +55,7 @@ Background and identity (the glove among other blue things):
   ``teach_band`` times it. The one exception, a hand raised back into view: an inward
   stroke of an object in through the border is held back and reported once the
   object stands still within a stroke's time, alone and the remembered hand's size
-  (``reentry``; a walker does not stop);
+  (``reentry``, off by default: its late report can fall outside the stroke);
 * only a track never ambiguous teaches the seen size (``seen_clean``): a ghost or a
   fragment followed between ambiguous frames taught a tenth of the hand's area.
 
@@ -129,7 +129,10 @@ class RobustConfig:
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
     bg_track_unknown: bool = False  # a pixel not yet known follows the image until it is still
-    reentry: bool = True  # a hand-sized object in through the border that stops: its stroke
+    # A hand-sized object in through the border that stops: its stroke, reported late.
+    # Off: on fresh held-out clips (seed 97000, a `leave` clip) the late report fell
+    # outside the stroke's 0.5 s and was a wrong command; a missed re-entry is not.
+    reentry: bool = False
     reentry_within: int = 30  # frames from the held-back onset to the stop (one stroke)
     reentry_band: tuple[float, float] = (0.5, 2.0)  # area / remembered hand area allowed
     reentry_frames: int = 4  # frames it is then reported (the debouncer confirms after 3)
