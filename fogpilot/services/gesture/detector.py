@@ -108,7 +108,6 @@ class RobustConfig:
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
     seen_clean: bool = True  # only a track never ambiguous teaches ``seen_area``
-    seen_steady: int = 0  # settled frames in a row before a track teaches ``seen_area``
     flicker_comp: bool = True  # motion: bring the previous frame to the current brightness
     merged_follow: bool = True  # a glove merged with a still object: follow its moving pixels
     merged_min: float = 0.15  # moving mask area / track area needed to follow a merged glove
@@ -128,7 +127,6 @@ class RobustConfig:
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
-    bg_track_unknown: bool = False  # a pixel not yet known follows the image until it is still
     # A hand-sized object in through the border that stops: its stroke, reported late.
     # Off: on fresh held-out clips (seed 97000, a `leave` clip) the late report fell
     # outside the stroke's 0.5 s and was a wrong command; a missed re-entry is not.
@@ -458,8 +456,6 @@ class RobustDetector:
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
         cv2.accumulateWeighted(bgr, self.bg, self.cfg.bg_rate, cv2.bitwise_and(match, free))
-        if self.cfg.bg_track_unknown:
-            self._track_unknown(bgr, fg, free)
         self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
@@ -481,19 +477,6 @@ class RobustDetector:
         soon = cv2.threshold(self.changed, k - 1, 255, cv2.THRESH_BINARY)[1]
         out: Image = cv2.bitwise_and(soon, cv2.bitwise_not(self.known))
         return out
-
-    def _track_unknown(self, bgr: Image, fg: Image, free: Image) -> None:
-        """Where the background is not known yet, it is the current image.
-
-        The first frame is only a guess at the background: what covered a pixel then (the
-        arm, the moving hand) is not background. Following the image until it has been
-        still for ``bg_static`` frames makes an uncovered blue flag known background as
-        fast as a pixel seen from the start. Not under the confirmed glove (``free``): a
-        resting hand is still not learned.
-        """
-        assert self.bg is not None and self.known is not None
-        unknown = cv2.bitwise_and(cv2.bitwise_and(fg, free), cv2.bitwise_not(self.known))
-        cv2.accumulateWeighted(bgr, self.bg, 1.0, unknown)
 
     def _freeze_window(self, win: _Window | None, ambiguous: bool, colour: Image) -> None:
         """The region the background must not learn next frame: the confirmed glove.
@@ -548,9 +531,6 @@ class RobustDetector:
         # ones; it taught a size a tenth of the hand's, and the size gate then kept the
         # real hand from being acquired for 3 s.
         clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
-        if t is not None:
-            t.steady = t.steady + 1 if ok else 0
-            clean = clean and t.steady >= self.cfg.seen_steady
         self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:

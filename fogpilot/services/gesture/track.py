@@ -54,7 +54,6 @@ class Track:
         self.challenger = 0  # frames another blob has looked more like the hand
         self.held = 0  # consecutive frames without a trustworthy (unambiguous) measurement
         self.was_ambiguous = False  # it has been ambiguous at least once (the detector's)
-        self.steady = 0  # consecutive settled, unambiguous measurements (the detector's)
         self.ref: float | None = None  # remembered hand area (px^2) when it was acquired
         self.oversize = 0  # consecutive frames bigger than the remembered hand allows
         self.alien = False  # once bigger than the remembered hand on its own: not the hand
