@@ -13,13 +13,14 @@ from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import (
     LEFT_AT_S,
     UP_AT_S,
+    Draw,
     draw,
     fly,
     metrics,
     scenario,
 )
 from fogpilot.services.stabilizer.flight import FlightLogic
-from fogpilot.services.stabilizer.simloop import simulate
+from fogpilot.services.stabilizer.simloop import Run, simulate
 
 
 def est(t: float, z: float, vz: float = 0.0, yaw: float = 0.0) -> Estimate:
@@ -104,6 +105,14 @@ def test_a_turn_that_sags_the_drone_is_not_handed_back_to_the_floor() -> None:
     assert flight.yaw_goal == pytest.approx(flight.config.heading_step_deg, abs=0.5)
 
 
+def fly_without_load_catch(d: Draw) -> Run:
+    """Fly ``d`` in trim with the load catch off (the slow observer alone): the catch
+    keeps these drones off the floor, so their touchdown is reproduced without it."""
+    sc = scenario(d, "trim")
+    flight = dataclasses.replace(sc.config.flight, load_catch_ms2=0.0)
+    return simulate(dataclasses.replace(sc, config=dataclasses.replace(sc.config, flight=flight)))
+
+
 @pytest.mark.slow
 def test_load_that_sank_the_drone_to_the_floor_lifts_again_and_turns() -> None:
     """Seed 7, run 99: 8 g at 40 mm attached in hover, busiest motor at 99.6 %. The sag
@@ -118,9 +127,7 @@ def test_load_that_sank_the_drone_to_the_floor_lifts_again_and_turns() -> None:
     from the weight (75 %) instead of from the wound-up estimate and lifts ~0.4 s later."""
     d = draw(99, 7)
     assert d.attach and d.feasible and d.busiest_motor_fraction > 0.99
-    sc = scenario(d, "trim")
-    flight = dataclasses.replace(sc.config.flight, load_catch_ms2=0.0)
-    run = simulate(dataclasses.replace(sc, config=dataclasses.replace(sc.config, flight=flight)))
+    run = fly_without_load_catch(d)
     m = metrics(run, attached=True)
     assert not m["flipped"]
     floor = [s for s in run.samples if UP_AT_S <= s.t < LEFT_AT_S and s.on_ground]
@@ -145,9 +152,7 @@ def test_heading_step_asked_during_a_slow_relift_is_turned_in_time() -> None:
     touchdown is reproduced with the catch off, as in the test above."""
     d = draw(34, 1)
     assert d.attach and d.feasible and d.yaw_step_min_s < 2.0
-    sc = scenario(d, "trim")
-    flight = dataclasses.replace(sc.config.flight, load_catch_ms2=0.0)
-    run = simulate(dataclasses.replace(sc, config=dataclasses.replace(sc.config, flight=flight)))
+    run = fly_without_load_catch(d)
     m = metrics(run, attached=True)
     assert not m["flipped"]
     at_left = next(s for s in run.samples if s.t >= LEFT_AT_S)

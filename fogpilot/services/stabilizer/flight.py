@@ -82,10 +82,16 @@ def acting_collective(est: Estimate, sent: float) -> float:
     the altitude step by 6 cm. The excess is the firmware's thrust minus the mean of the
     logged motor commands; without clipping (or motor telemetry) the thrust sent stands,
     with its timing (the observer's delay is that of a sent setpoint)."""
-    acting = min(sent, float(THRUST_CAP))
-    if est.motors is not None and est.thrust > 0.0:
-        acting -= max(0.0, est.thrust - sum(est.motors) / 4.0)
-    return acting
+    excess = mixer_excess(est)
+    return min(sent, float(THRUST_CAP)) - (max(0.0, excess) if excess is not None else 0.0)
+
+
+def mixer_excess(est: Estimate) -> float | None:
+    """Units the mixer took off each motor: the firmware's thrust minus the mean of the
+    logged motor commands (None without motor telemetry or thrust)."""
+    if est.motors is None or est.thrust <= 0.0:
+        return None
+    return est.thrust - sum(est.motors) / 4.0
 
 
 def collective_limited(est: Estimate) -> bool:
@@ -93,9 +99,8 @@ def collective_limited(est: Estimate) -> bool:
     clipping the busiest motor (the mean of the motors is below the thrust)."""
     if est.thrust >= THRUST_CAP - 1.0:
         return True
-    if est.motors is None or est.thrust <= 0.0:
-        return False
-    return est.thrust - sum(est.motors) / 4.0 > CLIP_EXCESS
+    excess = mixer_excess(est)
+    return excess is not None and excess > CLIP_EXCESS
 
 
 class FlightLogic:
