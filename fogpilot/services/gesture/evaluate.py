@@ -17,6 +17,10 @@ examples:
   fogpilot synth --out /tmp/held --seed 1000 --clips 14
   fogpilot eval gestures /tmp/held --out /tmp/held/robust.json
   fogpilot eval gestures /tmp/held --mode paper --out /tmp/held/paper.json
+  fogpilot eval gestures /tmp/held --jobs 2        # one worker process per core
+
+Clips are independent, so ``--jobs N`` scores them in N worker processes; the report is
+identical to a one-process run (clips are pooled in name order either way).
 """
 
 from __future__ import annotations
@@ -24,7 +28,10 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import sys
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", choices=MODES, default="robust", help="detector mode")
     parser.add_argument("--glove", type=Path, help="glove colour config from calibrate")
     parser.add_argument("--out", type=Path, help="write the full report as JSON here")
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help=f"worker processes, one clip each at a time (default 1; this machine has "
+        f"{os.cpu_count()} cores)",
+    )
 
 
 def read_labels(path: Path) -> list[str]:
@@ -69,18 +83,46 @@ def clips_in(folder: Path) -> list[Path]:
     )
 
 
+def _score_video(video: Path, mode: Mode, glove: GloveConfig | None) -> Score:
+    labels = read_labels(video.with_suffix(".csv"))
+    fps = next(iter_video(video))[2]
+    rows = detect_video(video, mode, glove)
+    return score_clip(labels, [r.raw for r in rows], [r.command for r in rows], fps)
+
+
+def _scores(
+    videos: list[Path], mode: Mode, glove: GloveConfig | None, jobs: int
+) -> Iterator[Score]:
+    """Each clip's score, in the order of ``videos``, from ``jobs`` processes."""
+    if jobs <= 1:
+        for video in videos:
+            yield _score_video(video, mode, glove)
+        return
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        yield from pool.map(_score_video, videos, [mode] * len(videos), [glove] * len(videos))
+
+
 def evaluate(
-    folder: Path, mode: Mode = "robust", glove: GloveConfig | None = None, progress: bool = True
+    folder: Path,
+    mode: Mode = "robust",
+    glove: GloveConfig | None = None,
+    progress: bool = True,
+    jobs: int = 1,
 ) -> dict[str, Any]:
     """Run and score every labelled clip in ``folder``; returns the JSON report."""
     conds = _conditions(folder)
     pooled, stretch = Score(), Score()
     clips: list[dict[str, Any]] = []
-    for video in tqdm(clips_in(folder), desc=f"eval {mode}", unit="clip", disable=not progress):
-        labels = read_labels(video.with_suffix(".csv"))
-        fps = next(iter_video(video))[2]
-        rows = detect_video(video, mode, glove)
-        sc = score_clip(labels, [r.raw for r in rows], [r.command for r in rows], fps)
+    videos = clips_in(folder)
+    scores = _scores(videos, mode, glove, jobs)
+    bar = tqdm(
+        zip(videos, scores, strict=True),
+        total=len(videos),
+        desc=f"eval {mode}",
+        unit="clip",
+        disable=not progress,
+    )
+    for video, sc in bar:
         cond = conds.get(video.stem, "unknown")
         (stretch if cond in STRETCH else pooled).add(sc)
         summary = sc.summary()
@@ -135,8 +177,11 @@ def run(args: argparse.Namespace) -> int:
     if not clips_in(args.dir):
         sys.stderr.write(f"no clip with a labels CSV in {args.dir}\n")
         return 2
+    if args.jobs < 1:
+        sys.stderr.write(f"--jobs must be at least 1, got {args.jobs}\n")
+        return 2
     glove = GloveConfig.load(args.glove) if args.glove else None
-    rep = evaluate(args.dir, args.mode, glove)
+    rep = evaluate(args.dir, args.mode, glove, jobs=args.jobs)
     sys.stdout.write(format_report(rep))
     if args.out:
         args.out.write_text(json.dumps(rep, indent=1) + "\n")
