@@ -141,7 +141,10 @@ def test_strokes_of_a_clip_arrive_as_commands_in_order(harness: Harness, tmp_pat
     # one Detection per processed frame: none lost between the service and the test
     assert [d.seq for d in detections] == list(range(1, len(detections) + 1))
     processed = [d.frame_seq for d in detections]
-    assert len(set(processed)) >= 0.9 * len(clip.jpegs)  # few frames shed
+    # newest-wins intake: frames are processed in capture order, never twice, never a
+    # backlog replayed. How many are shed depends on the machine's load, which a test
+    # must not judge (the e2e benchmark reports shed rates).
+    assert all(a < b for a, b in zip(processed, processed[1:], strict=False))
     assert all(d.frame_stamp_ns == stamps[d.frame_seq] and d.latency_ms < 500 for d in detections)
     raws, expected = _replay(clip, stamps, processed)
     assert [d.raw for d in detections] == raws

@@ -254,9 +254,15 @@ def test_gesture_service_gone_holds_then_lands(harness) -> None:  # type: ignore
     gone = time.monotonic()
     held = _pump(states, lambda s: s.gesture == "none", 1.0, lambda: feed(beat=False))
     assert held.flight == "flying" and time.monotonic() - gone < 1.0
-    landing = _pump(states, lambda s: s.flight == "landing", 4.0, lambda: feed(beat=False))
+    landing = _pump(states, lambda s: s.flight == "landing", 6.0, lambda: feed(beat=False))
     took = time.monotonic() - gone
-    assert 1.8 < took < 3.0 and "gesture" in landing.reason, took
+    assert took > 1.8 and "gesture" in landing.reason, took  # never early
+    # never late, judged on the service's own clock (a loaded machine delays the test's
+    # reading, not the service's decision): the last heartbeat came <= 0.25 s before the
+    # token went; the hold starts when the token goes, or at the latest when the stream
+    # goes stale (1 s), and the landing 2 s later, seen at the next 10 Hz state.
+    assert landing.gesture_age_ms is not None
+    assert 2.0 <= landing.gesture_age_ms / 1e3 <= 0.25 + 1.0 + 2.0 + 0.15, landing
     token = session.liveliness().declare_token(KEYS.alive("gesture", "test"))  # type: ignore[attr-defined]
     ends = time.monotonic() + 1.0
     while time.monotonic() < ends:
