@@ -49,14 +49,23 @@ def test_outage_mid_flight_link_lost_then_connected_telemetry_resumes_drone_safe
     p.fly(0.5)
     started = sim_start(p)
     now = time.monotonic()
-    begin = next((started + s for s in STARTS_S if started + s > now + 0.5), None)
-    assert begin is not None, f"set-up took {now - started:.1f} s, past every outage"
-    end = begin + OUTAGE_S
+    nominal = next((started + s for s in STARTS_S if started + s > now + 0.5), None)
+    assert nominal is not None, f"set-up took {now - started:.1f} s, past every outage"
+    # The sim times its outages in simulated seconds, which fall behind the wall clock
+    # when a loaded machine pauses it: the outage begins at ``nominal`` or later. So the
+    # test waits for the first "lost" after the drone hovers and judges the radio from
+    # the silence it saw itself (its last telemetry before "lost").
+    last_outage = started + STARTS_S[-1] + OUTAGE_S
     at_lost, lost = probe.link.wait_for(
-        lambda s: s.state == "lost", begin + LOST_S - time.monotonic() + 1.0, after=begin,
+        lambda s: s.state == "lost", max(last_outage - now, 0.0) + LOST_S + 5.0, after=now,
         what="lost", context=p.logs,
     )  # fmt: skip
-    assert at_lost - begin <= LOST_S, f"lost {at_lost - begin:.3f} s into the outage"
+    heard = [at for at, _ in probe.telemetry.since(now - 5.0, at_lost)]
+    assert heard, f"no telemetry before the outage\n{p.logs()}"
+    begin = max(heard)
+    assert begin >= nominal - 0.5, f"telemetry stopped {nominal - begin:.2f} s before any outage"
+    assert at_lost - begin <= LOST_S, f"lost {at_lost - begin:.3f} s after the last telemetry"
+    end = begin + OUTAGE_S  # at the earliest
     at_back, _ = probe.link.wait_for(
         lambda s: s.state == "connected", end + BACK_S - time.monotonic(), after=at_lost,
         what="connected again", context=p.logs,

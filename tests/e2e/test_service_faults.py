@@ -309,7 +309,11 @@ def test_flood_of_malformed_messages_is_rejected_and_the_drone_flies_on(
     assert worst < LEVEL_DEG, f"tilt {worst:.1f} deg during the flood"
     assert all(any((t.m1, t.m2, t.m3, t.m4)) for _, t in window), "motors stopped"
     states = probe.state.since(started, flooded + 1.0)
-    assert states and all(s.flight == "flying" for _, s in states), states[-1:]
+    assert states and all(s.flight == "flying" for _, s in states), [
+        (round(at - started, 2), s.flight, s.reason, s.telemetry_age_ms)
+        for at, s in states
+        if s.flight != "flying"
+    ]
     links = probe.link.since(started, flooded + 1.0)
     assert all(s.failsafe == "none" and s.state == "connected" for _, s in links), links
     for name in ("camera", *SUBSCRIBED):
