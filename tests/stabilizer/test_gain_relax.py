@@ -14,6 +14,7 @@ from fogpilot.services.stabilizer.correction import Attitude, TrimCorrection
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import draw, fly, metrics, scenario
 from fogpilot.services.stabilizer.gains import GainAdapter
+from fogpilot.services.stabilizer.logic import Stabilizer
 from fogpilot.services.stabilizer.simloop import simulate
 
 CLIPPED = (65535.0, 40000.0, 45000.0, 49465.0)  # 60000 asked, 10,000 taken off all four
@@ -29,7 +30,7 @@ def est(t: float, thrust: float, motors: tuple[float, float, float, float]) -> E
     )  # fmt: skip
 
 
-RELAX = TrimConfig(ki_relax_per_s=1500.0)  # off by default
+RELAX = TrimConfig(ki_relax_per_s=1500.0, relax_needs_catch=False)  # relax whenever clipped
 
 
 def test_relax_slews_down_to_stock_and_blocks_raises() -> None:
@@ -53,12 +54,22 @@ def test_relax_slews_down_to_stock_and_blocks_raises() -> None:
     assert gains.axes["pitch"].sent == 1200.0
 
 
-def pitch_gain_after(motors: tuple[float, float, float, float], seconds: float) -> float:
+def pitch_gain_after(
+    motors: tuple[float, float, float, float],
+    seconds: float,
+    trim: TrimConfig = RELAX,
+    caught: bool = False,
+    correction: TrimCorrection | None = None,
+) -> float:
     """The pitch ki the trim correction runs after ``seconds`` in the air with the rate
-    integral near its limit, the take-off preset (2000) written on the floor."""
-    correction = TrimCorrection(dataclasses.replace(StabilizerConfig(), trim=RELAX))
+    integral near its limit, the take-off preset (2000) written on the floor; ``caught``:
+    the hover observer caught a load arriving right after lift-off."""
+    if correction is None:
+        correction = TrimCorrection(dataclasses.replace(StabilizerConfig(), trim=trim))
     correction.on_takeoff(0.0)
     correction._lifting = False  # off the floor
+    if caught:
+        correction.on_load_caught(0.0)
     thrust = 60000.0 if motors is CLIPPED else 35000.0
     t = 0.0
     while t < seconds:
@@ -68,26 +79,81 @@ def pitch_gain_after(motors: tuple[float, float, float, float], seconds: float) 
 
 
 def test_trim_relaxes_only_while_the_collective_is_clipped() -> None:
-    assert TrimConfig().ki_relax_per_s == 0.0  # the default keeps the preset
     assert pitch_gain_after(CLIPPED, 0.5) < 2000.0 - 500.0
     assert pitch_gain_after(CLIPPED, 2.0) == RATE_KI_DEFAULT
     assert pitch_gain_after(ROOMY, 2.0) == 2000.0  # room on the busiest motor: kept
 
 
+def test_by_default_the_relax_waits_for_a_load_caught_in_this_flight() -> None:
+    """A heavy take-off clips the collective too, and its lean is what the heavy-end tilt
+    target judges: without a load caught in the air the preset stays; after one the gain
+    slews back to stock; landing forgets the catch (the next flight starts without)."""
+    default = TrimConfig()
+    assert default.ki_relax_per_s > 0.0 and default.relax_needs_catch
+    assert pitch_gain_after(CLIPPED, 2.0, default) == 2000.0  # heavy take-off: kept
+    correction = TrimCorrection(StabilizerConfig())
+    assert pitch_gain_after(CLIPPED, 2.0, caught=True, correction=correction) == RATE_KI_DEFAULT
+    assert pitch_gain_after(ROOMY, 2.0, default, caught=True) == 2000.0  # room: kept
+    correction.on_ground(3.0)  # landed: stock gains back, the catch forgotten
+    correction.take_requests()
+    assert pitch_gain_after(CLIPPED, 2.0, correction=correction) == 2000.0
+
+
+def test_the_stabilizer_passes_the_hover_observers_catch_to_the_correction() -> None:
+    """The catch is the flight logic's (``HoverObserver.catches``); the trim correction
+    hears of it on the next tick, and landing forgets it."""
+    stab = Stabilizer()
+    correction = stab.correction
+    assert isinstance(correction, TrimCorrection)
+    stab.flight.state = "flying"
+    stab._was_airborne = True
+    stab._flight_command(est(1.0, 35000.0, ROOMY), 1.0)
+    assert not correction._load_caught
+    stab.flight.hover_observer.catches += 1  # the observer took a weight step
+    stab._flight_command(est(1.02, 35000.0, ROOMY), 1.02)
+    assert correction._load_caught
+    stab.flight.state = "armed"
+    stab._after_transition(2.0)
+    assert not correction._load_caught
+
+
 @pytest.mark.slow
 def test_load_attached_in_hover_climbs_the_step_in_under_two_seconds() -> None:
     """Seed 1, run 99: 8 g at 40 mm attached at 3 s, busiest motor at 99.1 %, zero-torque
-    climb bound 1.98 s. With ki held at the preset (the default) the drone hangs level at
+    climb bound 1.98 s. With ki held at the preset (relax off) the drone hangs level at
     full motors (the busiest one clipped, 12,000 units taken off the collective) and the
-    step takes 3.3 s; with the relax on (1500/s) the gain goes back to stock, the drone
-    leans and drifts toward the load, the rotor drag of that drift carries part of the
-    load's torque, and it climbs in < 2 s."""
+    step takes 3.3 s; by default the hover observer catches the load, so the gain goes
+    back to stock while the collective is clipped, the drone leans and drifts toward the
+    load, the rotor drag of that drift carries part of the load's torque, and it climbs
+    in < 2 s."""
     d = draw(99, 1)
     assert d.attach and d.feasible and d.busiest_motor_fraction > 0.99
-    held = metrics(fly(d, "trim"), attached=True)  # the default: ki stays at the preset
+    held_cfg = dataclasses.replace(StabilizerConfig(), trim=TrimConfig(ki_relax_per_s=0.0))
+    held = metrics(simulate(dataclasses.replace(scenario(d, "trim"), config=held_cfg)), True)
     assert held["alt_step_s"] is not None and held["alt_step_s"] > 2.5
-    relax = dataclasses.replace(StabilizerConfig(), trim=RELAX)
-    run = simulate(dataclasses.replace(scenario(d, "trim"), config=relax))
-    m = metrics(run, attached=True)
+    m = metrics(fly(d, "trim"), attached=True)  # the default
     assert not m["flipped"]
     assert m["alt_step_s"] is not None and m["alt_step_s"] < 2.0
+
+
+def test_an_in_flight_raise_jumps_only_while_the_integral_holds_little() -> None:
+    """The integral is stored in deg, so a ki jump scales the torque it holds: near zero
+    (a load just arriving) the raise is at once; at the clamp (after a relax) it would be
+    a torque step of (1200 / 500 - 1) x 16,650 units, so it is ramped instead."""
+    cfg = TrimConfig()
+    gains = GainAdapter(cfg)
+    gains.boost("pitch", 1200.0, 1000.0, 0.0)  # 1.4 x 1000 units: within the step allowed
+    assert gains.axes["pitch"].sent == 1200.0
+    wound = GainAdapter(cfg)
+    clamp = RATE_KI_DEFAULT * 33.3
+    wound.boost("pitch", 1200.0, clamp, 0.0)
+    assert wound.axes["pitch"].sent == RATE_KI_DEFAULT  # no jump ...
+    assert wound.axes["pitch"].target == 1200.0  # ... but the raise is wanted
+    sent = []
+    for k in range(1, 11):
+        t = 0.1 * k
+        wound.step("pitch", clamp, 0.0, t)  # attitude integral with room: no raise of its own
+        sent.append(wound.axes["pitch"].sent)
+    steps = [b - a for a, b in zip([RATE_KI_DEFAULT, *sent], sent, strict=False)]
+    assert sent[-1] > RATE_KI_DEFAULT + 100.0
+    assert max(steps) <= cfg.ki_ramp_per_s * 2 * cfg.ki_send_every_s + 0.1

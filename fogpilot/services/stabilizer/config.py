@@ -109,10 +109,14 @@ class TrimConfig:
     # deg; 1500/s: 1.4-2.0 s, <= 10.9 deg (stock's attach peak: ~10). But over all 100
     # runs of seed 1 at 1500/s the heavy-end flight peak tilt reduction fell from 0.51 to
     # 0.24 (target >= 0.30: the heavy take-offs clip after lift-off too and lean the same
-    # way) for one more step met (55/59 vs 54/59), so it is off by default (0).
-    ki_relax_per_s: float = 0.0
+    # way) for one more step met (55/59 vs 54/59). Hence ``relax_needs_catch``: the relax
+    # runs only in a flight where the hover observer caught a load arriving (a weight step
+    # while holding a height, ``hover``), never after a heavy take-off alone.
+    ki_relax_per_s: float = 1500.0
+    relax_needs_catch: bool = True  # False: relax whenever clipped (also heavy take-offs)
     relax_margin_units: float = 2000.0  # ... i.e. the busiest motor's margin is below this
     relax_after_s: float = 0.0  # ... for this long
+    ki_step_max_units: float = 3000.0  # in flight a ki jump may step the torque this much
     ki_send_every_s: float = 0.1  # at most one write per axis this often while ramping
     # The integral *range* stops growing at 1200 (1200 x 33.3 = 40,000 > the +-32,767 rate
     # output range) but its wind-up speed does not: the radio allows up to 2000.

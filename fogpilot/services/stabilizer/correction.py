@@ -32,7 +32,9 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   (4) can feed the learnt trim forward after take-off (off by default: measured worse).
   (5) slews ki back to stock while the busiest motor has no margin off the floor (the
   mixer then pays for the held torque with collective thrust; leaning and drifting
-  toward the load lets rotor drag carry part of it, see ``gains``).
+  toward the load lets rotor drag carry part of it, see ``gains``), in a flight where
+  the hover observer caught a load arriving (``on_load_caught``; not after a heavy
+  take-off alone, whose lean the heavy-end tilt target judges).
 """
 
 from __future__ import annotations
@@ -102,6 +104,10 @@ class Correction:
     def on_ground(self, t: float) -> None:
         """Landed, stopped or disarmed: undo anything flight-specific."""
 
+    def on_load_caught(self, t: float) -> None:
+        """The flight logic's hover observer took a weight step while holding a height
+        (a load arrived in the air) at ``t`` s."""
+
     def on_param_result(self, name: str, ok: bool, applied: float | None) -> None:
         """The radio's answer to one of our requests."""
 
@@ -165,6 +171,9 @@ class TrimCorrection(Correction):
         self._spool_pending = False
         self.priority = ThrustPriority(config.trim)
         self._clipped_since: float | None = None  # mixer clipping the collective since
+        # A load arrived in this flight (caught by the hover observer): only then may the
+        # gain relax (a heavy take-off clips too, and its lean is what the tilt judges).
+        self._load_caught = False
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -207,7 +216,8 @@ class TrimCorrection(Correction):
         """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
         cfg = self.config.trim
         margin = self.priority.margin
-        off = cfg.ki_relax_per_s <= 0.0  # off: raises stay allowed, as before
+        # Off (or no load arrived in flight): raises stay allowed, as before.
+        off = cfg.ki_relax_per_s <= 0.0 or (cfg.relax_needs_catch and not self._load_caught)
         if off or taking_off or self._lifting or margin is None or margin >= cfg.relax_margin_units:
             self._clipped_since = None
             return False
@@ -242,8 +252,9 @@ class TrimCorrection(Correction):
         load = not self._lifting and abs(axis.error_lpf_deg) > cfg.load_tilt_deg > 0.0
         if load:
             # In flight a sustained tilt error this large is a load that arrived or
-            # shifted (the stock integrators take ~1 s to wind up): the same early raise.
-            self.gains.preload(axis.name, cfg.load_ki, t)
+            # shifted (the stock integrators take ~1 s to wind up): the same early raise,
+            # at once only while the integral holds little (see ``GainAdapter.boost``).
+            self.gains.boost(axis.name, cfg.load_ki, rate_outi, t)
         if axis.pending_ff_deg and est.z is not None and est.z > cfg.takeoff_ff_z_m:
             axis.feedforward_deg, axis.pending_ff_deg = axis.pending_ff_deg, 0.0
         if rate_outi is not None:
@@ -297,8 +308,12 @@ class TrimCorrection(Correction):
             return None
         return self.spool.step(est, t, self.config.envelope.thrust_slew_per_s)
 
+    def on_load_caught(self, t: float) -> None:
+        self._load_caught = True
+
     def on_ground(self, t: float) -> None:
         self.spool.state, self._spool_pending = "idle", False
+        self._load_caught = False  # per flight: the next take-off starts without a catch
         self.priority.reset()
         self._clipped_since, self.gains.lowering = None, False
         for axis in self.axes.values():

@@ -23,8 +23,11 @@ and the +0.2 m step takes 3.3 s; with ki back at stock the integral clamps at 16
 drone leans ~1 deg and drifts toward the load at ~1 m/s, the rotor drag of that drift
 carries part of the load's torque, the busiest motor gets its margin back and the step
 takes 1.7 s. The cost is a tilt transient (peak 6 -> 10 deg, stock's own attach peak) and
-the drift. The slew (``ki_relax_per_s``) bounds the torque drop per second; off by
-default (the tilt it costs the heavy take-offs, see ``TrimConfig``).
+the drift. The slew (``ki_relax_per_s``) bounds the torque drop per second. By default
+only in a flight where a load was caught arriving in the air (``relax_needs_catch``): a
+heavy take-off clips too, and there the lean costs the tilt the fog is there to save.
+After a relax the integral sits at its clamp, so a later in-flight raise is ramped, not
+jumped (``boost``).
 
 Refusals: the radio answers every write with a ParamResult. A refused write reverts the
 belief to the last confirmed value, is retried ``param_retries`` times
@@ -145,6 +148,23 @@ class GainAdapter:
         if not axis.given_up and not self.lowering and ki > axis.sent + 0.5:
             axis.target = ki
             self._write(axis, ki, "learnt trim beyond the stock range", t)
+
+    def boost(self, name: str, ki: float, rate_outi: float | None, t: float) -> None:
+        """In flight (a load detected): ki up to ``ki`` at once while the torque step that
+        is (the integral is stored in deg, so the output scales with ki) stays within
+        ``ki_step_max_units``, else ramped at ``ki_ramp_per_s``. Why: after a relax the
+        integral sits at its clamp, and a jump 500 -> 1200 there added ~19,000 units of
+        pitch at once, tilting the drone 11 deg against the load (seed 1 run 8, braking
+        the climb); a load just arriving finds the integral near zero and jumps."""
+        axis = self.axes[name]
+        ki = min(self.config.ki_max, ki)
+        if axis.given_up or self.lowering or ki <= axis.sent + 0.5:
+            return
+        held = abs(rate_outi or 0.0)
+        if held * (ki / max(axis.sent, 1.0) - 1.0) <= self.config.ki_step_max_units:
+            self.preload(name, ki, t)
+        else:
+            axis.target = max(axis.target, ki)  # ``step`` ramps there
 
     def restore(self, t: float) -> None:
         """On the ground: stock gains back (also after a refusal: the drone may run it)."""

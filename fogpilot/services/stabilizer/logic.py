@@ -72,6 +72,7 @@ class Stabilizer:
         self._last_tick: float | None = None
         self._was_airborne = False
         self._origin_ns = 0  # gesture capture time not yet reflected by a scheduled tick
+        self._catches_seen = 0  # the hover observer's load catches passed on
 
     @property
     def estimate(self) -> Estimate | None:
@@ -198,6 +199,10 @@ class Stabilizer:
 
     def _flight_command(self, est: Estimate | None, t: float) -> Command:
         cmd = self.flight.command(est, t)
+        catches = self.flight.hover_observer.catches
+        if catches != self._catches_seen:
+            self._catches_seen = catches
+            self.correction.on_load_caught(t)
         if est is None or not self.flight.airborne or cmd.kind != "attitude":
             return cmd
         thrust = cmd.thrust
