@@ -104,15 +104,18 @@ class TrimConfig:
     ki_ramp_per_s: float = 150.0  # ki slew: at the clamp the output rises <= 5,000 units/s
     # While the busiest motor has no margin (the mixer clips the collective) off the floor,
     # ki slews back to stock: the drone leans and drifts toward the load, and the rotor
-    # drag of the drift relieves the busiest motor (``gains``). Measured on the attach runs
-    # (seeds 1 and 7): 300/s: step 1.9-2.8 s, peak tilt unchanged; 600/s: 1.9-2.4 s, <= 8
-    # deg; 1500/s: 1.4-2.0 s, <= 10.9 deg (stock's attach peak: ~10). But over all 100
-    # runs of seed 1 at 1500/s the heavy-end flight peak tilt reduction fell from 0.51 to
-    # 0.24 (target >= 0.30: the heavy take-offs clip after lift-off too and lean the same
-    # way) for one more step met (55/59 vs 54/59). Hence ``relax_needs_catch``: the relax
-    # runs only in a flight where the hover observer caught a load arriving (a weight step
-    # while holding a height, ``hover``), never after a heavy take-off alone.
-    ki_relax_per_s: float = 1500.0
+    # drag of the drift relieves the busiest motor (``gains``). Relaxing after heavy
+    # take-offs too (they clip after lift-off and lean the same way) cost the heavy-end
+    # flight peak tilt reduction (seed 1: 0.51 -> 0.24 at 1500/s), hence
+    # ``relax_needs_catch``: only in a flight where the hover observer caught a load
+    # arriving (a weight step while holding a height, ``hover``). The 11 deg attach peaks
+    # once blamed on the relax came from the load detector's ki jump afterwards (see
+    # ``ki_step_max_units``). Measured then on six attach runs of seeds 1/7/23 (slowest
+    # step / flight peak tilt): 1500/s 2.33 s / 6.3 deg, 3000/s 2.18 s / 6.9 deg, 6000/s
+    # 1.94 s / 7.9 deg (stock ~10); over 100 runs 6000/s met one more altitude step on
+    # seeds 1 and 23 and lowered the heavy-end flight peak tilt reduction 0.51 -> 0.43,
+    # 0.56 -> 0.50 (target >= 0.30).
+    ki_relax_per_s: float = 6000.0
     relax_needs_catch: bool = True  # False: relax whenever clipped (also heavy take-offs)
     relax_margin_units: float = 2000.0  # ... i.e. the busiest motor's margin is below this
     relax_after_s: float = 0.0  # ... for this long
