@@ -143,7 +143,7 @@ def _leave_and_come_back(cfg: RobustConfig) -> tuple[list[str], int]:
 
 
 def test_a_glove_raised_back_into_view_gives_its_up_stroke_once_it_stops() -> None:
-    raws, back = _leave_and_come_back(RobustConfig(reentry=True))  # off by default
+    raws, back = _leave_and_come_back(RobustConfig(reentry=True))
     assert "right" in raws[:back] and "down" in raws[:back]
     late = raws[back:]
     assert "up" in late and not {"left", "right", "down"} & set(late)

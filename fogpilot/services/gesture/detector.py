@@ -53,9 +53,12 @@ Background and identity (the glove among other blue things):
   "not the hand" for good; a proven track that grows to ``alien_size`` times its size
   at its stroke (a walker merging in slowly) likewise, and it teaches no size past
   ``teach_band`` times it. The one exception, a hand raised back into view: an inward
-  stroke of an object in through the border is held back and reported once the
-  object stands still within a stroke's time, alone and the remembered hand's size
-  (``reentry``, off by default: its late report can fall outside the stroke);
+  stroke (away from the border its blob touched) of an object in through the border
+  is held back and reported as the track's own speed falls below the onset speed
+  within a stroke's time (a walker does not slow down), wholly in view, alone and the
+  remembered hand's size (``reentry``), or not at all when that comes too late to land
+  inside the stroke's 0.5 s grace; the fingertips of such a hand come in as separate
+  blobs that join, which is the hand filling out, not a merge (``enter_grow``);
 * only a track never ambiguous teaches the seen size (``seen_clean``): a ghost or a
   fragment followed between ambiguous frames taught a tenth of the hand's area.
 
@@ -127,13 +130,19 @@ class RobustConfig:
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
-    # A hand-sized object in through the border that stops: its stroke, reported late.
-    # Off: on fresh held-out clips (seed 97000, a `leave` clip) the late report fell
-    # outside the stroke's 0.5 s and was a wrong command; a missed re-entry is not.
-    reentry: bool = False
+    # A hand-sized object in through the border whose inward stroke ends: its stroke,
+    # reported as it ends (``reentry_prompt``: from the track's own deceleration, not
+    # once the object stood still, which came late: on fresh seed 97000 that report fell
+    # outside the stroke's 0.5 s and was a wrong command).
+    reentry: bool = True
+    reentry_prompt: bool = True  # report at the deceleration (False: once it stood still)
     reentry_within: int = 30  # frames from the held-back onset to the stop (one stroke)
     reentry_band: tuple[float, float] = (0.5, 2.0)  # area / remembered hand area allowed
-    reentry_frames: int = 4  # frames it is then reported (the debouncer confirms after 3)
+    reentry_frames: int = 3  # frames it is then reported (the debouncer confirms after 3)
+    reentry_slow: int = 2  # frames in a row below the onset speed that end the stroke ...
+    reentry_late: int = 4  # ... and after this many the report would come too late
+    reentry_sides: bool = True  # inward from the border it came in through (else: nearest)
+    enter_grow: bool = True  # a fragment at the border filling out is the hand entering
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
     onset_suspect: bool = True  # no onset on a suspect object until it stood still (objects)
     stroke_max: int = 30  # frames of one direction in a row beyond which it is no stroke
@@ -215,6 +224,24 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     )
 
 
+def _inward(stats: Image, width: int, height: int) -> set[Gesture]:
+    """Directions pointing into the view from the image borders these components
+    (cv2 stats rows) touch: "up" for the bottom border, "right" for the left one..."""
+    out: set[Gesture] = set()
+    if len(stats) == 0:
+        return out
+    x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    if (x0 <= 0).any():
+        out.add("right")
+    if (y0 <= 0).any():
+        out.add("down")
+    if (x0 + stats[:, cv2.CC_STAT_WIDTH] >= width).any():
+        out.add("left")
+    if (y0 + stats[:, cv2.CC_STAT_HEIGHT] >= height).any():
+        out.add("up")
+    return out
+
+
 def _at_border(stats: Image, width: int, height: int) -> bool:
     """Whether any of these components (cv2 stats rows) touches the image border."""
     if len(stats) == 0:
@@ -279,6 +306,8 @@ class RobustDetector:
         self.untracked = 0  # frames since a confirmed track was last measured
         self.objects = Objects()  # every blob followed: who is passing by (:mod:`.objects`)
         self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
+        self.entry_dirs: set[Gesture] = set()  # inward directions of the borders it touched
+        self.reentry_slow = 0  # frames in a row the deferred stroke has been below onset
 
     @property
     def colour(self) -> ColourModel:
@@ -566,6 +595,7 @@ class RobustDetector:
             if not self._isolated(mask, t) or not self._may_start(t):
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
+                self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
         return raw
@@ -576,24 +606,49 @@ class RobustDetector:
         border: a hand raised back into view comes in with its arm, from the edge."""
         if not self.cfg.reentry or t.deferred is not None or not t.via_border:
             return
-        h, w = shape
-        gaps = {"up": h - t.y, "down": t.y, "left": w - t.x, "right": t.x}
-        if min(gaps, key=lambda d: gaps[d]) == raw:
+        if self.cfg.reentry_sides and self.entry_dirs:
+            # the border its blob touched while followed (a hand raised back in near a
+            # corner is nearer to the side border than to the bottom it came through)
+            inward = raw in self.entry_dirs
+        else:
+            h, w = shape
+            gaps = {"up": h - t.y, "down": t.y, "left": w - t.x, "right": t.x}
+            inward = min(gaps, key=lambda d: gaps[d]) == raw
+        if inward:
             t.deferred = (raw, self.frames)
+            self.reentry_slow = 0
 
     def _reentered(self, mask: Image, t: Track) -> bool:
         """Whether a held-back inward stroke (:meth:`_defer`) is a hand coming back: its
-        object stood still within ``reentry_within`` frames of the onset (a walker does
-        not stop; a hand ends its stroke and rests), wholly in view, alone and the size
-        of the hand remembered from before it left. It is then reported for
-        ``reentry_frames`` frames (late, but inside the stroke's grace)."""
+        stroke ended within ``reentry_within`` frames of the onset (a walker does not
+        stop; a hand ends its stroke and rests), wholly in view, alone and the size of
+        the hand remembered from before it left. It is then reported for
+        ``reentry_frames`` frames, late but inside the stroke's 0.5 s grace.
+
+        The end (``reentry_prompt``) is the track's own speed below the onset speed for
+        ``reentry_slow`` frames in a row, reached about when the labels' stroke ends (a
+        hand decelerates from 30 % to ~10 % of its peak speed in a frame or two); a
+        report still not possible ``reentry_late`` frames after it would land outside
+        that grace and is dropped (a missed stroke, not a wrong command). Waiting until
+        the object stood still (the alternative) added the lag of its filtered speed and
+        three still frames: ~10 frames after the stroke, once past the 15-frame grace.
+        """
         if t.deferred is None:
             return False
         direction, since = t.deferred
         if self.frames - since > self.cfg.reentry_within:
             t.deferred = None
             return False
-        if t.suspect or t.at_border or t.missed or t.merged:
+        if self.cfg.reentry_prompt:
+            self.reentry_slow += 1
+            if self.reentry_slow > self.cfg.reentry_late:
+                t.deferred = None
+                return False
+            if self.reentry_slow < self.cfg.reentry_slow:
+                return False
+        elif t.suspect:
+            return False
+        if t.at_border or t.missed or t.merged:
             return False
         t.deferred = None
         mem = self.hand_area if self.hand_area is not None else self.seen_area
@@ -741,10 +796,12 @@ class RobustDetector:
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
+        if t.at_border:
+            self.entry_dirs |= _inward(comps.stats[ids], mask.shape[1], mask.shape[0])
         grown = area > self.cfg.grow * t.area
         prev_ids, t.ids = t.ids, {int(i) for i in ids}
         if grown and not t.merged:
-            t.merged = self._absorbed(comps, ids, prev_ids, t)
+            t.merged = self._absorbed(comps, ids, prev_ids, t) and not self._entering(t, area)
         elif not grown:
             t.merged = False
         if t.merged:
@@ -768,6 +825,22 @@ class RobustDetector:
             return win, False
         t.update(win.x, win.y, area, size_ok=True)
         return win, False
+
+    def _entering(self, t: Track, area: float) -> bool:
+        """Whether a track's blob that took in other blobs is the hand coming into view:
+        a fragment of the remembered hand (fingertips over the border) on a blob at the
+        border, growing to no more than ``size_confirm`` times the hand.
+
+        The fingertips of a hand raised back into view come in as several small blobs
+        that join as the hand rises; taken for a merge with a distractor, the track was
+        held where the first fingertip appeared and lost the hand (every such re-entry
+        of the tuning clips, seeds 700/701, was missed this way or by the border rules).
+        """
+        ref = self.hand_area if self.hand_area is not None else self.seen_area
+        if not self.cfg.enter_grow or not t.at_border or ref is None:
+            return False
+        k = self.cfg.size_confirm if self.cfg.size_confirm > 0 else self.cfg.grow
+        return t.area < 0.5 * ref and area <= k * ref
 
     def _step_track(self, mask: Image, motion: Image | None) -> tuple[_Window | None, bool]:
         """Update or (re)acquire the track; returns the glove window and ``ambiguous``."""
@@ -827,6 +900,7 @@ class RobustDetector:
         thing = self.things.get(best.label)
         self.track.suspect = thing is not None and thing.suspect
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
+        self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
