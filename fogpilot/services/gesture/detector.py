@@ -62,6 +62,10 @@ Background and identity (the glove among other blue things):
 * only a track never ambiguous teaches the seen size (``seen_clean``): a ghost or a
   fragment followed between ambiguous frames taught a tenth of the hand's area.
 
+A ghost (a blue object covered by the arm or the hand while the background was learned,
+then uncovered) is background once it has been glove-coloured, different from the
+background and still for ``bg_ghost`` frames outside the tracked glove (``_ghosts``).
+
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
 partly, its overlap with that spot stays invisible, the track measures a fragment and
@@ -130,6 +134,18 @@ class RobustConfig:
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
+    # Glove-coloured, different from its background and still (no frame-to-frame change
+    # above the noise-aware motion threshold) for this many frames in a row outside the
+    # glove: a blue object uncovered, known background at once (0: off). See ``_ghosts``.
+    # Off: measured on tuning seeds 700/701 still_distractors recall 86.3 -> 94.1 %, 0
+    # wrong commands there, on dim seeds 501/702 and on seed 703 (leave, moving, mixed),
+    # but on seed 710 a `clean` clip whose glove rested at the start lost 4 of 8 strokes.
+    bg_ghost: int = 0
+    bg_ghost_core: bool = True  # ... and only the glove's own window shields unknown pixels
+    bg_ghost_colour: bool = True  # ... only glove-coloured pixels (not an arm at rest)
+    bg_ghost_first: bool = True  # ... only where the background is still the first frame's
+    bg_ghost_objects: bool = True  # ... only on objects (objects.py) that stood still
+    bg_ghost_until: int = 120  # ... only in the first frames (bg_replace + bg_static + 10)
     # A hand-sized object in through the border whose inward stroke ends: its stroke,
     # reported as it ends (``reentry_prompt``: from the track's own deceleration, not
     # once the object stood still, which came late: on fresh seed 97000 that report fell
@@ -301,6 +317,9 @@ class RobustDetector:
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
         self.freeze: Box | None = None  # not learned next frame
+        self.freeze_core: Box | None = None  # the track's own window within it
+        self.ghost: Image | None = None  # uint8 frames a pixel has been still and changed
+        self.first: Image | None = None  # 0/255: background still from the first frame
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
@@ -424,7 +443,9 @@ class RobustDetector:
             thr = max(thr, self.cfg.motion_noise * median_u8(diff[::4, ::4]))
         return min(thr, float(self.cfg.motion_thr))
 
-    def _foreground(self, bgr: Image) -> Image | None:
+    def _foreground(
+        self, bgr: Image, motion: Image | None = None, colour: Image | None = None
+    ) -> Image | None:
         """Pixels (0/255) that may be the glove: all but the known, still background.
 
         The background is learned selectively (only where the image matches it), so an
@@ -452,6 +473,8 @@ class RobustDetector:
             self.stable = np.zeros(bgr.shape[:2], np.uint8)
             self.known = np.zeros(bgr.shape[:2], np.uint8)
             self.changed = np.zeros(bgr.shape[:2], np.uint8)
+            self.ghost = np.zeros(bgr.shape[:2], np.uint8)
+            self.first = np.full(bgr.shape[:2], 255, np.uint8)
             return None
         # compared in uint8 (a float comparison costs ~0.5 ms more at 320x240)
         mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
@@ -465,8 +488,15 @@ class RobustDetector:
         match = cv2.bitwise_not(fg)
         if self.freeze is not None:
             x0, y0, x1, y1 = self.freeze
-            free = np.full(bgr.shape[:2], 255, np.uint8)
+            free: Image = np.full(bgr.shape[:2], 255, np.uint8)
             free[y0:y1, x0:x1] = 0
+            if self.cfg.bg_ghost > 0 and self.cfg.bg_ghost_core and self.freeze_core is not None:
+                # a pixel whose background is not known yet is shielded only by the
+                # glove's own window: a ghost touching the glove is no part of the hand
+                cx0, cy0, cx1, cy1 = self.freeze_core
+                core = np.full(bgr.shape[:2], 255, np.uint8)
+                core[cy0:cy1, cx0:cx1] = 0
+                free = cv2.bitwise_or(free, cv2.bitwise_and(core, cv2.bitwise_not(self.known)))
         else:
             free = np.full(bgr.shape[:2], 255, np.uint8)
         self.stable = cv2.bitwise_and(
@@ -484,10 +514,92 @@ class RobustDetector:
             np.copyto(self.bg, bgr.astype(np.float32), where=lasting[:, :, None] > 0)
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
+            if self.first is not None:
+                self.first = cv2.bitwise_and(self.first, cv2.bitwise_not(lasting))
+        if (
+            0 < self.cfg.bg_ghost
+            and self.frames < self.cfg.bg_ghost_until
+            and motion is not None
+            and motion.shape == fg.shape
+        ):
+            ghosts = self._ghosts(fg, motion, free, colour)
+            if cv2.countNonZero(ghosts):
+                # still at their new value for as long as a first-frame pixel must match
+                # to be known: known background at that value
+                np.copyto(self.bg, bgr.astype(np.float32), where=ghosts[:, :, None] > 0)
+                self.known = cv2.bitwise_or(self.known, ghosts)
+                self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(ghosts))
+                fg = cv2.bitwise_and(fg, cv2.bitwise_not(ghosts))
+                match = cv2.bitwise_not(fg)
         cv2.accumulateWeighted(bgr, self.bg, self.cfg.bg_rate, cv2.bitwise_and(match, free))
         self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
+        return out
+
+    def _ghosts(self, fg: Image, motion: Image, free: Image, colour: Image | None) -> Image:
+        """Pixels (0/255) that have been glove-coloured, different from their background
+        and still for ``bg_ghost`` frames in a row, outside the tracked glove (``free``):
+        a blue object that something covered while the background was learned (the arm
+        or the hand resting at the start, known background after ``bg_static`` frames)
+        and that is now uncovered: a "ghost", which stayed glove-coloured foreground for
+        ``bg_replace`` frames, merged with the hand, and for good once a track touched
+        it (its freeze kept it from being replaced). They are known background at once:
+        still for as long as a first-frame pixel must match to become known.
+
+        Still means no frame-to-frame change above the motion threshold, which is
+        noise-aware (a dim scene's noise changes a pixel every few frames; the hand
+        moving over it changes it at once). Only glove-coloured pixels: an arm resting
+        on a blue book between strokes learned that fast left a ghost of the book each
+        time it moved off. The earlier switch (``bg_replace_unknown``: any pixel not
+        known yet that differed for a few frames) also replaced pixels the hand or a
+        flickering dim speckle covered for a moment; on a dim tuning clip (seed 501
+        clip 11) a track then slid onto a speckle cluster: 2 wrong commands (none
+        with this rule on that clip).
+        """
+        assert self.ghost is not None
+        still = cv2.bitwise_and(cv2.bitwise_and(fg, cv2.bitwise_not(motion)), free)
+        if self.cfg.bg_ghost_colour and colour is not None:
+            still = cv2.bitwise_and(still, colour)
+        if self.cfg.bg_ghost_first and self.first is not None:
+            still = cv2.bitwise_and(still, self.first)
+        self.ghost = cv2.bitwise_and(cv2.add(self.ghost, 1), still)
+        out: Image = cv2.threshold(self.ghost, self.cfg.bg_ghost - 1, 255, cv2.THRESH_BINARY)[1]
+        if cv2.countNonZero(out):
+            if self.cfg.bg_ghost_objects:
+                out = self._on_still_objects(out)
+            self.ghost = cv2.bitwise_and(self.ghost, cv2.bitwise_not(out))
+            if self.first is not None:
+                self.first = cv2.bitwise_and(self.first, cv2.bitwise_not(out))
+        return out
+
+    def _on_still_objects(self, cand: Image) -> Image:
+        """The candidates (0/255) that lie on blobs of the last frame whose object
+        (:mod:`.objects`) has stood still for ``bg_ghost`` frames, or on no followed
+        object at all (a speck below the smallest blob).
+
+        A pixel inside a uniformly coloured object does not change while the object
+        moves: a walker's blue shirt is "still" pixel by pixel. Learned, it broke the
+        walker into moving fragments at its edges (moving_distractors, seed 703: 0 -> 9
+        wrong commands); the object as a whole moves.
+        """
+        labels = self.prev_labels
+        if labels is None or labels.shape != cand.shape:
+            return cand
+        ys, xs = np.nonzero(cand)
+        labs = labels[ys, xs]
+        moving = [
+            lab
+            for lab in np.unique(labs)
+            if lab > 0
+            and (th := self.things.get(int(lab))) is not None
+            and th.still < self.cfg.bg_ghost
+        ]
+        if not moving:
+            return cand
+        drop = np.isin(labs, moving)
+        out = cand.copy()
+        out[ys[drop], xs[drop]] = 0
         return out
 
     def _uncovered(self) -> Image:
@@ -518,16 +630,17 @@ class RobustDetector:
         """
         t = self.track
         if win is None or t is None or ambiguous or t.age < self.cfg.track.warmup:
-            self.freeze = self.extent = None
+            self.freeze = self.extent = self.freeze_core = None
             return
         if t.is_still() and not t.proven:
             # a still track that never made a stroke may be a blue object acquired by
             # mistake: let the background learn it
-            self.freeze = self.extent = None
+            self.freeze = self.extent = self.freeze_core = None
             return
         m = int(0.6 * t.size) + 2
         hh, ww = colour.shape[:2]
         box = (max(win.x0 - m, 0), max(win.y0 - m, 0), min(win.x1 + m, ww), min(win.y1 + m, hh))
+        self.freeze_core = box
         if self.extent is None or self.frames % self.cfg.extent_every == 0:
             # labelling the glove's surroundings costs ~0.2 ms; a resting hand fades
             # into the background over ``bg_static`` frames, so a box a few frames old
@@ -926,11 +1039,11 @@ class RobustDetector:
                 self.blue_age = np.zeros_like(seg.mask)
             self.blue_age = cv2.bitwise_and(cv2.add(self.blue_age, 1), seg.mask)
         mask = seg.mask
+        motion = self._motion(small)
         if self.cfg.background:
-            fg = self._foreground(seg.bgr)
+            fg = self._foreground(seg.bgr, motion, seg.mask)
             if fg is not None:
                 mask = cv2.bitwise_and(mask, fg)
-        motion = self._motion(small)
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
