@@ -53,11 +53,18 @@ Background and identity (the glove among other blue things):
   "not the hand" for good; a proven track that grows to ``alien_size`` times its size
   at its stroke (a walker merging in slowly) likewise, and it teaches no size past
   ``teach_band`` times it. The one exception, a hand raised back into view: an inward
-  stroke of an object in through the border is held back and reported once the
-  object stands still within a stroke's time, alone and the remembered hand's size
-  (``reentry``, off by default: its late report can fall outside the stroke);
+  stroke (away from the border its blob touched) of an object in through the border
+  is held back and reported as the track's own speed falls below the onset speed
+  within a stroke's time (a walker does not slow down), wholly in view, alone and the
+  remembered hand's size (``reentry``), or not at all when that comes too late to land
+  inside the stroke's 0.5 s grace; the fingertips of such a hand come in as separate
+  blobs that join, which is the hand filling out, not a merge (``enter_grow``);
 * only a track never ambiguous teaches the seen size (``seen_clean``): a ghost or a
   fragment followed between ambiguous frames taught a tenth of the hand's area.
+
+A ghost (a blue object covered by the arm or the hand while the background was learned,
+then uncovered) is background once it has been glove-coloured, different from the
+background and still for ``bg_ghost`` frames outside the tracked glove (``_ghosts``).
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
@@ -127,13 +134,31 @@ class RobustConfig:
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
-    # A hand-sized object in through the border that stops: its stroke, reported late.
-    # Off: on fresh held-out clips (seed 97000, a `leave` clip) the late report fell
-    # outside the stroke's 0.5 s and was a wrong command; a missed re-entry is not.
-    reentry: bool = False
+    # Glove-coloured, different from its background and still (no frame-to-frame change
+    # above the noise-aware motion threshold) for this many frames in a row outside the
+    # glove: a blue object uncovered, known background at once (0: off). See ``_ghosts``.
+    # Off: measured on tuning seeds 700/701 still_distractors recall 86.3 -> 94.1 %, 0
+    # wrong commands there, on dim seeds 501/702 and on seed 703 (leave, moving, mixed),
+    # but on seed 710 a `clean` clip whose glove rested at the start lost 4 of 8 strokes.
+    bg_ghost: int = 0
+    bg_ghost_core: bool = True  # ... and only the glove's own window shields unknown pixels
+    bg_ghost_colour: bool = True  # ... only glove-coloured pixels (not an arm at rest)
+    bg_ghost_first: bool = True  # ... only where the background is still the first frame's
+    bg_ghost_objects: bool = True  # ... only on objects (objects.py) that stood still
+    bg_ghost_until: int = 120  # ... only in the first frames (bg_replace + bg_static + 10)
+    # A hand-sized object in through the border whose inward stroke ends: its stroke,
+    # reported as it ends (``reentry_prompt``: from the track's own deceleration, not
+    # once the object stood still, which came late: on fresh seed 97000 that report fell
+    # outside the stroke's 0.5 s and was a wrong command).
+    reentry: bool = True
+    reentry_prompt: bool = True  # report at the deceleration (False: once it stood still)
     reentry_within: int = 30  # frames from the held-back onset to the stop (one stroke)
     reentry_band: tuple[float, float] = (0.5, 2.0)  # area / remembered hand area allowed
-    reentry_frames: int = 4  # frames it is then reported (the debouncer confirms after 3)
+    reentry_frames: int = 3  # frames it is then reported (the debouncer confirms after 3)
+    reentry_slow: int = 2  # frames in a row below the onset speed that end the stroke ...
+    reentry_late: int = 4  # ... and after this many the report would come too late
+    reentry_sides: bool = True  # inward from the border it came in through (else: nearest)
+    enter_grow: bool = True  # a fragment at the border filling out is the hand entering
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
     onset_suspect: bool = True  # no onset on a suspect object until it stood still (objects)
     stroke_max: int = 30  # frames of one direction in a row beyond which it is no stroke
@@ -215,6 +240,24 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     )
 
 
+def _inward(stats: Image, width: int, height: int) -> set[Gesture]:
+    """Directions pointing into the view from the image borders these components
+    (cv2 stats rows) touch: "up" for the bottom border, "right" for the left one..."""
+    out: set[Gesture] = set()
+    if len(stats) == 0:
+        return out
+    x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    if (x0 <= 0).any():
+        out.add("right")
+    if (y0 <= 0).any():
+        out.add("down")
+    if (x0 + stats[:, cv2.CC_STAT_WIDTH] >= width).any():
+        out.add("left")
+    if (y0 + stats[:, cv2.CC_STAT_HEIGHT] >= height).any():
+        out.add("up")
+    return out
+
+
 def _at_border(stats: Image, width: int, height: int) -> bool:
     """Whether any of these components (cv2 stats rows) touches the image border."""
     if len(stats) == 0:
@@ -274,11 +317,16 @@ class RobustDetector:
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
         self.freeze: Box | None = None  # not learned next frame
+        self.freeze_core: Box | None = None  # the track's own window within it
+        self.ghost: Image | None = None  # uint8 frames a pixel has been still and changed
+        self.first: Image | None = None  # 0/255: background still from the first frame
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
         self.objects = Objects()  # every blob followed: who is passing by (:mod:`.objects`)
         self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
+        self.entry_dirs: set[Gesture] = set()  # inward directions of the borders it touched
+        self.reentry_slow = 0  # frames in a row the deferred stroke has been below onset
 
     @property
     def colour(self) -> ColourModel:
@@ -395,7 +443,9 @@ class RobustDetector:
             thr = max(thr, self.cfg.motion_noise * median_u8(diff[::4, ::4]))
         return min(thr, float(self.cfg.motion_thr))
 
-    def _foreground(self, bgr: Image) -> Image | None:
+    def _foreground(
+        self, bgr: Image, motion: Image | None = None, colour: Image | None = None
+    ) -> Image | None:
         """Pixels (0/255) that may be the glove: all but the known, still background.
 
         The background is learned selectively (only where the image matches it), so an
@@ -423,6 +473,8 @@ class RobustDetector:
             self.stable = np.zeros(bgr.shape[:2], np.uint8)
             self.known = np.zeros(bgr.shape[:2], np.uint8)
             self.changed = np.zeros(bgr.shape[:2], np.uint8)
+            self.ghost = np.zeros(bgr.shape[:2], np.uint8)
+            self.first = np.full(bgr.shape[:2], 255, np.uint8)
             return None
         # compared in uint8 (a float comparison costs ~0.5 ms more at 320x240)
         mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
@@ -436,8 +488,15 @@ class RobustDetector:
         match = cv2.bitwise_not(fg)
         if self.freeze is not None:
             x0, y0, x1, y1 = self.freeze
-            free = np.full(bgr.shape[:2], 255, np.uint8)
+            free: Image = np.full(bgr.shape[:2], 255, np.uint8)
             free[y0:y1, x0:x1] = 0
+            if self.cfg.bg_ghost > 0 and self.cfg.bg_ghost_core and self.freeze_core is not None:
+                # a pixel whose background is not known yet is shielded only by the
+                # glove's own window: a ghost touching the glove is no part of the hand
+                cx0, cy0, cx1, cy1 = self.freeze_core
+                core = np.full(bgr.shape[:2], 255, np.uint8)
+                core[cy0:cy1, cx0:cx1] = 0
+                free = cv2.bitwise_or(free, cv2.bitwise_and(core, cv2.bitwise_not(self.known)))
         else:
             free = np.full(bgr.shape[:2], 255, np.uint8)
         self.stable = cv2.bitwise_and(
@@ -455,10 +514,92 @@ class RobustDetector:
             np.copyto(self.bg, bgr.astype(np.float32), where=lasting[:, :, None] > 0)
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
+            if self.first is not None:
+                self.first = cv2.bitwise_and(self.first, cv2.bitwise_not(lasting))
+        if (
+            0 < self.cfg.bg_ghost
+            and self.frames < self.cfg.bg_ghost_until
+            and motion is not None
+            and motion.shape == fg.shape
+        ):
+            ghosts = self._ghosts(fg, motion, free, colour)
+            if cv2.countNonZero(ghosts):
+                # still at their new value for as long as a first-frame pixel must match
+                # to be known: known background at that value
+                np.copyto(self.bg, bgr.astype(np.float32), where=ghosts[:, :, None] > 0)
+                self.known = cv2.bitwise_or(self.known, ghosts)
+                self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(ghosts))
+                fg = cv2.bitwise_and(fg, cv2.bitwise_not(ghosts))
+                match = cv2.bitwise_not(fg)
         cv2.accumulateWeighted(bgr, self.bg, self.cfg.bg_rate, cv2.bitwise_and(match, free))
         self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
+        return out
+
+    def _ghosts(self, fg: Image, motion: Image, free: Image, colour: Image | None) -> Image:
+        """Pixels (0/255) that have been glove-coloured, different from their background
+        and still for ``bg_ghost`` frames in a row, outside the tracked glove (``free``):
+        a blue object that something covered while the background was learned (the arm
+        or the hand resting at the start, known background after ``bg_static`` frames)
+        and that is now uncovered: a "ghost", which stayed glove-coloured foreground for
+        ``bg_replace`` frames, merged with the hand, and for good once a track touched
+        it (its freeze kept it from being replaced). They are known background at once:
+        still for as long as a first-frame pixel must match to become known.
+
+        Still means no frame-to-frame change above the motion threshold, which is
+        noise-aware (a dim scene's noise changes a pixel every few frames; the hand
+        moving over it changes it at once). Only glove-coloured pixels: an arm resting
+        on a blue book between strokes learned that fast left a ghost of the book each
+        time it moved off. The earlier switch (``bg_replace_unknown``: any pixel not
+        known yet that differed for a few frames) also replaced pixels the hand or a
+        flickering dim speckle covered for a moment; on a dim tuning clip (seed 501
+        clip 11) a track then slid onto a speckle cluster: 2 wrong commands (none
+        with this rule on that clip).
+        """
+        assert self.ghost is not None
+        still = cv2.bitwise_and(cv2.bitwise_and(fg, cv2.bitwise_not(motion)), free)
+        if self.cfg.bg_ghost_colour and colour is not None:
+            still = cv2.bitwise_and(still, colour)
+        if self.cfg.bg_ghost_first and self.first is not None:
+            still = cv2.bitwise_and(still, self.first)
+        self.ghost = cv2.bitwise_and(cv2.add(self.ghost, 1), still)
+        out: Image = cv2.threshold(self.ghost, self.cfg.bg_ghost - 1, 255, cv2.THRESH_BINARY)[1]
+        if cv2.countNonZero(out):
+            if self.cfg.bg_ghost_objects:
+                out = self._on_still_objects(out)
+            self.ghost = cv2.bitwise_and(self.ghost, cv2.bitwise_not(out))
+            if self.first is not None:
+                self.first = cv2.bitwise_and(self.first, cv2.bitwise_not(out))
+        return out
+
+    def _on_still_objects(self, cand: Image) -> Image:
+        """The candidates (0/255) that lie on blobs of the last frame whose object
+        (:mod:`.objects`) has stood still for ``bg_ghost`` frames, or on no followed
+        object at all (a speck below the smallest blob).
+
+        A pixel inside a uniformly coloured object does not change while the object
+        moves: a walker's blue shirt is "still" pixel by pixel. Learned, it broke the
+        walker into moving fragments at its edges (moving_distractors, seed 703: 0 -> 9
+        wrong commands); the object as a whole moves.
+        """
+        labels = self.prev_labels
+        if labels is None or labels.shape != cand.shape:
+            return cand
+        ys, xs = np.nonzero(cand)
+        labs = labels[ys, xs]
+        moving = [
+            lab
+            for lab in np.unique(labs)
+            if lab > 0
+            and (th := self.things.get(int(lab))) is not None
+            and th.still < self.cfg.bg_ghost
+        ]
+        if not moving:
+            return cand
+        drop = np.isin(labs, moving)
+        out = cand.copy()
+        out[ys[drop], xs[drop]] = 0
         return out
 
     def _uncovered(self) -> Image:
@@ -489,16 +630,17 @@ class RobustDetector:
         """
         t = self.track
         if win is None or t is None or ambiguous or t.age < self.cfg.track.warmup:
-            self.freeze = self.extent = None
+            self.freeze = self.extent = self.freeze_core = None
             return
         if t.is_still() and not t.proven:
             # a still track that never made a stroke may be a blue object acquired by
             # mistake: let the background learn it
-            self.freeze = self.extent = None
+            self.freeze = self.extent = self.freeze_core = None
             return
         m = int(0.6 * t.size) + 2
         hh, ww = colour.shape[:2]
         box = (max(win.x0 - m, 0), max(win.y0 - m, 0), min(win.x1 + m, ww), min(win.y1 + m, hh))
+        self.freeze_core = box
         if self.extent is None or self.frames % self.cfg.extent_every == 0:
             # labelling the glove's surroundings costs ~0.2 ms; a resting hand fades
             # into the background over ``bg_static`` frames, so a box a few frames old
@@ -566,6 +708,7 @@ class RobustDetector:
             if not self._isolated(mask, t) or not self._may_start(t):
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
+                self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
         return raw
@@ -576,24 +719,49 @@ class RobustDetector:
         border: a hand raised back into view comes in with its arm, from the edge."""
         if not self.cfg.reentry or t.deferred is not None or not t.via_border:
             return
-        h, w = shape
-        gaps = {"up": h - t.y, "down": t.y, "left": w - t.x, "right": t.x}
-        if min(gaps, key=lambda d: gaps[d]) == raw:
+        if self.cfg.reentry_sides and self.entry_dirs:
+            # the border its blob touched while followed (a hand raised back in near a
+            # corner is nearer to the side border than to the bottom it came through)
+            inward = raw in self.entry_dirs
+        else:
+            h, w = shape
+            gaps = {"up": h - t.y, "down": t.y, "left": w - t.x, "right": t.x}
+            inward = min(gaps, key=lambda d: gaps[d]) == raw
+        if inward:
             t.deferred = (raw, self.frames)
+            self.reentry_slow = 0
 
     def _reentered(self, mask: Image, t: Track) -> bool:
         """Whether a held-back inward stroke (:meth:`_defer`) is a hand coming back: its
-        object stood still within ``reentry_within`` frames of the onset (a walker does
-        not stop; a hand ends its stroke and rests), wholly in view, alone and the size
-        of the hand remembered from before it left. It is then reported for
-        ``reentry_frames`` frames (late, but inside the stroke's grace)."""
+        stroke ended within ``reentry_within`` frames of the onset (a walker does not
+        stop; a hand ends its stroke and rests), wholly in view, alone and the size of
+        the hand remembered from before it left. It is then reported for
+        ``reentry_frames`` frames, late but inside the stroke's 0.5 s grace.
+
+        The end (``reentry_prompt``) is the track's own speed below the onset speed for
+        ``reentry_slow`` frames in a row, reached about when the labels' stroke ends (a
+        hand decelerates from 30 % to ~10 % of its peak speed in a frame or two); a
+        report still not possible ``reentry_late`` frames after it would land outside
+        that grace and is dropped (a missed stroke, not a wrong command). Waiting until
+        the object stood still (the alternative) added the lag of its filtered speed and
+        three still frames: ~10 frames after the stroke, once past the 15-frame grace.
+        """
         if t.deferred is None:
             return False
         direction, since = t.deferred
         if self.frames - since > self.cfg.reentry_within:
             t.deferred = None
             return False
-        if t.suspect or t.at_border or t.missed or t.merged:
+        if self.cfg.reentry_prompt:
+            self.reentry_slow += 1
+            if self.reentry_slow > self.cfg.reentry_late:
+                t.deferred = None
+                return False
+            if self.reentry_slow < self.cfg.reentry_slow:
+                return False
+        elif t.suspect:
+            return False
+        if t.at_border or t.missed or t.merged:
             return False
         t.deferred = None
         mem = self.hand_area if self.hand_area is not None else self.seen_area
@@ -741,10 +909,12 @@ class RobustDetector:
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
+        if t.at_border:
+            self.entry_dirs |= _inward(comps.stats[ids], mask.shape[1], mask.shape[0])
         grown = area > self.cfg.grow * t.area
         prev_ids, t.ids = t.ids, {int(i) for i in ids}
         if grown and not t.merged:
-            t.merged = self._absorbed(comps, ids, prev_ids, t)
+            t.merged = self._absorbed(comps, ids, prev_ids, t) and not self._entering(t, area)
         elif not grown:
             t.merged = False
         if t.merged:
@@ -768,6 +938,22 @@ class RobustDetector:
             return win, False
         t.update(win.x, win.y, area, size_ok=True)
         return win, False
+
+    def _entering(self, t: Track, area: float) -> bool:
+        """Whether a track's blob that took in other blobs is the hand coming into view:
+        a fragment of the remembered hand (fingertips over the border) on a blob at the
+        border, growing to no more than ``size_confirm`` times the hand.
+
+        The fingertips of a hand raised back into view come in as several small blobs
+        that join as the hand rises; taken for a merge with a distractor, the track was
+        held where the first fingertip appeared and lost the hand (every such re-entry
+        of the tuning clips, seeds 700/701, was missed this way or by the border rules).
+        """
+        ref = self.hand_area if self.hand_area is not None else self.seen_area
+        if not self.cfg.enter_grow or not t.at_border or ref is None:
+            return False
+        k = self.cfg.size_confirm if self.cfg.size_confirm > 0 else self.cfg.grow
+        return t.area < 0.5 * ref and area <= k * ref
 
     def _step_track(self, mask: Image, motion: Image | None) -> tuple[_Window | None, bool]:
         """Update or (re)acquire the track; returns the glove window and ``ambiguous``."""
@@ -827,6 +1013,7 @@ class RobustDetector:
         thing = self.things.get(best.label)
         self.track.suspect = thing is not None and thing.suspect
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
+        self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
         win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
@@ -852,11 +1039,11 @@ class RobustDetector:
                 self.blue_age = np.zeros_like(seg.mask)
             self.blue_age = cv2.bitwise_and(cv2.add(self.blue_age, 1), seg.mask)
         mask = seg.mask
+        motion = self._motion(small)
         if self.cfg.background:
-            fg = self._foreground(seg.bgr)
+            fg = self._foreground(seg.bgr, motion, seg.mask)
             if fg is not None:
                 mask = cv2.bitwise_and(mask, fg)
-        motion = self._motion(small)
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
