@@ -68,6 +68,7 @@ the whole hand meanwhile).
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 
 import cv2
@@ -143,6 +144,23 @@ class RobustConfig:
     suspect_weight: float = 0.1  # acquisition score factor of a suspect object (objects.py)
     challenge_suspect: bool = True  # a track on a suspect object gives way to a moving blob
     challenge_by_hand: bool = True  # an unproven still track is challenged by hand-sized blobs
+    # A track off the remembered hand's size (a fragment of a passing car, left behind as
+    # the hand stroked away) gives way to a moving blob of the hand's size, judged by it.
+    challenge_unsized: bool = True
+    # With no proven hand in memory, directions need a track of the last settled size
+    # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
+    size_seen: bool = True
+    # An onset needs the glove's blob to have moved as a whole (both edges across the
+    # stroke by this fraction of its centre's shift; 0: off): a blob that only grows or
+    # shrinks moves its centre too (a resting glove fading into the background and
+    # filling out again, a fragment of a passing car joining it).
+    onset_translate: float = 0.25
+    # An onset needs the image to agree: the glove's pixels of ``baseline`` frames ago,
+    # moved by its centre's shift, must match the frame now better than left in place
+    # (their mean colour difference at most this fraction of the unmoved one; 0: off).
+    # A mask whose centre drifts while the glove rests (fading into the background at
+    # one side, filling out at the other) has the image unmoved.
+    onset_image: float = 1.0
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -215,6 +233,14 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     )
 
 
+def _box(stats: Image) -> Box:
+    """Bounding box of these components (cv2 stats rows, at least one)."""
+    x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    x1 = x0 + stats[:, cv2.CC_STAT_WIDTH]
+    y1 = y0 + stats[:, cv2.CC_STAT_HEIGHT]
+    return (int(x0.min()), int(y0.min()), int(x1.max()), int(y1.max()))
+
+
 def _at_border(stats: Image, width: int, height: int) -> bool:
     """Whether any of these components (cv2 stats rows) touches the image border."""
     if len(stats) == 0:
@@ -263,6 +289,8 @@ class RobustDetector:
         self.seg = Segmenter(self.glove, self.cfg.segment)
         self.track: Track | None = None
         self.prev_grey: Image | None = None
+        # (corrected BGR, mask) of the last ``baseline + 1`` frames: the onset image check
+        self.past: deque[tuple[Image, Image]] = deque(maxlen=self.cfg.track.baseline + 1)
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
         self.frames = 0
         self.hand_area: float | None = None  # px^2 (analysis) of the last proven hand
@@ -337,7 +365,8 @@ class RobustDetector:
         for ever; a hand that rests does not lose it, because the challenger must move
         for several frames in a row, be of a similar size and lie outside the track.
         """
-        if not (t.is_still() or t.alien or (self.cfg.challenge_suspect and t.suspect)):
+        unsized = self.cfg.challenge_unsized and not self._hand_sized(t)
+        if not (t.is_still() or t.alien or unsized or (self.cfg.challenge_suspect and t.suspect)):
             t.challenger = 0
             return False
         if motion is None:
@@ -347,7 +376,7 @@ class RobustDetector:
         # of a similar size to the hand, when one is remembered: a still fragment (of a
         # walker, of noise) would otherwise keep the one track from a hand 20x its size
         ref = t.area
-        if self.cfg.challenge_by_hand and self.hand_area is not None and not t.proven:
+        if self.cfg.challenge_by_hand and self.hand_area is not None and (not t.proven or unsized):
             ref = self.hand_area
         for b in blobs:
             inside = abs(b.x - t.x) < t.size and abs(b.y - t.y) < t.size
@@ -566,9 +595,41 @@ class RobustDetector:
             if not self._isolated(mask, t) or not self._may_start(t):
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
+            elif self.cfg.onset_translate > 0 and not t.translated(raw, self.cfg.onset_translate):
+                t.direction = raw = "none"
+            elif self.cfg.onset_image > 0 and not self._image_moved(t):
+                t.direction = raw = "none"
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
         return raw
+
+    def _image_moved(self, t: Track) -> bool:
+        """Whether the frames agree with the track's shift over the baseline: the glove's
+        pixels then (its mask in a window around its centre then), moved by the shift of
+        its centre, match the image now better than (``onset_image`` times) unmoved.
+        True when the frames do not cover the baseline."""
+        n = self.cfg.track.baseline + 1
+        if len(self.past) < n or len(t.history) < n:
+            return True
+        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
+        dx, dy = int(round(x1 - x0)), int(round(y1 - y0))
+        then, mask = self.past[0]
+        now = self.past[-1][0]
+        if now.shape != then.shape:
+            return True
+        hh, ww = mask.shape[:2]
+        half = int(self.cfg.window * t.size) + 1
+        xa, ya = max(int(x0) - half, 0, -dx), max(int(y0) - half, 0, -dy)
+        xb, yb = min(int(x0) + half + 1, ww, ww - dx), min(int(y0) + half + 1, hh, hh - dy)
+        if xb - xa < 2 or yb - ya < 2:
+            return True
+        m = mask[ya:yb, xa:xb]
+        if cv2.countNonZero(m) < 8:
+            return True
+        past = then[ya:yb, xa:xb]
+        still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), m)[:3])
+        moved = sum(cv2.mean(cv2.absdiff(now[ya + dy : yb + dy, xa + dx : xb + dx], past), m)[:3])
+        return moved <= self.cfg.onset_image * still
 
     def _defer(self, t: Track, raw: Gesture, shape: tuple[int, ...]) -> None:
         """Hold back a stroke blocked only because its object came in through the border
@@ -651,9 +712,12 @@ class RobustDetector:
         """Whether the track is the remembered hand's size (``size_floor`` to
         ``size_confirm`` times its area): a person, a car or a fragment is not the hand."""
         k = self.cfg.size_confirm
-        if k <= 0 or self.hand_area is None:
+        ref = self.hand_area
+        if ref is None and self.cfg.size_seen:
+            ref = self.seen_area
+        if k <= 0 or ref is None:
             return True
-        return self.cfg.size_floor * self.hand_area <= t.area <= k * self.hand_area
+        return self.cfg.size_floor * ref <= t.area <= k * ref
 
     def _follow_merged(
         self, mask: Image, motion: Image | None, comps: _Components, t: Track, half: float
@@ -678,6 +742,7 @@ class RobustDetector:
             t.hold()
             return None, True
         t.update(win.x, win.y, t.area, size_ok=False)
+        t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
         return win, not self._merged_is_still(moving, comps, win)
 
     def _merged_is_still(self, moving: Image, comps: _Components, win: _Window) -> bool:
@@ -765,8 +830,13 @@ class RobustDetector:
                 t.missed = self.cfg.track.max_missed + 1
                 return None, False
             t.update(win.x, win.y, area, size_ok=False, adopt=True)
+            t.boxes.append(_box(comps.stats[ids]))
             return win, False
         t.update(win.x, win.y, area, size_ok=True)
+        if len(ids):
+            t.boxes.append(_box(comps.stats[ids]))
+        else:
+            t.boxes.clear()
         return win, False
 
     def _step_track(self, mask: Image, motion: Image | None) -> tuple[_Window | None, bool]:
@@ -857,6 +927,7 @@ class RobustDetector:
             if fg is not None:
                 mask = cv2.bitwise_and(mask, fg)
         motion = self._motion(small)
+        self.past.append((seg.bgr, mask))
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1

@@ -47,6 +47,8 @@ class Track:
         self.age = 0
         self.history: deque[tuple[float, float]] = deque(maxlen=cfg.baseline + 1)
         self.history.append((x, y))
+        # bounding boxes (x0, y0, x1, y1) of its blob, aligned with ``history`` when kept
+        self.boxes: deque[tuple[int, int, int, int]] = deque(maxlen=cfg.baseline + 1)
         self.direction: Gesture = "none"
         self.peak = 0.0  # fastest speed along the current direction (px/frame)
         self.armed = True  # an onset may start (False from a release until the hand slowed)
@@ -123,6 +125,7 @@ class Track:
         self.vy *= 0.5
         self.missed += 1
         self.history.clear()  # no direction across a gap in the measurements
+        self.boxes.clear()
         self.direction = "none"
 
     def hold(self) -> None:
@@ -130,7 +133,28 @@ class Track:
         distractor): no velocity, no direction across the gap."""
         self.vx = self.vy = 0.0
         self.history.clear()
+        self.boxes.clear()
         self.direction = "none"
+
+    def translated(self, direction: Gesture, frac: float) -> bool:
+        """Whether the blob moved as a whole in ``direction`` over the baseline: both of
+        its edges across that axis moved that way by ``frac`` of the centre's shift.
+
+        A stroke carries the whole glove; a blob that grows or shrinks (a resting glove
+        fading into the background and filling out again, a fragment joining it) moves
+        its centre with one edge only. True when the boxes do not cover the baseline."""
+        if direction == "none" or len(self.boxes) < len(self.history) or len(self.boxes) < 2:
+            return True
+        (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = self.boxes[0], self.boxes[-1]
+        (cx0, cy0), (cx1, cy1) = self.history[0], self.history[-1]
+        if direction in ("left", "right"):
+            sign = 1.0 if direction == "right" else -1.0
+            edges, centre = (bx0 - ax0, bx1 - ax1), cx1 - cx0
+        else:
+            sign = 1.0 if direction == "down" else -1.0
+            edges, centre = (by0 - ay0, by1 - ay1), cy1 - cy0
+        need = frac * sign * centre
+        return all(sign * e >= need for e in edges)
 
     def classify(self, allow_onset: bool) -> Gesture:
         """Direction of the recent motion with hysteresis; ``none`` when still or unsure."""
