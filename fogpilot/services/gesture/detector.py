@@ -57,7 +57,18 @@ Background and identity (the glove among other blue things):
   object stands still within a stroke's time, alone and the remembered hand's size
   (``reentry``, off by default: its late report can fall outside the stroke);
 * only a track never ambiguous teaches the seen size (``seen_clean``): a ghost or a
-  fragment followed between ambiguous frames taught a tenth of the hand's area.
+  fragment followed between ambiguous frames taught a tenth of the hand's area;
+* a stroke's onset needs the glove to have moved, not its mask: the blob's two edges
+  across the stroke moved with its centre (``onset_translate``; a blob that only grows
+  or shrinks, a resting glove fading into the background at one side and filling out
+  again, moves its centre too), and the glove's pixels of ``baseline`` frames ago,
+  shifted by the centre's displacement, match the frame now at least as well as
+  unshifted (``onset_image``);
+* with no proven hand in memory, directions need a track of the last settled size
+  (``size_seen``: not a car's edge fragment a twentieth of it), and a track off the
+  remembered hand's size gives way to a moving blob of the hand's size
+  (``challenge_unsized``: a proven track left on a shrinking car fragment while the
+  hand stroked away kept the hand from being re-acquired).
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
