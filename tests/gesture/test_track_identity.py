@@ -138,3 +138,24 @@ def test_the_onset_image_check_refuses_a_centre_that_moved_while_the_glove_staye
     assert not _image_check([150.0] * 3, [150.0, 154.0, 158.0], RobustConfig())
     # a glove that moved further than its centre claims still matches better than unmoved
     assert _image_check([150.0, 155.0, 160.0], [150.0, 154.0, 158.0], RobustConfig())
+
+
+def _max3_noise(rng: np.random.Generator, shape: tuple[int, int], sigma: float) -> np.ndarray:
+    """max over B, G, R of |Gaussian difference|: a matching background pixel's ``d1``."""
+    n = np.abs(rng.normal(0.0, sigma, (*shape, 3))).max(axis=2)
+    return np.clip(np.round(n), 0, 255).astype(np.uint8)
+
+
+def test_the_background_noise_estimate_is_the_median_on_plain_noise() -> None:
+    d1 = _max3_noise(np.random.default_rng(4), (60, 80), 6.0)
+    est = RobustDetector()._bg_noise(d1)
+    assert 0.8 * np.median(d1) <= est <= 1.25 * np.median(d1)
+    assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5))._bg_noise(d1) == np.median(d1)
+
+
+def test_a_car_covering_most_of_the_view_does_not_raise_the_background_noise() -> None:
+    # 60 % of the sampled pixels are a big blue car, 80 grey levels off the background
+    d1 = _max3_noise(np.random.default_rng(5), (60, 80), 3.0)
+    d1[:, :48] = 80
+    assert RobustDetector()._bg_noise(d1) < 10.0
+    assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5))._bg_noise(d1) == 80.0

@@ -93,6 +93,9 @@ from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
 
 _DILATE = np.ones((3, 3), np.uint8)  # one px of slack around the frame difference
+# median / 25 % point of max(|n1|, |n2|, |n3|), n Gaussian: F^3 = 0.5 -> 1.265 sigma,
+# F^3 = 0.25 -> 0.896 sigma (F the half-normal CDF)
+_MAX3_MEDIAN_OVER_Q25 = 1.265 / 0.896
 
 
 @dataclass(frozen=True)
@@ -136,6 +139,7 @@ class RobustConfig:
     bg_rate: float = 0.02  # background learning rate per frame (time constant ~1.7 s)
     bg_thr: float = 18.0  # grey levels (max over B, G, R) of foreground, at least
     bg_noise: float = 3.0  # ... and this many times the median difference (noise, shimmer)
+    bg_noise_q: float = 0.25  # ... estimated from this quantile (0.5: the plain median)
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
@@ -470,7 +474,7 @@ class RobustDetector:
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
         db, dg, dr = cv2.split(cv2.absdiff(bgr, ref))
         d1 = cv2.max(cv2.max(db, dg), dr)
-        noise = median_u8(d1[::4, ::4])
+        noise = self._bg_noise(d1[::4, ::4])
         thr = max(self.cfg.bg_thr, self.cfg.bg_noise * noise)
         fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1]
         match = cv2.bitwise_not(fg)
@@ -500,6 +504,20 @@ class RobustDetector:
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
         return out
+
+    def _bg_noise(self, d1: Image) -> float:
+        """The background difference of a pixel that matches, from a sample of ``d1``.
+
+        The median when ``bg_noise_q`` is 0.5. A lower quantile, scaled to the median of
+        the same noise (the largest of three channels' Gaussian differences: its 25 % point
+        is 0.71 of its median), stays the noise while a blue car or a passer-by covers up
+        to three quarters of the view, where the median became the car's difference
+        (thresholds of 120 grey levels: a resting glove dropped out of the mask)."""
+        q = self.cfg.bg_noise_q
+        if q >= 0.5:
+            return median_u8(d1)
+        cdf = np.cumsum(cv2.calcHist([np.ascontiguousarray(d1)], [0], None, [256], [0, 256]))
+        return float(np.searchsorted(cdf.ravel(), q * cdf[-1])) * _MAX3_MEDIAN_OVER_Q25
 
     def _uncovered(self) -> Image:
         """Pixels (0/255) not known yet that have differed from their background guess
