@@ -140,6 +140,7 @@ class RobustConfig:
     bg_thr: float = 18.0  # grey levels (max over B, G, R) of foreground, at least
     bg_noise: float = 3.0  # ... and this many times the median difference (noise, shimmer)
     bg_noise_q: float = 0.25  # ... estimated from this quantile (0.5: the plain median)
+    bg_gain_matched: bool = True  # brightness gain from last frame's matching pixels only
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
@@ -316,6 +317,7 @@ class RobustDetector:
         self.stable: Image | None = None  # uint8 frames each pixel has matched the background
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
+        self.matched: Image | None = None  # 0/255: pixels that matched it last frame
         self.freeze: Box | None = None  # not learned next frame
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
@@ -469,7 +471,18 @@ class RobustDetector:
             self.changed = np.zeros(bgr.shape[:2], np.uint8)
             return None
         # compared in uint8 (a float comparison costs ~0.5 ms more at 320x240)
-        mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
+        # The gain from the pixels that matched last frame: a blue car covering half the
+        # view would otherwise lift the blue gain by a third and every still pixel differ.
+        # (on a 1/64 sample: a masked mean of the whole image costs ~0.3 ms)
+        seen = self.matched
+        if not self.cfg.bg_gain_matched or seen is None or seen.shape != bgr.shape[:2]:
+            mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
+        else:
+            sub = seen[::8, ::8]
+            if cv2.countNonZero(sub) >= 0.1 * sub.size:
+                mf, mb = cv2.mean(bgr[::8, ::8], sub), cv2.mean(self.bg8[::8, ::8], sub)
+            else:  # hardly anything matched (a cut, the camera moved): the whole frame
+                mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
         gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
         db, dg, dr = cv2.split(cv2.absdiff(bgr, ref))
@@ -478,6 +491,7 @@ class RobustDetector:
         thr = max(self.cfg.bg_thr, self.cfg.bg_noise * noise)
         fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1]
         match = cv2.bitwise_not(fg)
+        self.matched = match
         if self.freeze is not None:
             x0, y0, x1, y1 = self.freeze
             free = np.full(bgr.shape[:2], 255, np.uint8)
