@@ -60,7 +60,18 @@ Background and identity (the glove among other blue things):
   inside the stroke's 0.5 s grace; the fingertips of such a hand come in as separate
   blobs that join, which is the hand filling out, not a merge (``enter_grow``);
 * only a track never ambiguous teaches the seen size (``seen_clean``): a ghost or a
-  fragment followed between ambiguous frames taught a tenth of the hand's area.
+  fragment followed between ambiguous frames taught a tenth of the hand's area;
+* a stroke's onset needs the glove to have moved, not its mask: the blob's two edges
+  across the stroke moved with its centre (``onset_translate``; a blob that only grows
+  or shrinks, a resting glove fading into the background at one side and filling out
+  again, moves its centre too), and the glove's pixels of ``baseline`` frames ago,
+  shifted by the centre's displacement, match the frame now at least as well as
+  unshifted (``onset_image``);
+* with no proven hand in memory, directions need a track of the last settled size
+  (``size_seen``: not a car's edge fragment a twentieth of it), and a track off the
+  remembered hand's size gives way to a moving blob of the hand's size
+  (``challenge_unsized``: a proven track left on a shrinking car fragment while the
+  hand stroked away kept the hand from being re-acquired).
 
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
@@ -75,6 +86,7 @@ the whole hand meanwhile).
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 
 import cv2
@@ -88,6 +100,9 @@ from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
 
 _DILATE = np.ones((3, 3), np.uint8)  # one px of slack around the frame difference
+# median / 25 % point of max(|n1|, |n2|, |n3|), n Gaussian: F^3 = 0.5 -> 1.265 sigma,
+# F^3 = 0.25 -> 0.896 sigma (F the half-normal CDF)
+_MAX3_MEDIAN_OVER_Q25 = 1.265 / 0.896
 
 
 @dataclass(frozen=True)
@@ -131,6 +146,8 @@ class RobustConfig:
     bg_rate: float = 0.02  # background learning rate per frame (time constant ~1.7 s)
     bg_thr: float = 18.0  # grey levels (max over B, G, R) of foreground, at least
     bg_noise: float = 3.0  # ... and this many times the median difference (noise, shimmer)
+    bg_noise_q: float = 0.25  # ... estimated from this quantile (0.5: the plain median)
+    bg_gain_matched: bool = True  # brightness gain from last frame's matching pixels only
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
@@ -168,6 +185,23 @@ class RobustConfig:
     suspect_weight: float = 0.1  # acquisition score factor of a suspect object (objects.py)
     challenge_suspect: bool = True  # a track on a suspect object gives way to a moving blob
     challenge_by_hand: bool = True  # an unproven still track is challenged by hand-sized blobs
+    # A track off the remembered hand's size (a fragment of a passing car, left behind as
+    # the hand stroked away) gives way to a moving blob of the hand's size, judged by it.
+    challenge_unsized: bool = True
+    # With no proven hand in memory, directions need a track of the last settled size
+    # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
+    size_seen: bool = True
+    # An onset needs the glove's blob to have moved as a whole (both edges across the
+    # stroke by this fraction of its centre's shift; 0: off): a blob that only grows or
+    # shrinks moves its centre too (a resting glove fading into the background and
+    # filling out again, a fragment of a passing car joining it).
+    onset_translate: float = 0.25
+    # An onset needs the image to agree: the glove's pixels of ``baseline`` frames ago,
+    # moved by its centre's shift, must match the frame now better than left in place
+    # (their mean colour difference at most this fraction of the unmoved one; 0: off).
+    # A mask whose centre drifts while the glove rests (fading into the background at
+    # one side, filling out at the other) has the image unmoved.
+    onset_image: float = 1.0
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -258,6 +292,14 @@ def _inward(stats: Image, width: int, height: int) -> set[Gesture]:
     return out
 
 
+def _box(stats: Image) -> Box:
+    """Bounding box of these components (cv2 stats rows, at least one)."""
+    x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    x1 = x0 + stats[:, cv2.CC_STAT_WIDTH]
+    y1 = y0 + stats[:, cv2.CC_STAT_HEIGHT]
+    return (int(x0.min()), int(y0.min()), int(x1.max()), int(y1.max()))
+
+
 def _at_border(stats: Image, width: int, height: int) -> bool:
     """Whether any of these components (cv2 stats rows) touches the image border."""
     if len(stats) == 0:
@@ -306,6 +348,8 @@ class RobustDetector:
         self.seg = Segmenter(self.glove, self.cfg.segment)
         self.track: Track | None = None
         self.prev_grey: Image | None = None
+        # (corrected BGR, mask) of the last ``baseline + 1`` frames: the onset image check
+        self.past: deque[tuple[Image, Image]] = deque(maxlen=self.cfg.track.baseline + 1)
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
         self.frames = 0
         self.hand_area: float | None = None  # px^2 (analysis) of the last proven hand
@@ -316,6 +360,7 @@ class RobustDetector:
         self.stable: Image | None = None  # uint8 frames each pixel has matched the background
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
+        self.matched: Image | None = None  # 0/255: pixels that matched it last frame
         self.freeze: Box | None = None  # not learned next frame
         self.freeze_core: Box | None = None  # the track's own window within it
         self.ghost: Image | None = None  # uint8 frames a pixel has been still and changed
@@ -385,7 +430,8 @@ class RobustDetector:
         for ever; a hand that rests does not lose it, because the challenger must move
         for several frames in a row, be of a similar size and lie outside the track.
         """
-        if not (t.is_still() or t.alien or (self.cfg.challenge_suspect and t.suspect)):
+        unsized = self.cfg.challenge_unsized and not self._hand_sized(t)
+        if not (t.is_still() or t.alien or unsized or (self.cfg.challenge_suspect and t.suspect)):
             t.challenger = 0
             return False
         if motion is None:
@@ -395,7 +441,7 @@ class RobustDetector:
         # of a similar size to the hand, when one is remembered: a still fragment (of a
         # walker, of noise) would otherwise keep the one track from a hand 20x its size
         ref = t.area
-        if self.cfg.challenge_by_hand and self.hand_area is not None and not t.proven:
+        if self.cfg.challenge_by_hand and self.hand_area is not None and (not t.proven or unsized):
             ref = self.hand_area
         for b in blobs:
             inside = abs(b.x - t.x) < t.size and abs(b.y - t.y) < t.size
@@ -477,15 +523,27 @@ class RobustDetector:
             self.first = np.full(bgr.shape[:2], 255, np.uint8)
             return None
         # compared in uint8 (a float comparison costs ~0.5 ms more at 320x240)
-        mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
+        # The gain from the pixels that matched last frame: a blue car covering half the
+        # view would otherwise lift the blue gain by a third and every still pixel differ.
+        # (on a 1/64 sample: a masked mean of the whole image costs ~0.3 ms)
+        seen = self.matched
+        if not self.cfg.bg_gain_matched or seen is None or seen.shape != bgr.shape[:2]:
+            mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
+        else:
+            sub = seen[::8, ::8]
+            if cv2.countNonZero(sub) >= 0.1 * sub.size:
+                mf, mb = cv2.mean(bgr[::8, ::8], sub), cv2.mean(self.bg8[::8, ::8], sub)
+            else:  # hardly anything matched (a cut, the camera moved): the whole frame
+                mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
         gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
         db, dg, dr = cv2.split(cv2.absdiff(bgr, ref))
         d1 = cv2.max(cv2.max(db, dg), dr)
-        noise = median_u8(d1[::4, ::4])
+        noise = self._bg_noise(d1[::4, ::4])
         thr = max(self.cfg.bg_thr, self.cfg.bg_noise * noise)
         fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1]
         match = cv2.bitwise_not(fg)
+        self.matched = match
         if self.freeze is not None:
             x0, y0, x1, y1 = self.freeze
             free: Image = np.full(bgr.shape[:2], 255, np.uint8)
@@ -602,6 +660,20 @@ class RobustDetector:
         out[ys[drop], xs[drop]] = 0
         return out
 
+    def _bg_noise(self, d1: Image) -> float:
+        """The background difference of a pixel that matches, from a sample of ``d1``.
+
+        The median when ``bg_noise_q`` is 0.5. A lower quantile, scaled to the median of
+        the same noise (the largest of three channels' Gaussian differences: its 25 % point
+        is 0.71 of its median), stays the noise while a blue car or a passer-by covers up
+        to three quarters of the view, where the median became the car's difference
+        (thresholds of 120 grey levels: a resting glove dropped out of the mask)."""
+        q = self.cfg.bg_noise_q
+        if q >= 0.5:
+            return median_u8(d1)
+        cdf = np.cumsum(cv2.calcHist([np.ascontiguousarray(d1)], [0], None, [256], [0, 256]))
+        return float(np.searchsorted(cdf.ravel(), q * cdf[-1])) * _MAX3_MEDIAN_OVER_Q25
+
     def _uncovered(self) -> Image:
         """Pixels (0/255) not known yet that have differed from their background guess
         for ``bg_replace_unknown`` frames in a row: the guess is what covered them when
@@ -709,9 +781,41 @@ class RobustDetector:
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
+            elif self.cfg.onset_translate > 0 and not t.translated(raw, self.cfg.onset_translate):
+                t.direction = raw = "none"
+            elif self.cfg.onset_image > 0 and not self._image_moved(t):
+                t.direction = raw = "none"
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
         return raw
+
+    def _image_moved(self, t: Track) -> bool:
+        """Whether the frames agree with the track's shift over the baseline: the glove's
+        pixels then (its mask in a window around its centre then), moved by the shift of
+        its centre, match the image now better than (``onset_image`` times) unmoved.
+        True when the frames do not cover the baseline."""
+        n = self.cfg.track.baseline + 1
+        if len(self.past) < n or len(t.history) < n:
+            return True
+        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
+        dx, dy = int(round(x1 - x0)), int(round(y1 - y0))
+        then, mask = self.past[0]
+        now = self.past[-1][0]
+        if now.shape != then.shape:
+            return True
+        hh, ww = mask.shape[:2]
+        half = int(self.cfg.window * t.size) + 1
+        xa, ya = max(int(x0) - half, 0, -dx), max(int(y0) - half, 0, -dy)
+        xb, yb = min(int(x0) + half + 1, ww, ww - dx), min(int(y0) + half + 1, hh, hh - dy)
+        if xb - xa < 2 or yb - ya < 2:
+            return True
+        m = mask[ya:yb, xa:xb]
+        if cv2.countNonZero(m) < 8:
+            return True
+        past = then[ya:yb, xa:xb]
+        still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), m)[:3])
+        moved = sum(cv2.mean(cv2.absdiff(now[ya + dy : yb + dy, xa + dx : xb + dx], past), m)[:3])
+        return moved <= self.cfg.onset_image * still
 
     def _defer(self, t: Track, raw: Gesture, shape: tuple[int, ...]) -> None:
         """Hold back a stroke blocked only because its object came in through the border
@@ -819,9 +923,12 @@ class RobustDetector:
         """Whether the track is the remembered hand's size (``size_floor`` to
         ``size_confirm`` times its area): a person, a car or a fragment is not the hand."""
         k = self.cfg.size_confirm
-        if k <= 0 or self.hand_area is None:
+        ref = self.hand_area
+        if ref is None and self.cfg.size_seen:
+            ref = self.seen_area
+        if k <= 0 or ref is None:
             return True
-        return self.cfg.size_floor * self.hand_area <= t.area <= k * self.hand_area
+        return self.cfg.size_floor * ref <= t.area <= k * ref
 
     def _follow_merged(
         self, mask: Image, motion: Image | None, comps: _Components, t: Track, half: float
@@ -846,6 +953,7 @@ class RobustDetector:
             t.hold()
             return None, True
         t.update(win.x, win.y, t.area, size_ok=False)
+        t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
         return win, not self._merged_is_still(moving, comps, win)
 
     def _merged_is_still(self, moving: Image, comps: _Components, win: _Window) -> bool:
@@ -935,8 +1043,13 @@ class RobustDetector:
                 t.missed = self.cfg.track.max_missed + 1
                 return None, False
             t.update(win.x, win.y, area, size_ok=False, adopt=True)
+            t.boxes.append(_box(comps.stats[ids]))
             return win, False
         t.update(win.x, win.y, area, size_ok=True)
+        if len(ids):
+            t.boxes.append(_box(comps.stats[ids]))
+        else:
+            t.boxes.clear()
         return win, False
 
     def _entering(self, t: Track, area: float) -> bool:
@@ -1044,6 +1157,7 @@ class RobustDetector:
             fg = self._foreground(seg.bgr, motion, seg.mask)
             if fg is not None:
                 mask = cv2.bitwise_and(mask, fg)
+        self.past.append((seg.bgr, mask))
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
