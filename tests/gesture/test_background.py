@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fogpilot.services.gesture.colour import GloveConfig
-from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _components
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _components, _label
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult
@@ -238,3 +238,21 @@ def test_a_blue_book_the_arm_uncovered_soon_becomes_background() -> None:
     n = 15 + quick.bg_static + 2
     assert _uncovered_book_foreground(quick, n) == 0
     assert _uncovered_book_foreground(slow, n) == 90 * 90
+
+
+def test_fast_labelling_gives_opencvs_default_labels() -> None:
+    """The detector's BBDT labelling is a drop-in for OpenCV's default: same labels in
+    the same order, stats and centroids, on masks of blobs, specks and touching shapes."""
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        mask = np.zeros((240, 320), np.uint8)
+        for _ in range(int(rng.integers(1, 12))):
+            centre = (int(rng.integers(0, 320)), int(rng.integers(0, 240)))
+            axes = (int(rng.integers(1, 40)), int(rng.integers(1, 40)))
+            cv2.ellipse(mask, centre, axes, float(rng.uniform(0, 180)), 0, 360, 255, -1)
+        mask[rng.random(mask.shape) < 0.01] = 255  # noise specks
+        want = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        got = _label(mask)
+        assert got[0] == want[0]
+        assert np.array_equal(got[1], want[1]) and np.array_equal(got[2], want[2])
+        assert np.allclose(got[3], want[3])
