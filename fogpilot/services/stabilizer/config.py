@@ -157,6 +157,16 @@ class TrimConfig:
     spool_abort_tilt_deg: float = 12.0  # lifted but tipping this far near the floor: abort
     spool_clear_m: float = 0.1  # ... until this high above the floor, m
     spool_clear_s: float = 2.0  # ... or this long after lift-off
+    # Spooling on the floor, the setpoint cancels the onboard attitude integrals' share of
+    # the rate demand (``correction.floor_attitude``): the pinned frame cannot turn, so that
+    # share (3.4 deg/s after the pivot, seed 1 run 32) only wound the rate integral ~2,700
+    # units past the airborne need, all of it off the busiest motor's lift margin.
+    floor_att_cancel: bool = True
+    # On the floor during a take-off the yaw target sits behind the heading by this (deg per
+    # 1000 units of the firmware's yaw command read off the motors, at most the max): the
+    # firmware's yaw loop pulls its command, wound up against the floor spin, toward zero.
+    floor_yaw_unload_deg: float = 8.0
+    floor_yaw_unload_max_deg: float = 10.0
     # Thrust priority (see ``priority``): the commanded tilt (velocity damping) fades out
     # as the busiest motor's margin before the mixer clips falls below this (0: off).
     priority_full_margin: float = 6500.0  # units, ~10 % of a motor

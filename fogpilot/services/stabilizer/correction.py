@@ -35,6 +35,9 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   toward the load lets rotor drag carry part of it, see ``gains``), in a flight where
   the hover observer caught a load arriving (``on_load_caught``; not after a heavy
   take-off alone, whose lean the heavy-end tilt target judges).
+  (6) keeps the floor from winding the onboard integrators past the airborne need while
+  it spools (``floor_attitude``, ``floor_yaw_offset``): at 98 % of its motors a heavy
+  drone's whole lift margin is ~1,500 units on the busiest motor.
 """
 
 from __future__ import annotations
@@ -54,7 +57,7 @@ from fogpilot.services.stabilizer.config import (
 )
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
-from fogpilot.services.stabilizer.priority import ThrustPriority
+from fogpilot.services.stabilizer.priority import ThrustPriority, motor_yaw
 from fogpilot.services.stabilizer.takeoff import SpoolOutput, SpoolUp
 
 __all__ = ["Attitude", "Correction", "ParamRequest", "make_correction", "paper_delta"]
@@ -92,6 +95,10 @@ class Correction:
     def respools(self) -> bool:
         """A touchdown in flight goes back through the take-off's spool-up."""
         return False
+
+    def floor_yaw_offset(self, est: Estimate) -> float:
+        """deg the yaw target sits behind the heading while the floor holds it (take-off)."""
+        return 0.0
 
     def on_takeoff(self, t: float) -> None:
         """Motors about to spin up: the onboard integrators restart from zero."""
@@ -206,11 +213,34 @@ class TrimCorrection(Correction):
                 self.gains.relax(axis.name, t)
         # Near full thrust the flight logic's tilt (station keeping) yields to the collective.
         share = self.priority.factor(est, t) if airborne else 1.0
+        # Spooling on the floor: no tilt to ask for (the floor holds the frame); the
+        # setpoint cancels the onboard attitude integrals instead (``floor_attitude``).
+        if airborne and self.spool.active and self.config.trim.floor_att_cancel:
+            hold_roll, hold_pitch = floor_attitude(est)
+            return Attitude(hold_roll, hold_pitch, command.yaw_target)
         return Attitude(
             share * command.roll + roll.total_deg,
             share * command.pitch + pitch.total_deg,
             command.yaw_target,
         )
+
+    def floor_yaw_offset(self, est: Estimate) -> float:
+        """On the floor any yaw the firmware still pushes (read off the motors) is its rate
+        integral, wound up resisting the floor spin -- the floor holds the heading -- and
+        the mixer adds it to two motors, the busiest among them (measured: ~1,000-1,500
+        units after a 45-70 deg spin at 10 g, the whole lift margin of a drone at 98 % of
+        its motors). The yaw rate integral is not logged, but the mixer's yaw term is the
+        motors' M1 - M2 + M3 - M4. A target that far behind the heading makes the
+        firmware's yaw loop pull that command back toward zero (its rate kp against the
+        integral) while the floor still holds the frame; once airborne the yaw loop
+        settles to what the air needs (the firmware's attitude yaw integral, wound the
+        other way meanwhile -- ~-9 deg/s after a 1 s spin -- unwinds in flight)."""
+        cfg = self.config.trim
+        yaw = motor_yaw(est)
+        if cfg.floor_yaw_unload_deg <= 0.0 or yaw is None:
+            return 0.0
+        limit = cfg.floor_yaw_unload_max_deg
+        return max(-limit, min(limit, cfg.floor_yaw_unload_deg * yaw / 1000.0))
 
     def _collective_clipped(self, t: float, taking_off: bool) -> bool:
         """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
@@ -326,6 +356,16 @@ class TrimCorrection(Correction):
 
     def take_requests(self) -> list[ParamRequest]:
         return self.gains.take_requests()
+
+
+def floor_attitude(est: Estimate) -> tuple[float, float]:
+    """The (roll, pitch) setpoint (deg, command frame) that cancels the onboard attitude
+    integrals' part of the rate demand: the firmware asks for ATT_KP x (setpoint - angle)
+    + attitude integral, so with this setpoint it asks for -ATT_KP x angle only (0 when
+    the frame sits level; without integrator telemetry: level)."""
+    roll = -(est.att_roll_outi or 0.0) / ATT_KP
+    pitch = -(est.att_pitch_outi or 0.0) / ATT_KP
+    return roll, pitch
 
 
 def make_correction(config: StabilizerConfig) -> Correction:

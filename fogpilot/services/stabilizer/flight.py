@@ -9,6 +9,7 @@ sent as a *negative* yaw rate (``YAWRATE_SIGN``). Time is an argument in s.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -136,6 +137,8 @@ class FlightLogic:
             catch_window_s=config.load_catch_window_s,
         )
         self._moved_t: float | None = None  # s, when the altitude target last moved
+        # On the floor the yaw target sits this far (deg) behind the heading (mode trim).
+        self.floor_yaw_offset: Callable[[Estimate], float] | None = None
 
     @property
     def airborne(self) -> bool:
@@ -345,13 +348,18 @@ class FlightLogic:
         drone then hung at 0.15 m)."""
         assert self.yaw_target is not None
         cfg = self.config
-        goal = est.yaw + est.yaw_rate * cfg.floor_yaw_lead_s
+        goal = est.yaw + est.yaw_rate * cfg.floor_yaw_lead_s - self._floor_yaw_unload(est)
         if self._floor_owns_goal:
             self.yaw_goal = goal
         limit = cfg.floor_yaw_rate_dps
         rate = max(-limit, min(limit, (goal - self.yaw_target) / dt)) if dt > 0.0 else 0.0
         self.yaw_target += rate * dt
         self._target_yaw_rate = rate
+
+    def _floor_yaw_unload(self, est: Estimate) -> float:
+        """deg the floor's yaw target sits behind the heading (``floor_yaw_offset``, set by
+        the correction mode; 0 without one)."""
+        return 0.0 if self.floor_yaw_offset is None else self.floor_yaw_offset(est)
 
     def _floor_heading(self, est: Estimate) -> bool:
         """The floor owns the heading: taking off, until the drone first reaches

@@ -61,6 +61,7 @@ class Stabilizer:
         self.estimator = Estimator()
         self.flight = FlightLogic(self.config.flight)
         self.correction = make_correction(self.config)
+        self.flight.floor_yaw_offset = self.correction.floor_yaw_offset
         self.envelope = Envelope(self.config.envelope)
         self.gesture: Gesture = "none"
         self.gesture_t: float | None = None  # s, arrival of the last gesture message

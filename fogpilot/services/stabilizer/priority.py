@@ -40,6 +40,16 @@ def motor_margin(est: Estimate) -> float | None:
     return MOTOR_FULL - busiest - excess
 
 
+def motor_yaw(est: Estimate) -> float | None:
+    """The firmware's yaw command (mixer units) from the logged motors: the mixer adds it
+    to M1 and M3 and takes it off M2 and M4 (an excess over full thrust comes off all four
+    alike, so it cancels); None without motor telemetry or with a motor clipped at 0."""
+    if est.motors is None or est.thrust <= 0.0 or min(est.motors) <= 0.0:
+        return None
+    m1, m2, m3, m4 = est.motors
+    return (m1 - m2 + m3 - m4) / 4.0
+
+
 class ThrustPriority:
     """Feed ``factor`` every tick with the estimate; it returns the tilt command scale."""
 

@@ -1,0 +1,155 @@
+"""While the floor holds the frame during a take-off, the fog keeps the firmware's
+integrators from winding past what the drone will need once airborne (mode ``trim``):
+the attitude integrals' share of the rate demand is cancelled, and the yaw target sits
+behind the heading by the yaw the firmware still pushes (units: deg, command units, s)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from fogpilot.services.stabilizer.config import (
+    ATT_KP,
+    FlightConfig,
+    StabilizerConfig,
+    TrimConfig,
+)
+from fogpilot.services.stabilizer.correction import Attitude, TrimCorrection, floor_attitude
+from fogpilot.services.stabilizer.estimate import Estimate
+from fogpilot.services.stabilizer.evalsuite import UP_AT_S, draw, metrics, scenario
+from fogpilot.services.stabilizer.flight import FlightLogic
+from fogpilot.services.stabilizer.priority import motor_yaw
+from fogpilot.services.stabilizer.simloop import Run, simulate
+from fogpilot.sim.firmware import mix
+
+
+def est(t: float, z: float = 0.01, yaw: float = 0.0, **kw: object) -> Estimate:
+    base = Estimate(
+        t=t, roll=0.0, pitch=0.0, yaw=yaw, roll_rate=0.0, pitch_rate=0.0, yaw_rate=0.0,
+        roll_raw=0.0, pitch_raw=0.0, yaw_raw=yaw, thrust=50000.0, z=z, vz=0.0,
+    )  # fmt: skip
+    return dataclasses.replace(base, **kw)  # type: ignore[arg-type]
+
+
+def test_motor_yaw_reads_the_mixers_yaw_term_through_its_clipping() -> None:
+    # The firmware's own mixer, busiest motor over full thrust (the excess comes off all).
+    motors = mix(60000.0, -7000.0, 24000.0, 1000.0)
+    assert max(motors) == 65535 and sum(motors) / 4.0 < 60000.0
+    assert motor_yaw(est(0.0, motors=tuple(float(m) for m in motors))) == pytest.approx(
+        1000.0, abs=1.0
+    )
+    # A motor clipped at zero loses its share: no reading rather than a wrong one.
+    clipped = tuple(float(m) for m in mix(20000.0, 0.0, 50000.0, 0.0))
+    assert min(clipped) == 0.0 and motor_yaw(est(0.0, motors=clipped)) is None
+    assert motor_yaw(est(0.0)) is None  # no motor telemetry
+
+
+def taking_off(mode: str = "trim") -> FlightLogic:
+    flight = FlightLogic(FlightConfig())
+    if mode == "trim":  # as the Stabilizer wires it
+        flight.floor_yaw_offset = TrimCorrection(StabilizerConfig()).floor_yaw_offset
+    flight.control("arm", est(0.0), None)
+    flight.zero_thrust_sent = 1
+    flight.control("takeoff", est(0.0), 0.5)
+    assert flight.begin_takeoff_if_ready(est(0.0))
+    return flight
+
+
+def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
+    """On the floor a yaw command of +1,000 units is the firmware's rate integral, wound
+    up resisting the floor spin (the floor holds the heading): the target drops behind the
+    heading so the firmware's yaw loop pulls it back toward zero; off the floor the heading
+    is the flight's again and the offset goes."""
+    cfg = TrimConfig()
+    assert cfg.floor_yaw_unload_deg > 0.0
+    wound = tuple(float(m) for m in mix(50000.0, -7000.0, 22000.0, 1000.0))
+    # Onboard-only (mode off): the target tracks the heading, as it always did.
+    plain = taking_off("off")
+    for k in range(1, 30):
+        plain.command(est(0.02 * k, yaw=10.0, motors=wound), 0.02 * k)
+    assert plain.yaw_target == pytest.approx(10.0, abs=1e-6)
+    flight = taking_off()
+    for k in range(1, 30):
+        flight.command(est(0.02 * k, yaw=10.0, motors=wound), 0.02 * k)
+    assert flight.yaw_target == pytest.approx(10.0 - cfg.floor_yaw_unload_deg, abs=0.3)
+    assert flight.yaw_goal == flight.yaw_target  # the floor owns the goal too
+    # Far more yaw than that: the offset stays within its bound.
+    hard = tuple(float(m) for m in mix(45000.0, 0.0, 0.0, 5000.0))
+    for k in range(30, 60):
+        flight.command(est(0.02 * k, yaw=10.0, motors=hard), 0.02 * k)
+    assert flight.yaw_target == pytest.approx(10.0 - cfg.floor_yaw_unload_max_deg, abs=0.3)
+    # Negative yaw: the target leads the heading instead.
+    back = tuple(float(m) for m in mix(50000.0, 0.0, 0.0, -500.0))
+    for k in range(60, 90):
+        flight.command(est(0.02 * k, yaw=10.0, motors=back), 0.02 * k)
+    assert flight.yaw_target == pytest.approx(10.0 + 0.5 * cfg.floor_yaw_unload_deg, abs=0.3)
+    # Off the floor (3 cm): the profile holds the target where it is, no more offset.
+    before = flight.yaw_target
+    flight.command(est(2.0, z=0.2, yaw=10.0, motors=wound), 2.0)
+    assert abs(flight.yaw_target - before) < 1.0
+
+
+def spooling() -> TrimCorrection:
+    corr = TrimCorrection(StabilizerConfig())
+    corr.on_takeoff(0.0)
+    assert corr.takeoff_thrust(est(0.0), 0.0, 36500.0) is not None
+    assert corr.spool.active
+    return corr
+
+
+def test_spooling_on_the_floor_cancels_the_attitude_integrals_share() -> None:
+    """The firmware's rate demand is ATT_KP x (setpoint - angle) + attitude integral; the
+    floor-held frame cannot turn, so that integral's share only winds the rate integral
+    past the load's torque (measured: its 3.4 deg/s after the pivot wound the pitch rate
+    integral 2,700 units past the airborne need). The setpoint cancels it: the rate demand
+    is the pivot tilt's alone."""
+    corr = spooling()
+    wound = est(0.1, att_roll_outi=-1.2, att_pitch_outi=3.4, pitch=0.4)
+    assert floor_attitude(wound) == (pytest.approx(1.2 / ATT_KP), pytest.approx(-3.4 / ATT_KP))
+    out = corr.correct(Attitude(2.0, -3.0, 5.0), wound, 0.1, True, taking_off=True)
+    assert (out.roll, out.pitch) == floor_attitude(wound)
+    assert out.yaw_target == 5.0
+    # What the firmware then asks of its rate loop: the tilt's part only.
+    demand = ATT_KP * (out.pitch - wound.pitch) + (wound.att_pitch_outi or 0.0)
+    assert demand == pytest.approx(-ATT_KP * wound.pitch)
+    # Off the floor the spool no longer holds it: the command passes as before.
+    corr.spool.state = "clearing"
+    off = corr.correct(Attitude(2.0, -3.0, 5.0), dataclasses.replace(wound, t=0.12), 0.12, True)
+    assert (off.roll, off.pitch) == (pytest.approx(2.0), pytest.approx(-3.0))
+    # Switched off: the floor setpoint is the command's (level on the floor).
+    cfg = StabilizerConfig(trim=TrimConfig(floor_att_cancel=False))
+    plain = TrimCorrection(cfg)
+    plain.on_takeoff(0.0)
+    plain.takeoff_thrust(est(0.0), 0.0, 36500.0)
+    kept = plain.correct(Attitude(0.0, 0.0, 0.0), wound, 0.1, True, taking_off=True)
+    assert (kept.roll, kept.pitch) == (0.0, 0.0)
+
+
+def fly_with(seed: int, index: int, **trim: float) -> Run:
+    sc = scenario(draw(index, seed), "trim")
+    cfg = dataclasses.replace(sc.config.trim, **trim)  # type: ignore[arg-type]
+    return simulate(dataclasses.replace(sc, config=dataclasses.replace(sc.config, trim=cfg)))
+
+
+@pytest.mark.slow
+def test_heavy_take_off_in_wind_leaves_the_floor_in_time_for_the_step() -> None:
+    """Seed 1, run 32: 10 g at 28 mm, 1.2 m/s wind, busiest motor at 97.8 % in still-air
+    hover. The floor spin (~45 deg) wound the firmware's yaw rate integral to ~1,000 units,
+    which the mixer adds to the busiest motor: with the thrust at its cap the drone only
+    hopped until 3.9 s and reached the +0.2 m step in 2.5 s. With the floor yaw target
+    behind the heading it is off the floor earlier and the step is met in < 2 s."""
+    d = draw(32, 1)
+    assert d.feasible and d.busiest_motor_fraction > 0.97 and d.wind_ms > 1.0
+    unloaded = fly_with(1, 32)
+    held = fly_with(1, 32, floor_yaw_unload_deg=0.0)
+
+    def clear(run: Run) -> float:
+        return next(s.t for s in run.samples if s.z > 0.03)
+
+    assert clear(unloaded) < clear(held) - 0.3
+    step, late = metrics(unloaded)["alt_step_s"], metrics(held)["alt_step_s"]
+    assert step is not None and step < 2.0 and (late is None or late > step)
+    assert not metrics(unloaded)["flipped"]
+    # and the drone was off the floor before the step was asked
+    assert clear(unloaded) < UP_AT_S
