@@ -45,10 +45,13 @@ def test_motor_yaw_reads_the_mixers_yaw_term_through_its_clipping() -> None:
     assert motor_yaw(est(0.0)) is None  # no motor telemetry
 
 
+UNLOAD = TrimConfig(floor_yaw_unload_deg=8.0)  # off by default (see its config comment)
+
+
 def taking_off(mode: str = "trim") -> FlightLogic:
     flight = FlightLogic(FlightConfig())
     if mode == "trim":  # as the Stabilizer wires it
-        flight.floor_yaw_offset = TrimCorrection(StabilizerConfig()).floor_yaw_offset
+        flight.floor_yaw_offset = TrimCorrection(StabilizerConfig(trim=UNLOAD)).floor_yaw_offset
     flight.control("arm", est(0.0), None)
     flight.zero_thrust_sent = 1
     flight.control("takeoff", est(0.0), 0.5)
@@ -61,8 +64,7 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
     up resisting the floor spin (the floor holds the heading): the target drops behind the
     heading so the firmware's yaw loop pulls it back toward zero; off the floor the heading
     is the flight's again and the offset goes."""
-    cfg = TrimConfig()
-    assert cfg.floor_yaw_unload_deg > 0.0
+    cfg = UNLOAD
     wound = tuple(float(m) for m in mix(50000.0, -7000.0, 22000.0, 1000.0))
     # Onboard-only (mode off): the target tracks the heading, as it always did.
     plain = taking_off("off")
@@ -91,7 +93,7 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
 
 
 def spooling() -> TrimCorrection:
-    corr = TrimCorrection(StabilizerConfig())
+    corr = TrimCorrection(StabilizerConfig(trim=TrimConfig(floor_att_cancel=True)))
     corr.on_takeoff(0.0)
     assert corr.takeoff_thrust(est(0.0), 0.0, 36500.0) is not None
     assert corr.spool.active
@@ -134,15 +136,15 @@ def fly_with(seed: int, index: int, **trim: float) -> Run:
 
 @pytest.mark.slow
 def test_heavy_take_off_in_wind_leaves_the_floor_in_time_for_the_step() -> None:
-    """Seed 1, run 32: 10 g at 28 mm, 1.2 m/s wind, busiest motor at 97.8 % in still-air
-    hover. The floor spin (~45 deg) wound the firmware's yaw rate integral to ~1,000 units,
-    which the mixer adds to the busiest motor: with the thrust at its cap the drone only
-    hopped until 3.9 s and reached the +0.2 m step in 2.5 s. With the floor yaw target
-    behind the heading it is off the floor earlier and the step is met in < 2 s."""
-    d = draw(32, 1)
+    """Seed 1, run 97: 10 g at 27 mm, 1.2 m/s wind, busiest motor at 97.9 % in still-air
+    hover. The floor spin wound the firmware's yaw rate integral up, which the mixer adds
+    to the busiest motor: with the thrust at its cap the drone sat on the floor and reached
+    the +0.2 m step in 2.8 s. With the floor yaw target behind the heading it is off the
+    floor earlier and the step is met in < 2 s."""
+    d = draw(97, 1)
     assert d.feasible and d.busiest_motor_fraction > 0.97 and d.wind_ms > 1.0
-    unloaded = fly_with(1, 32)
-    held = fly_with(1, 32, floor_yaw_unload_deg=0.0)
+    unloaded = fly_with(1, 97, floor_yaw_unload_deg=UNLOAD.floor_yaw_unload_deg)
+    held = fly_with(1, 97)  # the default: off
 
     def clear(run: Run) -> float:
         return next(s.t for s in run.samples if s.z > 0.03)

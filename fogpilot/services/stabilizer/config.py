@@ -160,12 +160,23 @@ class TrimConfig:
     # Spooling on the floor, the setpoint cancels the onboard attitude integrals' share of
     # the rate demand (``correction.floor_attitude``): the pinned frame cannot turn, so that
     # share (3.4 deg/s after the pivot, seed 1 run 32) only wound the rate integral ~2,700
-    # units past the airborne need, all of it off the busiest motor's lift margin.
-    floor_att_cancel: bool = True
+    # units past the airborne need, all of it off the busiest motor's lift margin. Off:
+    # measured with the yaw unload below over 100 runs of seeds 1/7/23/43, it met 59/59,
+    # 61/63, 65/65, 62/63 altitude steps and 65/66 heading steps on seed 43 (a turn's
+    # overshoot at the band edge), the unload alone 58/59, 62/63, 65/65, 62/63 and every
+    # heading step (before both: 57/59, 62/63, 64/65, 63/63); alone it met seed 23 run 84
+    # but not the other three take-offs it was meant for (seed 1 runs 32/97, seed 7 run 97).
+    floor_att_cancel: bool = False
     # On the floor during a take-off the yaw target sits behind the heading by this (deg per
     # 1000 units of the firmware's yaw command read off the motors, at most the max): the
-    # firmware's yaw loop pulls its command, wound up against the floor spin, toward zero.
-    floor_yaw_unload_deg: float = 8.0
+    # firmware's yaw loop pulls its command, wound up against the floor spin, toward zero
+    # (``TrimCorrection.floor_yaw_offset``; 0: off). Off by default: at 8 it met 58/59,
+    # 62/63, 65/65, 62/63 altitude steps over 100 runs of seeds 1/7/23/43 (before 57/59,
+    # 62/63, 64/65, 63/63; seed 43 run 97 now hovers before the step and climbs it from
+    # rest in 3.9 s) and every heading step, but four closed-loop tests fail with it: the
+    # relifts after a touchdown (test_touchdown) never turn, the 9 g arm-axis take-off is
+    # not aborted by the end, and the priority test's drone without priority climbs.
+    floor_yaw_unload_deg: float = 0.0
     floor_yaw_unload_max_deg: float = 10.0
     # Thrust priority (see ``priority``): the commanded tilt (velocity damping) fades out
     # as the busiest motor's margin before the mixer clips falls below this (0: off).
