@@ -76,12 +76,13 @@ def test_off_centre_load_is_levelled_on_the_floor_before_lift_off() -> None:
 @pytest.mark.slow
 def test_stock_flips_a_holdable_load_on_an_axis_the_fog_aborts_the_take_off() -> None:
     """9 g at 45 mm forward: two motors at 99 % could hold it, the stock controller turns
-    it over on take-off; trim's spool-up sees it tip off the floor and stops the motors."""
+    it over on take-off; trim's spool-up stops the motors, when it sees it tip off the
+    floor or, held within the abort tilt, at the spool's timeout (8 s)."""
     payload = Payload.from_grams_mm(9.0, 45.0, 0.0)
     assert motor_fraction(payload) < 1.0
     runs = {
         mode: simulate(
-            Scenario(StabilizerConfig(correction=mode), SCRIPT, 6.0, payload=payload, seed=5)
+            Scenario(StabilizerConfig(correction=mode), SCRIPT, 9.0, payload=payload, seed=5)
         )
         for mode in ("off", "trim")
     }

@@ -45,7 +45,7 @@ def test_motor_yaw_reads_the_mixers_yaw_term_through_its_clipping() -> None:
     assert motor_yaw(est(0.0)) is None  # no motor telemetry
 
 
-UNLOAD = TrimConfig(floor_yaw_unload_deg=8.0)  # off by default (see its config comment)
+UNLOAD = TrimConfig()  # the default: the floor yaw unload on
 
 
 def taking_off(mode: str = "trim") -> FlightLogic:
@@ -65,6 +65,7 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
     heading so the firmware's yaw loop pulls it back toward zero; off the floor the heading
     is the flight's again and the offset goes."""
     cfg = UNLOAD
+    assert cfg.floor_yaw_unload_deg > 0.0
     wound = tuple(float(m) for m in mix(50000.0, -7000.0, 22000.0, 1000.0))
     # Onboard-only (mode off): the target tracks the heading, as it always did.
     plain = taking_off("off")
@@ -90,6 +91,22 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
     before = flight.yaw_target
     flight.command(est(2.0, z=0.2, yaw=10.0, motors=wound), 2.0)
     assert abs(flight.yaw_target - before) < 1.0
+
+
+def test_no_floor_yaw_offset_in_a_relift_after_a_touchdown() -> None:
+    """A load that sank the drone to the floor leaves it ~1 % of lift: it hovers a few mm
+    up in its relift, where the offset would turn it (and a turn sags it back)."""
+    wound = tuple(float(m) for m in mix(50000.0, -7000.0, 22000.0, 1000.0))
+    flight = taking_off()
+    flight.state, flight.z_goal, flight.z_target = "flying", 0.5, 0.5
+    flight.yaw_goal = flight.yaw_target = 10.0
+    t = 0.0
+    while not flight.touched_down(est(t, z=0.01, yaw=10.0), t):
+        t += 0.02
+        assert t < 1.0
+    for k in range(1, 30):
+        flight.command(est(t + 0.02 * k, yaw=10.0, motors=wound), t + 0.02 * k)
+    assert flight.state == "takeoff" and flight.yaw_target == pytest.approx(10.0, abs=1e-6)
 
 
 def spooling() -> TrimCorrection:
@@ -144,7 +161,7 @@ def test_heavy_take_off_in_wind_leaves_the_floor_in_time_for_the_step() -> None:
     d = draw(97, 1)
     assert d.feasible and d.busiest_motor_fraction > 0.97 and d.wind_ms > 1.0
     unloaded = fly_with(1, 97, floor_yaw_unload_deg=UNLOAD.floor_yaw_unload_deg)
-    held = fly_with(1, 97)  # the default: off
+    held = fly_with(1, 97, floor_yaw_unload_deg=0.0)
 
     def clear(run: Run) -> float:
         return next(s.t for s in run.samples if s.z > 0.03)

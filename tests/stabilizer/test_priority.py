@@ -78,10 +78,10 @@ def test_heavy_drone_in_wind_flies_its_script_where_stock_does() -> None:
     assert trim["lifted"] and not trim["flipped"]
     assert trim["yaw_step_s"] is not None and trim["yaw_step_s"] < 2.0
     assert metrics(result["off"])["lifted"]
-    # Without the priority the old stall comes back: it is what made the difference.
-    config = dataclasses.replace(
-        StabilizerConfig(), trim=dataclasses.replace(TrimConfig(), priority_full_margin=0.0)
-    )
+    # Without the priority the old stall comes back: it is what made the difference (the
+    # floor yaw unload, which frees the same busiest motor on the floor, off as then).
+    without = dataclasses.replace(TrimConfig(), priority_full_margin=0.0, floor_yaw_unload_deg=0.0)
+    config = dataclasses.replace(StabilizerConfig(), trim=without)
     stalled = simulate(dataclasses.replace(scenario(d, "trim"), config=config))
     assert max(s.z for s in stalled.samples) < 0.3
 

@@ -170,13 +170,11 @@ class TrimConfig:
     # On the floor during a take-off the yaw target sits behind the heading by this (deg per
     # 1000 units of the firmware's yaw command read off the motors, at most the max): the
     # firmware's yaw loop pulls its command, wound up against the floor spin, toward zero
-    # (``TrimCorrection.floor_yaw_offset``; 0: off). Off by default: at 8 it met 58/59,
-    # 62/63, 65/65, 62/63 altitude steps over 100 runs of seeds 1/7/23/43 (before 57/59,
-    # 62/63, 64/65, 63/63; seed 43 run 97 now hovers before the step and climbs it from
-    # rest in 3.9 s) and every heading step, but four closed-loop tests fail with it: the
-    # relifts after a touchdown (test_touchdown) never turn, the 9 g arm-axis take-off is
-    # not aborted by the end, and the priority test's drone without priority climbs.
-    floor_yaw_unload_deg: float = 0.0
+    # (``TrimCorrection.floor_yaw_offset``; 0: off; not in a touchdown's relift, see
+    # ``FlightLogic._floor_yaw_unload``). Measured over 100 runs of seeds 1/7/23/43: 58/59,
+    # 62/63, 65/65, 62/63 altitude steps met (0: 57/59, 62/63, 64/65, 63/63; seed 43 run 97
+    # now hovers before the step and climbs it from rest in 3.9 s), every heading step.
+    floor_yaw_unload_deg: float = 8.0
     floor_yaw_unload_max_deg: float = 10.0
     # Thrust priority (see ``priority``): the commanded tilt (velocity damping) fades out
     # as the busiest motor's margin before the mixer clips falls below this (0: off).

@@ -139,6 +139,7 @@ class FlightLogic:
         self._moved_t: float | None = None  # s, when the altitude target last moved
         # On the floor the yaw target sits this far (deg) behind the heading (mode trim).
         self.floor_yaw_offset: Callable[[Estimate], float] | None = None
+        self._relifting = False  # this take-off is a touchdown's relift
 
     @property
     def airborne(self) -> bool:
@@ -267,6 +268,7 @@ class FlightLogic:
         self._spooled = False
         self._heading_free, self._floor_owns_goal = False, True
         self.hover_observer.reset()
+        self._relifting = True
         self._go("takeoff", "touched down in flight: taking off again")
         return True
 
@@ -285,6 +287,7 @@ class FlightLogic:
         self.yaw_goal = self.yaw_target = est.yaw
         self._spooled = self._heading_free = False
         self._floor_owns_goal = True
+        self._relifting = False
         self._go("takeoff", f"take-off to {height:.2f} m")
         return True
 
@@ -358,8 +361,13 @@ class FlightLogic:
 
     def _floor_yaw_unload(self, est: Estimate) -> float:
         """deg the floor's yaw target sits behind the heading (``floor_yaw_offset``, set by
-        the correction mode; 0 without one)."""
-        return 0.0 if self.floor_yaw_offset is None else self.floor_yaw_offset(est)
+        the correction mode; 0 without one). Not in a relift after a touchdown: there the
+        drone hovers a few mm up on a heavy load (busiest motor at 99 %+) and the offset
+        turns it instead; measured (seed 7 run 99, seed 1 run 34 with the load catch off)
+        it hung at 1-4 cm and never made the heading step."""
+        if self.floor_yaw_offset is None or self._relifting:
+            return 0.0
+        return self.floor_yaw_offset(est)
 
     def _floor_heading(self, est: Estimate) -> bool:
         """The floor owns the heading: taking off, until the drone first reaches
