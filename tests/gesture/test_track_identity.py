@@ -3,6 +3,8 @@ and a track off that size gives way to a hand-sized mover (detector.py, track.py
 
 from __future__ import annotations
 
+import dataclasses
+
 import cv2
 import numpy as np
 
@@ -146,9 +148,14 @@ def _max3_noise(rng: np.random.Generator, shape: tuple[int, int], sigma: float) 
     return np.clip(np.round(n), 0, 255).astype(np.uint8)
 
 
+# The big-car rules are off by default (measured worse over whole clip sets, see
+# ``RobustConfig.bg_noise_q``); these tests keep them working for whoever takes them up.
+CAR_RULES = RobustConfig(bg_noise_q=0.25, bg_gain_matched=True)
+
+
 def test_the_background_noise_estimate_is_the_median_on_plain_noise() -> None:
     d1 = _max3_noise(np.random.default_rng(4), (60, 80), 6.0)
-    est = RobustDetector()._bg_noise(d1)
+    est = RobustDetector(cfg=CAR_RULES)._bg_noise(d1)
     assert 0.8 * np.median(d1) <= est <= 1.25 * np.median(d1)
     assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5))._bg_noise(d1) == np.median(d1)
 
@@ -157,7 +164,7 @@ def test_a_car_covering_most_of_the_view_does_not_raise_the_background_noise() -
     # 60 % of the sampled pixels are a big blue car, 80 grey levels off the background
     d1 = _max3_noise(np.random.default_rng(5), (60, 80), 3.0)
     d1[:, :48] = 80
-    assert RobustDetector()._bg_noise(d1) < 10.0
+    assert RobustDetector(cfg=CAR_RULES)._bg_noise(d1) < 10.0
     assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5))._bg_noise(d1) == 80.0
 
 
@@ -180,9 +187,12 @@ def _car_foreground(cfg: RobustConfig) -> tuple[float, float]:
 
 
 def test_a_big_blue_car_is_foreground_and_the_still_background_beside_it_is_not() -> None:
-    on_car, beside = _car_foreground(RobustConfig())
+    on_car, beside = _car_foreground(CAR_RULES)
     assert on_car > 0.95 and beside < 0.02
     # with the gain from the whole frame's means, or the threshold from the median, the
     # car lifts it: nothing differs enough any more, the car (and a glove on it) is gone
-    for old in (RobustConfig(bg_gain_matched=False), RobustConfig(bg_noise_q=0.5)):
+    for old in (
+        dataclasses.replace(CAR_RULES, bg_gain_matched=False),
+        dataclasses.replace(CAR_RULES, bg_noise_q=0.5),
+    ):
         assert _car_foreground(old)[0] < 0.05

@@ -146,8 +146,15 @@ class RobustConfig:
     bg_rate: float = 0.02  # background learning rate per frame (time constant ~1.7 s)
     bg_thr: float = 18.0  # grey levels (max over B, G, R) of foreground, at least
     bg_noise: float = 3.0  # ... and this many times the median difference (noise, shimmer)
-    bg_noise_q: float = 0.25  # ... estimated from this quantile (0.5: the plain median)
-    bg_gain_matched: bool = True  # brightness gain from last frame's matching pixels only
+    # Two rules for a blue car covering most of the view (which lifts the median
+    # difference and the whole-frame gain, so a glove on the car drops out): the noise
+    # from a lower quantile (``bg_noise_q`` < 0.5) and the gain from last frame's matching
+    # pixels only (``bg_gain_matched``). Both off: on the lead's unseen seeds 101000/
+    # 107000/113000 they cost 14 strokes (a dim clip 5 -> 0 of 8, a still-distractors clip
+    # 7 -> 2) and removed 1 wrong command; on fresh seeds 119000/127000 (56 clips) recall
+    # with both on 369/423 and 1 wrong, both off 373/423 and 0 wrong.
+    bg_noise_q: float = 0.5  # ... estimated from this quantile (0.5: the plain median)
+    bg_gain_matched: bool = False  # brightness gain from last frame's matching pixels only
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
