@@ -273,12 +273,8 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     st = stats[ids[ids > 0]]
     if len(st) == 0:
         return None
-    return (
-        x0 + int(st[:, 0].min()),
-        y0 + int(st[:, 1].min()),
-        x0 + int((st[:, 0] + st[:, 2]).max()),
-        y0 + int((st[:, 1] + st[:, 3]).max()),
-    )
+    bx0, by0, bx1, by1 = _box(st)
+    return (x0 + bx0, y0 + by0, x0 + bx1, y0 + by1)
 
 
 def _inward(stats: Image, width: int, height: int) -> set[Gesture]:
@@ -309,12 +305,7 @@ def _box(stats: Image) -> Box:
 
 def _at_border(stats: Image, width: int, height: int) -> bool:
     """Whether any of these components (cv2 stats rows) touches the image border."""
-    if len(stats) == 0:
-        return False
-    x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
-    x1 = x0 + stats[:, cv2.CC_STAT_WIDTH]
-    y1 = y0 + stats[:, cv2.CC_STAT_HEIGHT]
-    return bool(((x0 <= 0) | (y0 <= 0) | (x1 >= width) | (y1 >= height)).any())
+    return bool(_inward(stats, width, height))
 
 
 @dataclass(frozen=True)
