@@ -1,6 +1,7 @@
 """Detector frames/s at 640x480 on one thread, against the paper's bare OpenCV chain.
 
-Renders ``--frames`` synthetic frames (held-out seeds >= 1000, several conditions) into
+Renders ``--frames`` synthetic frames (scene seeds 1000+, several conditions;
+speed only, so whether they were tuned on does not matter) into
 memory first, then times on one thread (``cv2.setNumThreads(1)``) in the same run:
 
 * ``paper_chain``: cvtColor(HSV), inRange, GaussianBlur, opening, Otsu, findContours;

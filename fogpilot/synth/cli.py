@@ -10,7 +10,8 @@ Labels: the direction the glove moves in image coordinates between the previous 
 and this one (left = toward x=0, up = toward y=0); a hold, tremble or the glove out of
 view is ``none``; the slow start/end of a stroke (speed < 30 % of its peak) is ``none``.
 
-Held-out policy: detector defaults were tuned on seeds 0-99; report on seeds >= 1000.
+Held-out policy: detector defaults were tuned on seeds below 100000; unseen-footage
+figures (README) come from seeds >= 100000, each used for one report and then retired.
 
 examples:
   fogpilot synth --out clips/ --seed 1000 --clips 14
