@@ -173,8 +173,10 @@ def test_a_dim_glove_moves_once_the_motion_threshold_follows_the_exposure(
 ) -> None:
     """The segmenter lifts the dim scene ~4x; the motion threshold is divided by that gain
     (above the noise), so the moving glove is acquired and its stroke seen. With the
-    lit-scene threshold the glove never "moves" and is never acquired."""
-    cfg = dataclasses.replace(RobustConfig(), motion_exposure=exposure)
+    lit-scene threshold the glove never "moves" and is never acquired. (On the grey
+    difference alone: the colour one, ``motion_colour``, sees this dark blue glove on
+    its grey wall move at any threshold.)"""
+    cfg = dataclasses.replace(RobustConfig(), motion_exposure=exposure, motion_colour=False)
     det = RobustDetector(cfg=cfg)
     # A stroke of 24 frames (0.8 s) between two rests: a hand's, not a passer's (a blob
     # moving steadily for longer than a stroke lasts is taken for a walker, objects.py).

@@ -209,6 +209,17 @@ class RobustConfig:
     # A mask whose centre drifts while the glove rests (fading into the background at
     # one side, filling out at the other) has the image unmoved.
     onset_image: float = 1.0
+    # Colour motion: a pixel moved when any of B, G, R changed by the motion threshold,
+    # not only its grey level. A blue glove over an orange or brown background can have
+    # the background's luminance (white balance swings bring them there and back): its
+    # grey frame difference vanishes, a stroke "moves" no pixel and the glove is never
+    # acquired nor its onset accepted (tuning seed 801 clip_006: a stroke with the hand
+    # plainly in the mask and no pixel "moving"). Off: the grey difference alone.
+    motion_colour: bool = True
+    # ... a channel's difference counted at this weight (per-channel noise, codec chroma
+    # noise, is larger than the grey level's, an average of three; a glove's colour edge
+    # on a background of its luminance is still tens of grey levels in B or R)
+    motion_colour_weight: float = 0.5
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -357,6 +368,7 @@ class RobustDetector:
         self.seg = Segmenter(self.glove, self.cfg.segment)
         self.track: Track | None = None
         self.prev_grey: Image | None = None
+        self.prev_small: Image | None = None  # last analysis image (colour motion)
         # (corrected BGR, mask) of the last ``baseline + 1`` frames: the onset image check
         self.past: deque[tuple[Image, Image]] = deque(maxlen=self.cfg.track.baseline + 1)
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
@@ -468,6 +480,7 @@ class RobustDetector:
     def _motion(self, small: Image) -> Image | None:
         grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
         prev, self.prev_grey = self.prev_grey, grey
+        prev_small, self.prev_small = self.prev_small, small
         if prev is None or prev.shape != grey.shape:
             return None
         if self.cfg.flicker_comp:
@@ -476,8 +489,32 @@ class RobustDetector:
             gain = (float(cv2.mean(grey)[0]) + 1.0) / (float(cv2.mean(prev)[0]) + 1.0)
             prev = cv2.convertScaleAbs(prev, alpha=gain)
         diff = cv2.absdiff(grey, prev)
-        _, moving = cv2.threshold(diff, self._motion_threshold(diff), 255, cv2.THRESH_BINARY)
+        thr = self._motion_threshold(diff)
+        if self.cfg.motion_colour and prev_small is not None:
+            diff = self._colour_diff(small, prev_small, diff)
+        _, moving = cv2.threshold(diff, thr, 255, cv2.THRESH_BINARY)
         return moving
+
+    def _colour_diff(self, small: Image, prev: Image, grey_diff: Image) -> Image:
+        """Largest frame difference of B, G and R (each brought to the current frame's
+        channel mean, as the grey one is for flicker), at least the grey one's.
+
+        The threshold stays the grey one's (a dim scene's noise floor is measured on the
+        grey difference); a channel's difference counts at ``motion_colour_weight``.
+        """
+        if self.cfg.flicker_comp:
+            mc, mp = cv2.mean(small), cv2.mean(prev)
+            gains = [(mc[i] + 1.0) / (mp[i] + 1.0) for i in range(3)]
+            # (within 1 % of one a gain moves no level by more than 2.5, weighted 1.3:
+            # the transform, ~40 us, is skipped in the steady light of most frames)
+            if max(abs(v - 1.0) for v in gains) > 0.01:
+                prev = cv2.transform(prev, np.diag(gains).astype(np.float32))
+        db, dg, dr = cv2.split(cv2.absdiff(small, prev))
+        colour = cv2.convertScaleAbs(
+            cv2.max(cv2.max(db, dg), dr), alpha=self.cfg.motion_colour_weight
+        )
+        out: Image = cv2.max(colour, grey_diff)
+        return out
 
     def _motion_threshold(self, diff: Image) -> float:
         """Grey levels of frame difference that count as motion.

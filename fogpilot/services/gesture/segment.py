@@ -4,7 +4,8 @@ Per frame, on the analysis image (BGR uint8, a few hundred px wide):
 
 1. exposure: a slow gain (EMA) that brings the scene's bright pixels to a fixed level, so
    a dim scene's glove (value ~30 of 255) is measured on the same scale as a lit one;
-2. white balance from the near-neutral pixels (grey-world on neutrals only);
+2. white balance from the near-neutral pixels (grey-world on neutrals only), followed
+   fast (an auto white balance swings or jumps) while the exposure gain follows slowly;
 3. HSV, back-projection of the adaptive hue/saturation model (:mod:`.colour`) or, near
    the clipping level, a pale cyan-blue (a sunlit glove whose blue channel clipped), a
    value floor, a chroma floor above the sensor-noise floor, a 3x3 opening.
@@ -36,6 +37,17 @@ class SegmentConfig:
     clip_sat: int = 25  # ... and this pale, and still be the glove
     neutral_frac: float = 0.3  # a pixel is near-neutral (white balance) when max - min of
     neutral_add: float = 8.0  # ... B, G, R < neutral_frac * max + neutral_add
+    # EMA weights per frame (after the first ``settle_frames`` at ``settle_rate``): the
+    # exposure gain follows slowly (flicker and a glove filling the view must not pump
+    # it); the white balance, a ratio of means over hundreds of neutral pixels, follows
+    # fast: a camera's auto white balance swings within seconds or jumps, and a
+    # correction lagging by its 20-frame time constant (rate 0.05) tinted the scene (a
+    # pink box turned violet-blue, a slate grey glove-blue, beside the resting hand on
+    # tuning seed 801) and swung the glove's own saturation by a third while it rested.
+    exposure_rate: float = 0.05
+    wb_rate: float = 0.3
+    settle_frames: int = 5
+    settle_rate: float = 0.3
 
 
 @dataclass(frozen=True)
@@ -56,13 +68,15 @@ def median_u8(img: Image) -> float:
 
 
 class Segmenter:
-    """Exposure- and white-balance-corrected colour segmentation; stateful (slow EMAs)."""
+    """Exposure- and white-balance-corrected colour segmentation; stateful (EMAs)."""
 
     def __init__(self, glove: GloveConfig, cfg: SegmentConfig | None = None) -> None:
         self.glove = glove
         self.cfg = cfg or SegmentConfig()
         self.colour = ColourModel(glove)
-        self.gains = np.ones(3, np.float32)  # per-channel B, G, R multipliers
+        self.gains = np.ones(3, np.float32)  # per-channel B, G, R multipliers (both below)
+        self.balance = np.ones(3, np.float32)  # white balance, B, G, R (mean about 1)
+        self.exposure = 1.0  # exposure gain (>= 1)
         self.frames = 0
 
     def _correct(self, small: Image) -> Image:
@@ -72,6 +86,7 @@ class Segmenter:
         wall blue behind an orange shirt; the mean of the pixels that are already almost
         neutral measures only the colour cast. Exposure lifts only (gain >= 1): a sunlit,
         washed-out scene is not made darker, its glove is already as bright as it gets.
+        A frame without enough neutral pixels keeps the last white balance.
         """
         # A 1/16 sample, in uint8 OpenCV calls (numpy reductions over (n, 3) cost ~0.6 ms).
         sub = np.ascontiguousarray(small[::4, ::4])
@@ -82,18 +97,22 @@ class Segmenter:
         neutral = cv2.bitwise_and(
             cv2.compare(spread, lim, cv2.CMP_LT), cv2.threshold(hi, 10, 255, cv2.THRESH_BINARY)[1]
         )
-        target = np.ones(3, np.float32)
+        balance = self.balance
         if cv2.countNonZero(neutral) >= 50:
             mean = np.asarray(cv2.mean(sub, neutral)[:3], np.float32) + 1.0
-            target = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
+            balance = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
         # A dark scene is lifted, but never so far that its brightest pixels (a lit
         # glove in front of a night sky) clip: clipped blue loses its saturation.
         cdf = np.cumsum(cv2.calcHist([hi], [0], None, [256], [0, 256]).ravel())
         p90, p99 = (float(v) for v in np.searchsorted(cdf, (0.9 * cdf[-1], 0.995 * cdf[-1])))
         gain = min(self.cfg.bright_target / (p90 + 1.0), 250.0 / (p99 + 1.0))
-        target = target * float(np.clip(gain, 1.0, self.cfg.max_gain))
-        rate = 0.3 if self.frames < 5 else 0.05  # settle fast, then follow slow drift
-        self.gains = ((1 - rate) * self.gains + rate * target).astype(np.float32)
+        cfg = self.cfg
+        settling = self.frames < cfg.settle_frames
+        er = cfg.settle_rate if settling else cfg.exposure_rate
+        wr = cfg.settle_rate if settling else cfg.wb_rate
+        self.exposure = (1 - er) * self.exposure + er * float(np.clip(gain, 1.0, cfg.max_gain))
+        self.balance = ((1 - wr) * self.balance + wr * balance).astype(np.float32)
+        self.gains = (self.balance * self.exposure).astype(np.float32)
         self.frames += 1
         return cv2.transform(small, np.diag(self.gains).astype(np.float32))
 
