@@ -5,9 +5,10 @@ back to the full frame):
 
 1. segmentation (:mod:`.segment`): exposure gain, white balance, adaptive colour model,
    value and chroma floors, opening;
-2. a motion cue (grey frame difference, corrected for a global brightness change such
-   as flicker, its threshold divided by the exposure gain in a dim scene, above the
-   noise) and connected components, used to acquire a track (never a blob more
+2. a motion cue (grey frame difference, or half the largest B, G, R one when that is
+   more: a glove of its background's luminance; corrected for a global brightness
+   change such as flicker, its threshold divided by the exposure gain in a dim scene,
+   above the noise) and connected components, used to acquire a track (never a blob more
    than ``size_gate`` times the last settled hand's area: a passing person or car), to
    notice a still track that sits on a blue object while the hand moves, and to follow
    a glove merged with a still object;
