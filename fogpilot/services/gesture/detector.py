@@ -94,6 +94,7 @@ import numpy as np
 
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
+from fogpilot.services.gesture.fragments import moving_pieces
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -209,6 +210,9 @@ class RobustConfig:
     # A mask whose centre drifts while the glove rests (fading into the background at
     # one side, filling out at the other) has the image unmoved.
     onset_image: float = 1.0
+    # Fragments of one glove (:mod:`.fragments`): the moving components under the
+    # acquisition window are the new track's own, so their joining is no merge.
+    acquire_fragments: bool = True
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -1132,11 +1136,15 @@ class RobustDetector:
         self.track.ref = self.hand_area
         self.track.blind = self.cfg.background and self.frames < self.cfg.bg_static
         self.track.ids = {best.label}
+        win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
+        if self.cfg.acquire_fragments and motion is not None:
+            box = (win.x0, win.y0, win.x1, win.y1)
+            pieces = moving_pieces(comps.labels, comps.stats, motion, box, best.label, 0.08)
+            self.track.ids = pieces
         thing = self.things.get(best.label)
         self.track.suspect = thing is not None and thing.suspect
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
         self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
-        win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
     @property
