@@ -59,8 +59,10 @@ def test_a_hand_raised_back_in_fingertips_first_gives_its_up_stroke() -> None:
 
 def test_fingertips_joining_at_the_border_are_not_a_merge_with_a_distractor() -> None:
     """Taken for a merge, the track was held where the first fingertip appeared (no
-    direction while merged) and the hand was lost: no up stroke at all."""
-    raws, back, _ = _leave_and_return(RobustConfig(enter_grow=False))
+    direction while merged) and the hand was lost: no up stroke at all. (The fingertips
+    moving under the window the track is acquired with are its own from the start,
+    ``acquire_fragments``: off as well here, so that the joining is a merge.)"""
+    raws, back, _ = _leave_and_return(RobustConfig(enter_grow=False, acquire_fragments=False))
     assert "up" not in raws[back:]
 
 
