@@ -1,7 +1,7 @@
 """Ghosts: a blue object that something covered while the background was learned (the
 arm at the start, the hand's own start position) and that is uncovered later. Still and
-glove-coloured outside the tracked glove for ``bg_ghost`` frames, it is background
-(``bg_ghost`` is off by default: these tests switch it on)."""
+glove-coloured outside the tracked glove for ``bg_ghost`` frames, where the tracked
+glove was a moment ago (``bg_ghost_recent``), it is background."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.ghosts import covered_by
 
 ON = RobustConfig(bg_ghost=10)
 
@@ -67,7 +68,9 @@ def test_an_arm_resting_on_a_known_book_is_not_learned_as_background() -> None:
     band = 130 * 30  # the sleeve over the book, analysis px (2880 of them on the mask)
     # at most the sleeve's blurred rim (its blend with the book is glove-coloured)
     assert _uncover(ON, 30, 1, covered_first=False) < 0.1 * band
-    off = RobustConfig(bg_ghost=10, bg_ghost_colour=False)
+    # (no track covered the arm here: ``bg_ghost_recent`` alone keeps it too, so it is
+    # off for this check of the colour rule)
+    off = RobustConfig(bg_ghost=10, bg_ghost_colour=False, bg_ghost_recent=0)
     assert _uncover(off, 30, 1, covered_first=False) > 0.6 * band
 
 
@@ -114,3 +117,10 @@ def test_a_walker_in_a_uniform_shirt_is_not_learned_as_background() -> None:
     px = _walker_mask_px(ON)
     assert px == _walker_mask_px(RobustConfig(bg_ghost=0))
     assert _walker_mask_px(RobustConfig(bg_ghost=10, bg_ghost_objects=False)) < 0.85 * px
+
+
+def test_covered_by_is_the_union_of_the_boxes() -> None:
+    m = covered_by((10, 12), [(1, 2, 4, 5), None, (3, 4, 6, 8)])
+    assert m.dtype == np.uint8 and m.shape == (10, 12)
+    assert cv2.countNonZero(m) == 3 * 3 + 3 * 4 - 1  # two boxes overlapping in one px
+    assert m[2, 1] == 255 and m[7, 5] == 255 and m[0, 0] == 0 and m[4, 5] == 255

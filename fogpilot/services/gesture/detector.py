@@ -75,7 +75,10 @@ Background and identity (the glove among other blue things):
 
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
-background and still for ``bg_ghost`` frames outside the tracked glove (``_ghosts``).
+background and still for ``bg_ghost`` frames outside the tracked glove, where the
+tracked glove was a moment ago (``bg_ghost_recent``: it moved off; :mod:`.ghosts`). The
+pieces of a glove cut by such a learned spot, moving under the window it is acquired
+with, are the track's own (:mod:`.fragments`): their joining is no merge.
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
@@ -95,6 +98,7 @@ import numpy as np
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.fragments import moving_pieces
+from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -162,15 +166,22 @@ class RobustConfig:
     # Glove-coloured, different from its background and still (no frame-to-frame change
     # above the noise-aware motion threshold) for this many frames in a row outside the
     # glove: a blue object uncovered, known background at once (0: off). See ``_ghosts``.
-    # Off: measured on tuning seeds 700/701 still_distractors recall 86.3 -> 94.1 %, 0
-    # wrong commands there, on dim seeds 501/702 and on seed 703 (leave, moving, mixed),
-    # but on seed 710 a `clean` clip whose glove rested at the start lost 4 of 8 strokes.
-    bg_ghost: int = 0
+    # Measured on tuning seeds 700/701 still_distractors recall 86.3 -> 94.1 %, 0 wrong
+    # commands there, on dim seeds 501/702 and on seed 703 (leave, moving, mixed), but on
+    # seed 710 a `clean` clip whose glove rested at the start lost 4 of 8 strokes (its
+    # pieces joining read as a merge: ``acquire_fragments`` fixed it) and on seed 600 a
+    # clean clip lost 1 (its untracked resting rim learned: ``bg_ghost_recent`` fixed it).
+    # On with both: seeds 920-924 (40 clips) 22 -> 12 strokes missed of 336, seed 600
+    # (28 clips, all conditions) identical clip by clip, 0 wrong commands anywhere.
+    bg_ghost: int = 10
     bg_ghost_core: bool = True  # ... and only the glove's own window shields unknown pixels
     bg_ghost_colour: bool = True  # ... only glove-coloured pixels (not an arm at rest)
     bg_ghost_first: bool = True  # ... only where the background is still the first frame's
     bg_ghost_objects: bool = True  # ... only on objects (objects.py) that stood still
     bg_ghost_until: int = 120  # ... only in the first frames (bg_replace + bg_static + 10)
+    # ... only where the tracked glove was (its freeze box) in the last this many frames
+    # (0: anywhere; :mod:`.ghosts`): the glove moved off it
+    bg_ghost_recent: int = 30
     # A hand-sized object in through the border whose inward stroke ends: its stroke,
     # reported as it ends (``reentry_prompt``: from the track's own deceleration, not
     # once the object stood still, which came late: on fresh seed 97000 that report fell
@@ -377,6 +388,8 @@ class RobustDetector:
         self.freeze: Box | None = None  # not learned next frame
         self.freeze_core: Box | None = None  # the track's own window within it
         self.ghost: Image | None = None  # uint8 frames a pixel has been still and changed
+        # the freeze boxes (the tracked glove) of the last ``bg_ghost_recent`` frames
+        self.covered: deque[Box | None] = deque(maxlen=max(self.cfg.bg_ghost_recent, 1))
         self.first: Image | None = None  # 0/255: background still from the first frame
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
@@ -630,6 +643,8 @@ class RobustDetector:
         """
         assert self.ghost is not None
         still = cv2.bitwise_and(cv2.bitwise_and(fg, cv2.bitwise_not(motion)), free)
+        if self.cfg.bg_ghost_recent > 0:
+            still = cv2.bitwise_and(still, covered_by(still.shape[:2], self.covered))
         if self.cfg.bg_ghost_colour and colour is not None:
             still = cv2.bitwise_and(still, colour)
         if self.cfg.bg_ghost_first and self.first is not None:
@@ -1177,6 +1192,7 @@ class RobustDetector:
         self.past.append((seg.bgr, mask))
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
+        self.covered.append(self.freeze)
         self.frames += 1
         t = self.track
         # (only a proven track may teach: the surroundings are counted only for one)
