@@ -76,7 +76,10 @@ Background and identity (the glove among other blue things):
 
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
-background and still for ``bg_ghost`` frames outside the tracked glove (``_ghosts``).
+background and still for ``bg_ghost`` frames outside the tracked glove, where the
+tracked glove was a moment ago (``bg_ghost_recent``: it moved off; :mod:`.ghosts`). The
+pieces of a glove cut by such a learned spot, moving under the window it is acquired
+with, are the track's own (:mod:`.fragments`): their joining is no merge.
 
 Known limitation: a glove that rests, untracked, for ``bg_static`` frames (typically at
 the start, before it ever moved) becomes background where it rested; moving off only
@@ -95,6 +98,8 @@ import numpy as np
 
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
+from fogpilot.services.gesture.fragments import moving_pieces
+from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -162,15 +167,22 @@ class RobustConfig:
     # Glove-coloured, different from its background and still (no frame-to-frame change
     # above the noise-aware motion threshold) for this many frames in a row outside the
     # glove: a blue object uncovered, known background at once (0: off). See ``_ghosts``.
-    # Off: measured on tuning seeds 700/701 still_distractors recall 86.3 -> 94.1 %, 0
-    # wrong commands there, on dim seeds 501/702 and on seed 703 (leave, moving, mixed),
-    # but on seed 710 a `clean` clip whose glove rested at the start lost 4 of 8 strokes.
-    bg_ghost: int = 0
+    # Measured on tuning seeds 700/701 still_distractors recall 86.3 -> 94.1 %, 0 wrong
+    # commands there, on dim seeds 501/702 and on seed 703 (leave, moving, mixed), but on
+    # seed 710 a `clean` clip whose glove rested at the start lost 4 of 8 strokes (its
+    # pieces joining read as a merge: ``acquire_fragments`` fixed it) and on seed 600 a
+    # clean clip lost 1 (its untracked resting rim learned: ``bg_ghost_recent`` fixed it).
+    # On with both: seeds 920-924 (40 clips) 22 -> 12 strokes missed of 336, seed 600
+    # (28 clips, all conditions) identical clip by clip, 0 wrong commands anywhere.
+    bg_ghost: int = 10
     bg_ghost_core: bool = True  # ... and only the glove's own window shields unknown pixels
     bg_ghost_colour: bool = True  # ... only glove-coloured pixels (not an arm at rest)
     bg_ghost_first: bool = True  # ... only where the background is still the first frame's
     bg_ghost_objects: bool = True  # ... only on objects (objects.py) that stood still
     bg_ghost_until: int = 120  # ... only in the first frames (bg_replace + bg_static + 10)
+    # ... only where the tracked glove was (its freeze box) in the last this many frames
+    # (0: anywhere; :mod:`.ghosts`): the glove moved off it
+    bg_ghost_recent: int = 30
     # A hand-sized object in through the border whose inward stroke ends: its stroke,
     # reported as it ends (``reentry_prompt``: from the track's own deceleration, not
     # once the object stood still, which came late: on fresh seed 97000 that report fell
@@ -221,6 +233,9 @@ class RobustConfig:
     # noise, is larger than the grey level's, an average of three; a glove's colour edge
     # on a background of its luminance is still tens of grey levels in B or R)
     motion_colour_weight: float = 0.5
+    # Fragments of one glove (:mod:`.fragments`): the moving components under the
+    # acquisition window are the new track's own, so their joining is no merge.
+    acquire_fragments: bool = True
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -386,6 +401,8 @@ class RobustDetector:
         self.freeze: Box | None = None  # not learned next frame
         self.freeze_core: Box | None = None  # the track's own window within it
         self.ghost: Image | None = None  # uint8 frames a pixel has been still and changed
+        # the freeze boxes (the tracked glove) of the last ``bg_ghost_recent`` frames
+        self.covered: deque[Box | None] = deque(maxlen=max(self.cfg.bg_ghost_recent, 1))
         self.first: Image | None = None  # 0/255: background still from the first frame
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
@@ -664,6 +681,8 @@ class RobustDetector:
         """
         assert self.ghost is not None
         still = cv2.bitwise_and(cv2.bitwise_and(fg, cv2.bitwise_not(motion)), free)
+        if self.cfg.bg_ghost_recent > 0:
+            still = cv2.bitwise_and(still, covered_by(still.shape[:2], self.covered))
         if self.cfg.bg_ghost_colour and colour is not None:
             still = cv2.bitwise_and(still, colour)
         if self.cfg.bg_ghost_first and self.first is not None:
@@ -1170,11 +1189,15 @@ class RobustDetector:
         self.track.ref = self.hand_area
         self.track.blind = self.cfg.background and self.frames < self.cfg.bg_static
         self.track.ids = {best.label}
+        win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
+        if self.cfg.acquire_fragments and motion is not None:
+            box = (win.x0, win.y0, win.x1, win.y1)
+            pieces = moving_pieces(comps.labels, comps.stats, motion, box, best.label, 0.08)
+            self.track.ids = pieces
         thing = self.things.get(best.label)
         self.track.suspect = thing is not None and thing.suspect
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
         self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
-        win = _window(mask, best.x, best.y, self.cfg.window * self.track.size + 1.0)
         return win, False
 
     @property
@@ -1207,6 +1230,7 @@ class RobustDetector:
         self.past.append((seg.bgr, mask))
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
+        self.covered.append(self.freeze)
         self.frames += 1
         t = self.track
         # (only a proven track may teach: the surroundings are counted only for one)
