@@ -93,6 +93,7 @@ import cv2
 import numpy as np
 
 from fogpilot.schemas.messages import Gesture
+from fogpilot.services.gesture.appearance import AppearanceConfig, GloveAppearance
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -209,6 +210,18 @@ class RobustConfig:
     # A mask whose centre drifts while the glove rests (fading into the background at
     # one side, filling out at the other) has the image unmoved.
     onset_image: float = 1.0
+    # The glove's appearance inside a merged blob (:mod:`.appearance`): while it stands
+    # alone its pixels are kept; merged with a blue object (a walker, a car passing
+    # behind it) it is found by that template near the prediction, and followed when the
+    # fit is distinct (its onset then needs no clear surroundings: the object is there).
+    look: bool = True
+    look_cfg: AppearanceConfig = field(default_factory=AppearanceConfig)
+    # A template caught on a piece of that object moves with it: a direction found by
+    # the template needs the glove-coloured pixels around it (the object) not to have
+    # moved with it (their difference, shifted by its motion, above ``look_rigid`` times
+    # unshifted).
+    look_rigid: float = 0.6
+    look_jump: float = 0.5  # hand sizes the first unmerged measurement may jump by
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -381,6 +394,10 @@ class RobustDetector:
         self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
         self.entry_dirs: set[Gesture] = set()  # inward directions of the borders it touched
         self.reentry_slow = 0  # frames in a row the deferred stroke has been below onset
+        self.look = GloveAppearance(self.cfg.look_cfg)  # the glove's template (appearance.py)
+        self.looked = False  # this frame's glove was found by its template (merged)
+        self.was_looked = False  # ... and last frame's
+        self.bgr: Image | None = None  # this frame's corrected colour image
 
     @property
     def colour(self) -> ColourModel:
@@ -786,13 +803,16 @@ class RobustDetector:
             return t.direction
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
-            if not self._isolated(mask, t) or not self._may_start(t):
+            # found by its template inside a merged blob, the glove's surroundings are
+            # the object it merged with, and its image fits where its centre moved to
+            looked = self.looked
+            if (not looked and not self._isolated(mask, t)) or not self._may_start(t):
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
             elif self.cfg.onset_translate > 0 and not t.translated(raw, self.cfg.onset_translate):
                 t.direction = raw = "none"
-            elif self.cfg.onset_image > 0 and not self._image_moved(t):
+            elif not looked and self.cfg.onset_image > 0 and not self._image_moved(t):
                 t.direction = raw = "none"
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
@@ -1035,9 +1055,21 @@ class RobustDetector:
         elif not grown:
             t.merged = False
         if t.merged:
+            looked = self._follow_look(t)
+            if looked is not None:
+                return looked, False
             # a blue object touches the glove: do not follow the merged mass
             mwin, ambiguous = self._follow_merged(mask, motion, comps, t, half)
             return (win if mwin is None else mwin), ambiguous
+        if not grown and self.was_looked and self._jumped(win, t):
+            # Out of a merge the mask's nearest mass may be the object, not the glove (a
+            # glove resting in front of a walker of its shade is no blob of its own):
+            # the template decides, and without it the frame is ambiguous.
+            looked = self._follow_look(t)
+            if looked is not None:
+                return looked, False
+            t.hold()
+            return win, True
         if grown:  # grew by itself: the hand entering the view, a fragment filling out
             k, ref = self.cfg.size_confirm, self.hand_area
             if ref is None and t.blind:
@@ -1057,9 +1089,91 @@ class RobustDetector:
         t.update(win.x, win.y, area, size_ok=True)
         if len(ids):
             t.boxes.append(_box(comps.stats[ids]))
+            self._remember_look(mask, comps, ids, t)
         else:
             t.boxes.clear()
         return win, False
+
+    def _remember_look(self, mask: Image, comps: _Components, ids: Image, t: Track) -> None:
+        """Keep the glove's template (:mod:`.appearance`) from a settled track on a blob of
+        its own (not merged, not grown): that blob's pixels only, whatever is near it.
+        Only a track that made a stroke or stands alone: a fragment of a passing car,
+        acquired by mistake beside the rest of the car, had its template taken and was
+        then followed by it into a stroke of the car's."""
+        if not self.cfg.look or self.bgr is None or t.age < self.cfg.track.warmup:
+            return
+        if t.alien or not self._hand_sized(t) or not (t.proven or self._isolated(mask, t)):
+            return
+        box = _box(comps.stats[ids])
+        x0, y0, x1, y1 = box
+        own = np.isin(comps.labels[y0:y1, x0:x1], ids)
+        glove = np.zeros(mask.shape[:2], np.uint8)
+        glove[y0:y1, x0:x1][own] = 255
+        self.look.remember(self.bgr, glove, box, (t.x, t.y), self.frames)
+
+    def _moved_alone(self, t: Track) -> bool:
+        """Whether the glove found by its template moved on its own, not with the object
+        it merged with: the glove-coloured pixels around it then (a ring from
+        ``window`` to ``clutter_reach`` hand sizes), moved by its shift over the baseline,
+        must not match the frame now better than ``look_rigid`` times left in place. A
+        template caught on a corner of a passing car moves with the car's pixels; a glove
+        waving in front of a walker does not (and a uniform object gives no evidence:
+        both differences are noise). True when the frames do not cover the baseline."""
+        n = self.cfg.track.baseline + 1
+        if len(self.past) < n or len(t.history) < n:
+            return True
+        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
+        dx, dy = int(round(x1 - x0)), int(round(y1 - y0))
+        then, mask = self.past[0]
+        now = self.past[-1][0]
+        hh, ww = mask.shape[:2]
+        r_in, r_out = self.cfg.window * t.size, self.cfg.clutter_reach * t.size
+        xa, ya = max(int(x0 - r_out), 0, -dx), max(int(y0 - r_out), 0, -dy)
+        xb, yb = min(int(x0 + r_out) + 1, ww, ww - dx), min(int(y0 + r_out) + 1, hh, hh - dy)
+        if xb - xa < 2 or yb - ya < 2:
+            return True
+        ring = mask[ya:yb, xa:xb].copy()
+        ix0, iy0 = max(int(x0 - r_in) - xa, 0), max(int(y0 - r_in) - ya, 0)
+        ring[iy0 : max(int(y0 + r_in) + 1 - ya, 0), ix0 : max(int(x0 + r_in) + 1 - xa, 0)] = 0
+        if cv2.countNonZero(ring) < 0.25 * t.area:
+            return True  # hardly anything glove-coloured around it: nothing to move with
+        past = then[ya:yb, xa:xb]
+        still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), ring)[:3])
+        moved = sum(
+            cv2.mean(cv2.absdiff(now[ya + dy : yb + dy, xa + dx : xb + dx], past), ring)[:3]
+        )
+        return moved >= self.cfg.look_rigid * still
+
+    def _jumped(self, win: _Window, t: Track) -> bool:
+        """Whether the window settled further than ``look_jump`` hand sizes from the
+        track's prediction."""
+        px, py = t.predict()
+        return float(np.hypot(win.x - px, win.y - py)) > self.cfg.look_jump * t.size
+
+    def _follow_look(self, t: Track) -> _Window | None:
+        """Measure a merged glove by its template; None when it fits nowhere distinctly.
+
+        A stroke under way when the merge began is ended there (and a new one must start
+        from a slower speed): what the glove merged with may be what it was following."""
+        if not self.cfg.look or self.bgr is None or t.alien or not self._hand_sized(t):
+            return None
+        px, py = t.predict()
+        speed = float(np.hypot(t.vx, t.vy))
+        m = self.look.locate(self.bgr, px, py, t.size, speed, self.frames, t.held)
+        if m is None:
+            return None
+        t.update(m.x, m.y, t.area, size_ok=False)
+        t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
+        if not self.was_looked and t.direction != "none":
+            t.direction, t.armed = "none", False
+        self.looked = True
+        hh, ww = self.bgr.shape[:2]
+        half = self.cfg.window * t.size
+        x0, y0 = max(int(m.x - half), 0), max(int(m.y - half), 0)
+        x1, y1 = min(int(m.x + half) + 1, ww), min(int(m.y + half) + 1, hh)
+        # the merged blob's border is the object's: the glove's own is its window's
+        t.at_border = x0 <= 0 or y0 <= 0 or x1 >= ww or y1 >= hh
+        return _Window(m.x, m.y, t.area, x0, y0, x1, y1)
 
     def _entering(self, t: Track, area: float) -> bool:
         """Whether a track's blob that took in other blobs is the hand coming into view:
@@ -1117,7 +1231,9 @@ class RobustDetector:
             lost = t.missed > self.cfg.track.max_missed or 0 < self.cfg.max_hold < t.held
             big = self.cfg.drop_big and t.area > self.cfg.max_area_frac * shape[0] * shape[1]
             lost = lost or big or self._on_passer(comps, t)
-            if lost or self._challenged(blobs, t, shape, motion):
+            if self.looked:
+                t.challenger = 0  # found by its own image: no other blob is more the hand
+            if lost or (not self.looked and self._challenged(blobs, t, shape, motion)):
                 self.track = None
             else:
                 return win, ambiguous
@@ -1167,6 +1283,7 @@ class RobustDetector:
             if fg is not None:
                 mask = cv2.bitwise_and(mask, fg)
         self.past.append((seg.bgr, mask))
+        self.bgr, self.was_looked, self.looked = seg.bgr, self.looked, False
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
         self.frames += 1
@@ -1190,6 +1307,8 @@ class RobustDetector:
             t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
             t.alien = t.alien or t.oversize >= self.cfg.alien_frames
         raw = "none" if ambiguous else self._classify(mask, t, moved)
+        if raw != "none" and self.looked and not self._moved_alone(t):
+            t.direction = raw = "none"  # moving with the object it merged with
         if t.alien or not self._hand_sized(t):
             raw = "none"  # a person or car followed after a loss: no command from it
         t.run = t.run + 1 if raw != "none" and raw == t.run_dir else int(raw != "none")
@@ -1205,7 +1324,7 @@ class RobustDetector:
             # grown to several times the size it made its stroke at, slowly enough to pass
             # every per-frame bound: a walker has merged into the glove's blob
             t.alien = True
-        if not ambiguous and self.frames % self.cfg.learn_every == 0:
+        if not ambiguous and not self.looked and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
                 np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])
             )

@@ -1,0 +1,133 @@
+"""The glove found by its own image inside a blob it merged with (appearance.py), and the
+robust detector following a stroke made in front of a passing blue walker."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.appearance import GloveAppearance
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+
+GLOVE = (150, 40, 10)  # BGR, a dark saturated blue
+WALKER = (190, 90, 70)  # a lighter, greyer blue shirt
+
+
+def _background(h: int = 240, w: int = 320) -> np.ndarray:
+    rng = np.random.default_rng(1)
+    return np.clip(rng.normal(120, 4, (h, w, 3)), 0, 255).astype(np.uint8)
+
+
+def _hand(img: np.ndarray, x: float, y: float, colour: tuple[int, int, int] = GLOVE) -> None:
+    """A palm and four fingers (~24 px across at this scale), shaded."""
+    cx, cy = int(x), int(y)
+    cv2.ellipse(img, (cx, cy), (10, 12), 0, 0, 360, colour, -1)
+    for k, dx in enumerate((-8, -3, 2, 7)):
+        cv2.rectangle(img, (cx + dx, cy - 22 + 2 * abs(k - 1)), (cx + dx + 3, cy - 8), colour, -1)
+    dark = tuple(int(0.7 * c) for c in colour)
+    cv2.line(img, (cx - 6, cy + 3), (cx + 6, cy + 3), dark, 2)
+
+
+def _glove_mask(img: np.ndarray) -> np.ndarray:
+    diff = cv2.absdiff(img, np.full_like(img, GLOVE))
+    return cv2.inRange(diff.max(axis=2), 0, 40)
+
+
+def _remembered(x: float, y: float) -> GloveAppearance:
+    img = _background()
+    _hand(img, x, y)
+    mask = _glove_mask(img)
+    ys, xs = np.nonzero(mask)
+    look = GloveAppearance()
+    box = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
+    look.remember(img, mask, box, (x, y), frame=0)
+    assert look.usable(0)
+    return look
+
+
+def test_the_glove_is_found_in_front_of_an_object_of_another_shade() -> None:
+    look = _remembered(150.0, 120.0)
+    img = _background()
+    cv2.ellipse(img, (160, 115), (40, 60), 0, 0, 360, WALKER, -1)  # the walker behind
+    _hand(img, 156.0, 117.0)  # the glove moved by (6, -3) in front of it
+    m = look.locate(img, 150.0, 120.0, size=24.0, speed=0.0, frame=1)
+    assert m is not None
+    assert abs(m.x - 156.0) <= 1.0 and abs(m.y - 117.0) <= 1.0
+    assert m.ratio < 0.5
+
+
+def test_on_an_object_of_the_glove_s_own_colour_nothing_is_distinct() -> None:
+    img = _background()
+    cv2.circle(img, (150, 120), 14, GLOVE, -1)  # a uniform glove, no fingers
+    mask = _glove_mask(img)
+    ys, xs = np.nonzero(mask)
+    look = GloveAppearance()
+    box = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
+    look.remember(img, mask, box, (150.0, 120.0), frame=0)
+    merged = _background()
+    cv2.ellipse(merged, (150, 120), (60, 80), 0, 0, 360, GLOVE, -1)  # a shirt of its colour
+    cv2.circle(merged, (150, 120), 14, GLOVE, -1)
+    assert look.locate(merged, 150.0, 120.0, size=25.0, speed=0.0, frame=1) is None
+    assert look.last is not None and look.last.ratio > 0.5
+
+
+def test_an_old_template_is_not_used() -> None:
+    look = _remembered(150.0, 120.0)
+    img = _background()
+    _hand(img, 150.0, 120.0)
+    assert look.locate(img, 150.0, 120.0, 24.0, 0.0, frame=look.cfg.max_age + 1) is None
+    assert look.locate(img, 150.0, 120.0, 24.0, 0.0, frame=look.cfg.max_age) is not None
+
+
+def _frame(walker_x: float, glove: tuple[float, float]) -> np.ndarray:
+    """640x480 scene: a blue walker passing behind the glove (drawn first)."""
+    img = cv2.resize(_background(), (640, 480), interpolation=cv2.INTER_NEAREST)
+    cv2.ellipse(img, (int(walker_x), 240), (70, 130), 0, 0, 360, WALKER, -1)
+    big = np.zeros((240, 320, 3), np.uint8)
+    _hand(big, glove[0] / 2, glove[1] / 2)
+    up = cv2.resize(big, (640, 480), interpolation=cv2.INTER_NEAREST)
+    on = up.max(axis=2) > 0
+    img[on] = up[on]
+    return img
+
+
+def _script() -> list[tuple[float, tuple[float, float], str]]:
+    """(walker x, glove centre, what the glove does): a stroke right to be known as the
+    hand, a rest while the walker arrives behind it, a stroke up in front of the walker,
+    a rest while the walker walks on."""
+    out: list[tuple[float, tuple[float, float], str]] = []
+    gx, gy = 240.0, 300.0
+    for i in range(110):
+        wx = -200.0 + 6.0 * i  # in from the left at 6 px/frame, behind the glove ~frame 75
+        if 10 <= i < 20:
+            gx += 12.0
+            what = "right"
+        elif 85 <= i < 95:
+            gy -= 12.0
+            what = "up"
+        else:
+            what = "rest"
+        out.append((wx, (gx, gy), what))
+    return out
+
+
+def _run(cfg: RobustConfig) -> list[tuple[str, str, bool]]:
+    det = RobustDetector(cfg=cfg)
+    rows = []
+    for wx, glove, what in _script():
+        r = det.process(_frame(wx, glove))
+        rows.append((what, r.raw, det.looked))
+    return rows
+
+
+def test_a_stroke_in_front_of_a_walker_is_seen_by_the_glove_s_image() -> None:
+    rows = _run(RobustConfig())
+    merged_up = [raw for what, raw, looked in rows if what == "up" and looked]
+    assert merged_up, "the glove merged with the walker during its stroke up"
+    assert "up" in [raw for what, raw, _ in rows if what == "up"]
+    # and nothing but the glove's own stroke (reported to a frame after it): never the
+    # walker's "right"
+    assert {raw for _, raw, _ in rows[25:]} == {"none", "up"}
+    # the same scene without the template: the stroke up is lost in the merged blob
+    old = _run(RobustConfig(look=False))
+    assert "up" not in [raw for what, raw, _ in old if what == "up"]
