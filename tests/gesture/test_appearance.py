@@ -6,7 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from fogpilot.services.gesture.appearance import GloveAppearance
+from fogpilot.services.gesture.appearance import GloveAppearance, moved_alone
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 
 GLOVE = (150, 40, 10)  # BGR, a dark saturated blue
@@ -131,3 +131,27 @@ def test_a_stroke_in_front_of_a_walker_is_seen_by_the_glove_s_image() -> None:
     # the same scene without the template: the stroke up is lost in the merged blob
     old = _run(RobustConfig(look=False))
     assert "up" not in [raw for what, raw, _ in old if what == "up"]
+
+
+def _striped(shift: int) -> np.ndarray:
+    """A blue car with darker stripes every 6 px, moved right by ``shift`` px."""
+    img = _background()
+    cv2.rectangle(img, (60 + shift, 60), (260 + shift, 180), WALKER, -1)
+    for x in range(60, 260, 6):
+        cv2.line(img, (x + shift, 60), (x + shift, 180), (120, 50, 30), 2)
+    return img
+
+
+def test_a_piece_moving_with_the_object_around_it_did_not_move_alone() -> None:
+    then, now = _striped(0), _striped(8)
+    mask = np.zeros(then.shape[:2], np.uint8)
+    mask[60:181, 60:261] = 255  # the car is glove-coloured: all of it in the mask
+    ring = (16.0, 40.0)
+    # a "glove" caught on the car, moved 8 px right with it
+    assert not moved_alone(then, mask, now, (150.0, 120.0), (158.0, 120.0), ring, 50.0, 0.6)
+    # a glove moved 8 px up in front of it: the car's stripes did not go up with it
+    assert moved_alone(then, mask, now, (150.0, 120.0), (150.0, 112.0), ring, 50.0, 0.6)
+    # a uniform object gives no evidence
+    plain = _background()
+    cv2.rectangle(plain, (60, 60), (260, 180), WALKER, -1)
+    assert moved_alone(plain, mask, plain, (150.0, 120.0), (158.0, 120.0), ring, 50.0, 0.6)

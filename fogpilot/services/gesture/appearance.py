@@ -192,3 +192,43 @@ def _subpixel(ssd: Image, u: int, v: int) -> tuple[float, float]:
     du = vertex(ssd[v, u - 1], ssd[v, u], ssd[v, u + 1]) if 0 < u < w - 1 else 0.0
     dv = vertex(ssd[v - 1, u], ssd[v, u], ssd[v + 1, u]) if 0 < v < h - 1 else 0.0
     return du, dv
+
+
+def moved_alone(
+    then: Image,
+    mask: Image,
+    now: Image,
+    start: tuple[float, float],
+    end: tuple[float, float],
+    ring: tuple[float, float],
+    min_px: float,
+    rigid: float,
+) -> bool:
+    """Whether an object that moved from ``start`` to ``end`` (px) between the frames
+    ``then`` and ``now`` (BGR) moved on its own, not with what surrounds it: the
+    glove-coloured pixels of ``then`` (``mask``) in a square ring (``ring``: inner and
+    outer half-sides, px) around ``start``, moved by its shift, must not match ``now``
+    better than ``rigid`` times left in place.
+
+    A template caught on a corner of a passing car moves with the car's pixels around
+    it; a glove waving in front of a walker does not. A uniform object gives no evidence
+    either way (both differences are noise), nor do fewer than ``min_px`` ring pixels:
+    True then."""
+    (x0, y0), (x1, y1) = start, end
+    dx, dy = int(round(x1 - x0)), int(round(y1 - y0))
+    hh, ww = mask.shape[:2]
+    r_in, r_out = ring
+    xa, ya = max(int(x0 - r_out), 0, -dx), max(int(y0 - r_out), 0, -dy)
+    xb, yb = min(int(x0 + r_out) + 1, ww, ww - dx), min(int(y0 + r_out) + 1, hh, hh - dy)
+    if xb - xa < 2 or yb - ya < 2:
+        return True
+    around = mask[ya:yb, xa:xb].copy()
+    ix0, iy0 = max(int(x0 - r_in) - xa, 0), max(int(y0 - r_in) - ya, 0)
+    around[iy0 : max(int(y0 + r_in) + 1 - ya, 0), ix0 : max(int(x0 + r_in) + 1 - xa, 0)] = 0
+    if cv2.countNonZero(around) < min_px:
+        return True
+    past = then[ya:yb, xa:xb]
+    still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), around)[:3])
+    shifted = now[ya + dy : yb + dy, xa + dx : xb + dx]
+    moved = sum(cv2.mean(cv2.absdiff(shifted, past), around)[:3])
+    return bool(moved >= rigid * still)

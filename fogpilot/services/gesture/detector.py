@@ -93,7 +93,7 @@ import cv2
 import numpy as np
 
 from fogpilot.schemas.messages import Gesture
-from fogpilot.services.gesture.appearance import AppearanceConfig, GloveAppearance
+from fogpilot.services.gesture.appearance import AppearanceConfig, GloveAppearance, moved_alone
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -1112,37 +1112,24 @@ class RobustDetector:
         self.look.remember(self.bgr, glove, box, (t.x, t.y), self.frames)
 
     def _moved_alone(self, t: Track) -> bool:
-        """Whether the glove found by its template moved on its own, not with the object
-        it merged with: the glove-coloured pixels around it then (a ring from
-        ``window`` to ``clutter_reach`` hand sizes), moved by its shift over the baseline,
-        must not match the frame now better than ``look_rigid`` times left in place. A
-        template caught on a corner of a passing car moves with the car's pixels; a glove
-        waving in front of a walker does not (and a uniform object gives no evidence:
-        both differences are noise). True when the frames do not cover the baseline."""
+        """Whether the glove found by its template moved on its own over the baseline,
+        not with the object it merged with (:func:`.appearance.moved_alone`, the ring
+        from ``window`` to ``clutter_reach`` hand sizes around it). True when the frames
+        do not cover the baseline."""
         n = self.cfg.track.baseline + 1
         if len(self.past) < n or len(t.history) < n:
             return True
-        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
-        dx, dy = int(round(x1 - x0)), int(round(y1 - y0))
-        then, mask = self.past[0]
-        now = self.past[-1][0]
-        hh, ww = mask.shape[:2]
-        r_in, r_out = self.cfg.window * t.size, self.cfg.clutter_reach * t.size
-        xa, ya = max(int(x0 - r_out), 0, -dx), max(int(y0 - r_out), 0, -dy)
-        xb, yb = min(int(x0 + r_out) + 1, ww, ww - dx), min(int(y0 + r_out) + 1, hh, hh - dy)
-        if xb - xa < 2 or yb - ya < 2:
-            return True
-        ring = mask[ya:yb, xa:xb].copy()
-        ix0, iy0 = max(int(x0 - r_in) - xa, 0), max(int(y0 - r_in) - ya, 0)
-        ring[iy0 : max(int(y0 + r_in) + 1 - ya, 0), ix0 : max(int(x0 + r_in) + 1 - xa, 0)] = 0
-        if cv2.countNonZero(ring) < 0.25 * t.area:
-            return True  # hardly anything glove-coloured around it: nothing to move with
-        past = then[ya:yb, xa:xb]
-        still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), ring)[:3])
-        moved = sum(
-            cv2.mean(cv2.absdiff(now[ya + dy : yb + dy, xa + dx : xb + dx], past), ring)[:3]
+        (then, mask), (now, _) = self.past[0], self.past[-1]
+        return moved_alone(
+            then,
+            mask,
+            now,
+            t.history[0],
+            t.history[-1],
+            (self.cfg.window * t.size, self.cfg.clutter_reach * t.size),
+            0.25 * t.area,
+            self.cfg.look_rigid,
         )
-        return moved >= self.cfg.look_rigid * still
 
     def _jumped(self, win: _Window, t: Track) -> bool:
         """Whether the window settled further than ``look_jump`` hand sizes from the
