@@ -40,7 +40,7 @@ def _remembered(x: float, y: float) -> GloveAppearance:
     ys, xs = np.nonzero(mask)
     look = GloveAppearance()
     box = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
-    look.remember(img, mask, box, (x, y), frame=0)
+    look.remember(img, mask[box[1] : box[3], box[0] : box[2]], box, (x, y), frame=0)
     assert look.usable(0)
     return look
 
@@ -63,7 +63,7 @@ def test_on_an_object_of_the_glove_s_own_colour_nothing_is_distinct() -> None:
     ys, xs = np.nonzero(mask)
     look = GloveAppearance()
     box = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
-    look.remember(img, mask, box, (150.0, 120.0), frame=0)
+    look.remember(img, mask[box[1] : box[3], box[0] : box[2]], box, (150.0, 120.0), frame=0)
     merged = _background()
     cv2.ellipse(merged, (150, 120), (60, 80), 0, 0, 360, GLOVE, -1)  # a shirt of its colour
     cv2.circle(merged, (150, 120), 14, GLOVE, -1)

@@ -79,19 +79,21 @@ class GloveAppearance:
         self.patch = self.mask = None
 
     def remember(
-        self, bgr: Image, glove: Image, box: Box, centre: tuple[float, float], frame: int
+        self, bgr: Image, own: Image, box: Box, centre: tuple[float, float], frame: int
     ) -> None:
-        """Keep the glove's pixels (``glove``: 0/255, the mask of its own blob) inside its
-        blob's ``box``, padded, and where the track's centre lies in it."""
-        hh, ww = glove.shape[:2]
-        size = float(np.sqrt(max(cv2.countNonZero(glove[box[1] : box[3], box[0] : box[2]]), 1)))
+        """Keep the glove's pixels inside its blob's ``box`` (``own``: 0/255 over that
+        box, its own blob's pixels), padded, and where the track's centre lies in it."""
+        hh, ww = bgr.shape[:2]
+        size = float(np.sqrt(max(cv2.countNonZero(own), 1)))
         m = int(self.cfg.pad * size) + 1
         x0, y0 = max(box[0] - m, 0), max(box[1] - m, 0)
         x1, y1 = min(box[2] + m, ww), min(box[3] + m, hh)
         if x1 - x0 < 4 or y1 - y0 < 4:
             return
+        mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
+        mask[box[1] - y0 : box[3] - y0, box[0] - x0 : box[2] - x0] = own
         k = max(1.0, max(x1 - x0, y1 - y0) / self.cfg.max_px)
-        patch, mask = bgr[y0:y1, x0:x1], glove[y0:y1, x0:x1]
+        patch = bgr[y0:y1, x0:x1]
         if k > 1.0:
             dsize = (max(int(round((x1 - x0) / k)), 2), max(int(round((y1 - y0) / k)), 2))
             patch = cv2.resize(patch, dsize, interpolation=cv2.INTER_AREA)

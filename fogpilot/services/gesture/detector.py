@@ -19,7 +19,10 @@ back to the full frame):
    follows only the blue pixels that moved, in the same window; their direction is
    trusted when the rest of the merged mass is still (a book, a flag), otherwise the
    frame is ``ambiguous`` and reports no direction (emitting nothing beats emitting a
-   wrong command). A track ambiguous for ``max_hold`` frames is dropped;
+   wrong command). Before that, the glove is looked for by its own image
+   (:mod:`.appearance`: its pixels kept while it stood on a blob of its own), which a
+   blue walker or car passing behind it does not share; a distinct fit is followed
+   (``look``). A track ambiguous for ``max_hold`` frames is dropped;
 4. direction from the measured displacement over two frames relative to the hand size,
    with onset/release hysteresis (:mod:`.track`); an onset needs changed pixels in the
    glove's window (a blob changing shape moves its centre, not its pixels).
@@ -1106,10 +1109,8 @@ class RobustDetector:
             return
         box = _box(comps.stats[ids])
         x0, y0, x1, y1 = box
-        own = np.isin(comps.labels[y0:y1, x0:x1], ids)
-        glove = np.zeros(mask.shape[:2], np.uint8)
-        glove[y0:y1, x0:x1][own] = 255
-        self.look.remember(self.bgr, glove, box, (t.x, t.y), self.frames)
+        own = np.isin(comps.labels[y0:y1, x0:x1], ids).astype(np.uint8) * 255
+        self.look.remember(self.bgr, own, box, (t.x, t.y), self.frames)
 
     def _moved_alone(self, t: Track) -> bool:
         """Whether the glove found by its template moved on its own over the baseline,
