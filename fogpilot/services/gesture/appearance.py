@@ -39,6 +39,7 @@ class AppearanceConfig:
     search: float = 0.4  # search radius around the prediction (plus the track's speed)
     exclude: float = 0.25  # radius around the best place not counted as "elsewhere"
     distinct: float = 0.5  # best SSD must be below this fraction of the best elsewhere
+    distinct_follow: float = 0.65  # ... when it was found so in the frame before
     max_rms: float = 40.0  # grey levels: a worse fit (RMS over channels) is no glove
     max_age: int = 90  # frames a template stays usable after it was taken
     # a distinct fit (best / elsewhere below this) refreshes the template's colours (not
@@ -121,6 +122,7 @@ class GloveAppearance:
         speed: float,
         frame: int,
         unmeasured: int = 0,
+        following: bool = False,
     ) -> Match | None:
         """The glove's centre near the prediction (px, py), or None when the template
         fits nowhere distinctly (or is missing, too old, or the search leaves the view).
@@ -164,7 +166,7 @@ class GloveAppearance:
         x = x0 + (bu + du) * k + self.offset[0]
         y = y0 + (bv + dv) * k + self.offset[1]
         self.last = Match(x, y, rms, ratio)
-        if ratio > cfg.distinct or rms > cfg.max_rms:
+        if ratio > (cfg.distinct_follow if following else cfg.distinct) or rms > cfg.max_rms:
             return None
         if ratio < cfg.refresh_below and cfg.refresh_rate > 0:
             ph, pw = self.patch.shape[:2]

@@ -1147,7 +1147,9 @@ class RobustDetector:
             return None
         px, py = t.predict()
         speed = float(np.hypot(t.vx, t.vy))
-        m = self.look.locate(self.bgr, px, py, t.size, speed, self.frames, t.held)
+        m = self.look.locate(
+            self.bgr, px, py, t.size, speed, self.frames, t.held, following=self.was_looked
+        )
         if m is None:
             return None
         t.update(m.x, m.y, t.area, size_ok=False)
