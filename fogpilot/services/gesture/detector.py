@@ -20,7 +20,10 @@ back to the full frame):
    follows only the blue pixels that moved, in the same window; their direction is
    trusted when the rest of the merged mass is still (a book, a flag), otherwise the
    frame is ``ambiguous`` and reports no direction (emitting nothing beats emitting a
-   wrong command). A track ambiguous for ``max_hold`` frames is dropped;
+   wrong command). Before that, the glove is looked for by its own image
+   (:mod:`.appearance`: its pixels kept while it stood on a blob of its own), which a
+   blue walker or car passing behind it does not share; a distinct fit is followed
+   (``look``). A track ambiguous for ``max_hold`` frames is dropped;
 4. direction from the measured displacement over two frames relative to the hand size,
    with onset/release hysteresis (:mod:`.track`); an onset needs changed pixels in the
    glove's window (a blob changing shape moves its centre, not its pixels).
@@ -97,6 +100,7 @@ import cv2
 import numpy as np
 
 from fogpilot.schemas.messages import Gesture
+from fogpilot.services.gesture.appearance import AppearanceConfig, GloveAppearance, moved_alone
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.fragments import moving_pieces
 from fogpilot.services.gesture.ghosts import covered_by
@@ -236,6 +240,18 @@ class RobustConfig:
     # Fragments of one glove (:mod:`.fragments`): the moving components under the
     # acquisition window are the new track's own, so their joining is no merge.
     acquire_fragments: bool = True
+    # The glove's appearance inside a merged blob (:mod:`.appearance`): while it stands
+    # alone its pixels are kept; merged with a blue object (a walker, a car passing
+    # behind it) it is found by that template near the prediction, and followed when the
+    # fit is distinct (its onset then needs no clear surroundings: the object is there).
+    look: bool = True
+    look_cfg: AppearanceConfig = field(default_factory=AppearanceConfig)
+    # A template caught on a piece of that object moves with it: a direction found by
+    # the template needs the glove-coloured pixels around it (the object) not to have
+    # moved with it (their difference, shifted by its motion, above ``look_rigid`` times
+    # unshifted).
+    look_rigid: float = 0.6
+    look_jump: float = 0.5  # hand sizes the first unmerged measurement may jump by
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -411,6 +427,10 @@ class RobustDetector:
         self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
         self.entry_dirs: set[Gesture] = set()  # inward directions of the borders it touched
         self.reentry_slow = 0  # frames in a row the deferred stroke has been below onset
+        self.look = GloveAppearance(self.cfg.look_cfg)  # the glove's template (appearance.py)
+        self.looked = False  # this frame's glove was found by its template (merged)
+        self.was_looked = False  # ... and last frame's
+        self.bgr: Image | None = None  # this frame's corrected colour image
 
     @property
     def colour(self) -> ColourModel:
@@ -843,13 +863,16 @@ class RobustDetector:
             return t.direction
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
-            if not self._isolated(mask, t) or not self._may_start(t):
+            # found by its template inside a merged blob, the glove's surroundings are
+            # the object it merged with, and its image fits where its centre moved to
+            looked = self.looked
+            if (not looked and not self._isolated(mask, t)) or not self._may_start(t):
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
             elif self.cfg.onset_translate > 0 and not t.translated(raw, self.cfg.onset_translate):
                 t.direction = raw = "none"
-            elif self.cfg.onset_image > 0 and not self._image_moved(t):
+            elif not looked and self.cfg.onset_image > 0 and not self._image_moved(t):
                 t.direction = raw = "none"
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
@@ -1092,9 +1115,21 @@ class RobustDetector:
         elif not grown:
             t.merged = False
         if t.merged:
+            looked = self._follow_look(t)
+            if looked is not None:
+                return looked, False
             # a blue object touches the glove: do not follow the merged mass
             mwin, ambiguous = self._follow_merged(mask, motion, comps, t, half)
             return (win if mwin is None else mwin), ambiguous
+        if not grown and self.was_looked and self._jumped(win, t):
+            # Out of a merge the mask's nearest mass may be the object, not the glove (a
+            # glove resting in front of a walker of its shade is no blob of its own):
+            # the template decides, and without it the frame is ambiguous.
+            looked = self._follow_look(t)
+            if looked is not None:
+                return looked, False
+            t.hold()
+            return win, True
         if grown:  # grew by itself: the hand entering the view, a fragment filling out
             k, ref = self.cfg.size_confirm, self.hand_area
             if ref is None and t.blind:
@@ -1114,9 +1149,78 @@ class RobustDetector:
         t.update(win.x, win.y, area, size_ok=True)
         if len(ids):
             t.boxes.append(_box(comps.stats[ids]))
+            self._remember_look(mask, comps, ids, t)
         else:
             t.boxes.clear()
         return win, False
+
+    def _remember_look(self, mask: Image, comps: _Components, ids: Image, t: Track) -> None:
+        """Keep the glove's template (:mod:`.appearance`) from a settled track on a blob of
+        its own (not merged, not grown): that blob's pixels only, whatever is near it.
+        Only a track that made a stroke or stands alone: a fragment of a passing car,
+        acquired by mistake beside the rest of the car, had its template taken and was
+        then followed by it into a stroke of the car's."""
+        if not self.cfg.look or self.bgr is None or t.age < self.cfg.track.warmup:
+            return
+        if t.alien or not self._hand_sized(t) or not (t.proven or self._isolated(mask, t)):
+            return
+        box = _box(comps.stats[ids])
+        x0, y0, x1, y1 = box
+        own = np.isin(comps.labels[y0:y1, x0:x1], ids).astype(np.uint8) * 255
+        self.look.remember(self.bgr, own, box, (t.x, t.y), self.frames)
+
+    def _moved_alone(self, t: Track) -> bool:
+        """Whether the glove found by its template moved on its own over the baseline,
+        not with the object it merged with (:func:`.appearance.moved_alone`, the ring
+        from ``window`` to ``clutter_reach`` hand sizes around it). True when the frames
+        do not cover the baseline."""
+        n = self.cfg.track.baseline + 1
+        if len(self.past) < n or len(t.history) < n:
+            return True
+        (then, mask), (now, _) = self.past[0], self.past[-1]
+        return moved_alone(
+            then,
+            mask,
+            now,
+            t.history[0],
+            t.history[-1],
+            (self.cfg.window * t.size, self.cfg.clutter_reach * t.size),
+            0.25 * t.area,
+            self.cfg.look_rigid,
+        )
+
+    def _jumped(self, win: _Window, t: Track) -> bool:
+        """Whether the window settled further than ``look_jump`` hand sizes from the
+        track's prediction."""
+        px, py = t.predict()
+        return float(np.hypot(win.x - px, win.y - py)) > self.cfg.look_jump * t.size
+
+    def _follow_look(self, t: Track) -> _Window | None:
+        """Measure a merged glove by its template; None when it fits nowhere distinctly.
+
+        A stroke under way when the merge began is ended there (and a new one must start
+        from a slower speed): what the glove merged with may be what it was following."""
+        if not self.cfg.look or self.bgr is None or t.alien or not self._hand_sized(t):
+            return None
+        px, py = t.predict()
+        speed = float(np.hypot(t.vx, t.vy))
+        m = self.look.locate(
+            self.bgr, px, py, t.size, speed, self.frames, t.held, following=self.was_looked
+        )
+        if m is None:
+            return None
+        t.update(m.x, m.y, t.area, size_ok=False)
+        t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
+        if not self.was_looked and t.direction != "none":
+            t.direction, t.armed = "none", False
+        self.looked = True
+        hh, ww = self.bgr.shape[:2]
+        half = self.cfg.window * t.size
+        x0, y0 = max(int(m.x - half), 0), max(int(m.y - half), 0)
+        x1, y1 = min(int(m.x + half) + 1, ww), min(int(m.y + half) + 1, hh)
+        # the merged blob's border is the object's: the glove's own is its window's
+        t.at_border = x0 <= 0 or y0 <= 0 or x1 >= ww or y1 >= hh
+        return _Window(m.x, m.y, t.area, x0, y0, x1, y1)
 
     def _entering(self, t: Track, area: float) -> bool:
         """Whether a track's blob that took in other blobs is the hand coming into view:
@@ -1174,7 +1278,9 @@ class RobustDetector:
             lost = t.missed > self.cfg.track.max_missed or 0 < self.cfg.max_hold < t.held
             big = self.cfg.drop_big and t.area > self.cfg.max_area_frac * shape[0] * shape[1]
             lost = lost or big or self._on_passer(comps, t)
-            if lost or self._challenged(blobs, t, shape, motion):
+            if self.looked:
+                t.challenger = 0  # found by its own image: no other blob is more the hand
+            if lost or (not self.looked and self._challenged(blobs, t, shape, motion)):
                 self.track = None
             else:
                 return win, ambiguous
@@ -1228,6 +1334,7 @@ class RobustDetector:
             if fg is not None:
                 mask = cv2.bitwise_and(mask, fg)
         self.past.append((seg.bgr, mask))
+        self.bgr, self.was_looked, self.looked = seg.bgr, self.looked, False
         win, ambiguous = self._step_track(mask, motion)
         self._freeze_window(win, ambiguous, seg.mask)
         self.covered.append(self.freeze)
@@ -1252,6 +1359,8 @@ class RobustDetector:
             t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
             t.alien = t.alien or t.oversize >= self.cfg.alien_frames
         raw = "none" if ambiguous else self._classify(mask, t, moved)
+        if raw != "none" and self.looked and not self._moved_alone(t):
+            t.direction = raw = "none"  # moving with the object it merged with
         if t.alien or not self._hand_sized(t):
             raw = "none"  # a person or car followed after a loss: no command from it
         t.run = t.run + 1 if raw != "none" and raw == t.run_dir else int(raw != "none")
@@ -1267,7 +1376,7 @@ class RobustDetector:
             # grown to several times the size it made its stroke at, slowly enough to pass
             # every per-frame bound: a walker has merged into the glove's blob
             t.alien = True
-        if not ambiguous and self.frames % self.cfg.learn_every == 0:
+        if not ambiguous and not self.looked and self.frames % self.cfg.learn_every == 0:
             self.seg.colour.learn(
                 np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])
             )
