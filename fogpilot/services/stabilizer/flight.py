@@ -140,6 +140,9 @@ class FlightLogic:
         # On the floor the yaw target sits this far (deg) behind the heading (mode trim).
         self.floor_yaw_offset: Callable[[Estimate], float] | None = None
         self._relifting = False  # this take-off is a touchdown's relift
+        self._heading_yaw: float | None = None  # deg, the heading of the last estimate
+        self.setpoint_yaw: float | None = None  # deg, the firmware's yaw setpoint (mirror)
+        self._sent_yawrate = 0.0  # deg/s (cflib sign), of the last setpoint sent
 
     @property
     def airborne(self) -> bool:
@@ -192,12 +195,44 @@ class FlightLogic:
         if gesture in ("left", "right"):
             left = (gesture == "left") != cfg.mirror
             step = cfg.heading_step_deg if left else -cfg.heading_step_deg
+            self._rebase_heading()
             # On the floor the goal follows the heading; from the heading the drone has now
             # it becomes the operator's, turned to once off the floor and kept through it.
             self.yaw_goal += step
             self._floor_owns_goal = False
             return cfg.heading_step_deg != 0.0
         return False
+
+    def _rebase_heading(self) -> None:
+        """Flying with the heading target at rest, a heading step starts from the heading
+        the drone has, not from the target: the drift correction leaves the heading up to
+        its deadband off the target (and more while it still converges after the take-off's
+        floor handover), and the firmware's yaw setpoint -- which the target's rate moves --
+        sits at the heading, so a step from the target turned the drone 30 deg plus that
+        offset. Measured (seed 1, trim): the target 1.4-2.9 deg behind the heading at the
+        stroke, the turn ending 26.6-28.1 deg past the start (band 27-33). So the goal
+        becomes the heading plus the step and the target jumps to the firmware's setpoint
+        (``track_setpoint``; the heading without one): the rate the profile then sends
+        moves that setpoint from where it is to the goal. A light drone holds its setpoint
+        (both are the heading); a heavy one near full motors may still be turning toward
+        it after the take-off. Strokes during a turn (target moving) add to its goal."""
+        if self.state != "flying" or self._heading_yaw is None or self.yaw_target is None:
+            return
+        if self._target_yaw_rate != 0.0 or self.yaw_goal != self.yaw_target:
+            return
+        base = self.setpoint_yaw if self.setpoint_yaw is not None else self._heading_yaw
+        self.yaw_target, self.yaw_goal = base, self._heading_yaw
+
+    def track_setpoint(self, sent: Command, dt: float, est: Estimate | None) -> None:
+        """Mirror the firmware's yaw setpoint (``setpoint_yaw``, deg unwrapped) from the
+        setpoint just sent and ``dt`` (s) since the one before: the firmware integrates
+        every yaw rate it receives into it, and a zero-thrust setpoint resets it to its
+        heading estimate (``crtp.md``)."""
+        if sent.kind == "stop" or sent.thrust <= 0.0 or est is None:
+            self.setpoint_yaw = est.yaw if est is not None else None
+        elif self.setpoint_yaw is not None:
+            self.setpoint_yaw += YAWRATE_SIGN * self._sent_yawrate * dt
+        self._sent_yawrate = sent.yawrate if sent.kind == "attitude" else 0.0
 
     def land(self, reason: str, rate_ms: float | None = None) -> None:
         """Land now (a failsafe), the target descending at ``rate_ms`` (m/s) if given."""
@@ -412,6 +447,7 @@ class FlightLogic:
             return Command("stop")
         if self.state == "armed" or est is None:
             return Command("attitude")
+        self._heading_yaw = est.yaw
         self.update_targets(est, dt)
         if not self.airborne:  # just landed
             return Command("attitude")

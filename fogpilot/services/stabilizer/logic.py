@@ -191,6 +191,7 @@ class Stabilizer:
             cmd = self._flight_command(est, t)
         self._after_transition(t)
         out = self.envelope.apply(cmd, dt)
+        self.flight.track_setpoint(out, dt, est)
         if out.kind == "attitude" and out.thrust == 0.0:
             self.flight.zero_thrust_sent += 1
         origin = self._origin_ns

@@ -1,0 +1,91 @@
+"""Heading steps start from the heading the drone has: the flight logic mirrors the
+firmware's yaw setpoint from the setpoints it sends, and a stroke with the heading target
+at rest sets the goal to the heading plus the step and the target to that setpoint
+(units: deg, deg/s, s)."""
+
+from __future__ import annotations
+
+import pytest
+
+from fogpilot.services.stabilizer.config import FlightConfig
+from fogpilot.services.stabilizer.estimate import Estimate
+from fogpilot.services.stabilizer.evalsuite import LEFT_AT_S, YAW_STEP_DEG, draw, fly
+from fogpilot.services.stabilizer.flight import YAWRATE_SIGN, Command, FlightLogic
+
+
+def est(t: float, yaw: float, z: float = 0.5) -> Estimate:
+    return Estimate(
+        t=t, roll=0.0, pitch=0.0, yaw=yaw, roll_rate=0.0, pitch_rate=0.0, yaw_rate=0.0,
+        roll_raw=0.0, pitch_raw=0.0, yaw_raw=yaw, thrust=40000.0, z=z, vz=0.0,
+    )  # fmt: skip
+
+
+def flying(target: float) -> FlightLogic:
+    flight = FlightLogic(FlightConfig())
+    flight.state = "flying"
+    flight.z_goal = flight.z_target = 0.5
+    flight.yaw_goal = flight.yaw_target = target
+    return flight
+
+
+def test_setpoint_mirror_integrates_the_rates_sent_and_resets_at_zero_thrust() -> None:
+    flight = flying(0.0)
+    flight.track_setpoint(Command("attitude"), 0.02, est(0.0, yaw=5.0))  # thrust 0: reset
+    assert flight.setpoint_yaw == pytest.approx(5.0)
+    ccw = Command("attitude", yawrate=YAWRATE_SIGN * 50.0, thrust=40000.0)  # 50 deg/s CCW
+    for _ in range(11):  # the first only starts the rate: it acts until the next one
+        flight.track_setpoint(ccw, 0.02, est(0.0, yaw=5.0))
+    assert flight.setpoint_yaw == pytest.approx(5.0 + 50.0 * 0.2)
+    flight.track_setpoint(Command("stop"), 0.02, est(0.0, yaw=-3.0))
+    assert flight.setpoint_yaw == pytest.approx(-3.0)
+
+
+def test_a_stroke_at_rest_turns_from_the_heading_through_the_firmware_setpoint() -> None:
+    flight = flying(target=0.0)
+    hover = Command("attitude", thrust=40000.0)
+    flight.track_setpoint(Command("attitude"), 0.02, est(0.0, yaw=-1.5))  # setpoint -1.5
+    flight.track_setpoint(hover, 0.02, est(0.02, yaw=-1.5))
+    flight.command(est(0.04, yaw=1.2), 0.04)  # the heading: 1.2 deg past the target
+    assert flight.gesture("left")
+    assert flight.yaw_goal == pytest.approx(1.2 + 30.0)
+    assert flight.yaw_target == pytest.approx(-1.5)  # the profile moves the setpoint ...
+    # ... by the goal minus the setpoint: the drone ends 30 deg past where it pointed.
+    travelled, t = 0.0, 0.04
+    for _ in range(200):
+        t += 0.02
+        cmd = flight.command(est(t, yaw=1.2), t)
+        travelled += YAWRATE_SIGN * cmd.yawrate * 0.02
+        if flight.yaw_target == flight.yaw_goal:
+            break
+    assert flight.yaw_target == pytest.approx(31.2)
+    assert travelled == pytest.approx(32.7, abs=0.5)
+
+
+def test_a_stroke_during_a_turn_adds_to_its_goal() -> None:
+    flight = flying(target=0.0)
+    flight.command(est(0.0, yaw=0.0), 0.0)
+    assert flight.gesture("left")
+    flight.command(est(0.02, yaw=0.0), 0.02)
+    flight.command(est(0.04, yaw=0.5), 0.04)  # turning: the target is moving
+    assert flight.gesture("left")
+    assert flight.yaw_goal == pytest.approx(60.0)
+
+
+def test_without_a_setpoint_mirror_the_target_jumps_to_the_heading() -> None:
+    flight = flying(target=0.0)
+    flight.command(est(0.0, yaw=2.0), 0.0)
+    assert flight.gesture("right")
+    assert flight.yaw_target == pytest.approx(2.0)
+    assert flight.yaw_goal == pytest.approx(2.0 - 30.0)
+
+
+@pytest.mark.slow
+def test_heavy_drones_turn_the_step_from_where_they_point() -> None:
+    """Seed 1 runs 6 and 32 (10 g @ 20-30 mm in wind, busiest motor at 97.8 %): after the
+    take-off the heading sat 1.4-1.7 deg ahead of the target, and the turns ended 28.9 and
+    28.0 deg past the heading at the stroke 1.5 s later; now within 1 deg of 30."""
+    for index in (6, 32):
+        run = fly(draw(index, 1), "trim")
+        yaw = {round(s.t, 2): s.yaw_unwrapped for s in run.samples}
+        turned = yaw[round(LEFT_AT_S + 1.5, 2)] - yaw[LEFT_AT_S]
+        assert turned == pytest.approx(YAW_STEP_DEG, abs=1.0), index
