@@ -8,16 +8,22 @@ import math
 
 import pytest
 
+from fogpilot.services.stabilizer.config import StabilizerConfig
 from fogpilot.services.stabilizer.evalsuite import (
+    END_S,
     NO_CLIMB_S,
     attitude_command_fraction,
     draw,
     hover_motors_n,
+    metrics,
+    script,
     yaw_accels,
     yaw_step_min_s,
 )
 from fogpilot.services.stabilizer.evaluate import Metrics, targets
+from fogpilot.services.stabilizer.simloop import Scenario, simulate
 from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload, mass_properties
+from fogpilot.sim.wind import WindConfig
 
 
 def test_hover_split_holds_weight_and_every_torque() -> None:
@@ -76,3 +82,21 @@ def test_a_holdable_run_trim_never_flew_fails_the_steps_and_bounds_excuse_only_b
         reasons = {r["index"]: r["reason"] for r in result[step]["not_judged"]}
         assert "int16" in reasons[axis.index] and ">= 2 s" in reasons[slow.index]
     assert result["trim_grounded_where_off_lifted"][0]["index"] == 1
+
+
+def test_the_altitude_step_lists_the_air_it_was_climbed_in() -> None:
+    """A still-air run climbs with no air speed and no vertical wind; a steady 1 m/s wind
+    from the start shows (the drone lags it) and a failure carries both figures."""
+    still = metrics(simulate(Scenario(StabilizerConfig(), script(), END_S, seed=2)))
+    assert still["step_air_max_ms"] == pytest.approx(0.0, abs=0.05)
+    assert still["step_wind_z_ms"] == 0.0
+    windy = simulate(
+        Scenario(StabilizerConfig(), script(), END_S, wind=WindConfig(mean_ms=1.0), seed=2)
+    )
+    m = metrics(windy)
+    assert m["step_air_max_ms"] is not None and 0.0 < m["step_air_max_ms"] <= 1.5
+    failed = dataclasses.replace(draw(0, 1), index=5)
+    rows = [(failed, {"off": m, "trim": {**m, "alt_step_s": None}})]
+    listed = targets(rows)["alt_step"]["failed"][0]
+    assert listed["trim_step_air_max_ms"] == m["step_air_max_ms"]
+    assert listed["trim_step_wind_z_ms"] == m["step_wind_z_ms"]

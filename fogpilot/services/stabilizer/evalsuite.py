@@ -344,6 +344,24 @@ def metrics(run: Run, attached: bool = False) -> dict[str, float | bool | None]:
         # whether the step came in flight (during a take-off it moves the height climbed to)
         "flying_at_up": _flight_at(samples, UP_AT_S) == "flying",
         "flying_at_left": _flight_at(samples, LEFT_AT_S) == "flying",
+        **_step_air(samples),
+    }
+
+
+def _step_air(samples: list[Sample]) -> dict[str, float | None]:
+    """The air the altitude step was climbed in (ground truth, for the failure listing,
+    not for judging): the largest horizontal air speed (m/s) over the step's 2 s -- its
+    rotor drag puts pitch, roll and yaw torque on an off-centre load, paid for with
+    collective once the busiest motor is full -- and the mean vertical wind (m/s, up +):
+    a downdraft's drag on the rotors takes lift (~1.3 % of a 37 g drone's weight per
+    0.5 m/s, half the margin of a drone at 97.5 % of its motors). The bang-bang bounds
+    are for still air."""
+    window = [s for s in samples if UP_AT_S <= s.t < UP_AT_S + STEP_BUDGET_S]
+    if not window:
+        return {"step_air_max_ms": None, "step_wind_z_ms": None}
+    return {
+        "step_air_max_ms": max(s.air_xy for s in window),
+        "step_wind_z_ms": sum(s.wind_z for s in window) / len(window),
     }
 
 

@@ -29,7 +29,11 @@ where trim never flew counting as a miss, unless the model's own bang-bang bound
 already >= 2 s: the altitude bound climbs with the best zero-torque acceleration the
 motors leave and brakes with the motors off; the heading bound turns with the largest
 yaw torque the motors can add at hover with roll and pitch torque held (the idle side
-stops it). Every failure and every holdable run not judged is listed with its bound.
+stops it). Every failure and every holdable run not judged is listed with its bound,
+and for the altitude step with the air trim climbed it in (ground truth, not judged on:
+the largest horizontal air speed and the mean vertical wind over the step's 2 s; the
+bounds are for still air, and near full motors a gust's rotor drag or a downdraft can
+take the whole margin).
 
 writes to DIR: results.json (every run, per-condition summary, target checks),
 peak_tilt.png, traces_indoor_outdoor.png (the paper's Fig. 5/6: left gesture,
@@ -216,6 +220,9 @@ def _step_report(
             "trim_lifted": bool(m["trim"]["lifted"]),
             "trim_flying_at_step": m["trim"].get("flying_at_up" if key == "alt_step_s" else
                                                   "flying_at_left"),
+            # the air trim climbed the altitude step in (truth; the bounds are still-air)
+            "trim_step_air_max_ms": m["trim"].get("step_air_max_ms"),
+            "trim_step_wind_z_ms": m["trim"].get("step_wind_z_ms"),
         }  # fmt: skip
 
     judged = [(d, m) for d, m in rows if _steps_judged(d, float(getattr(d, bound)))]
@@ -394,6 +401,9 @@ def format_table(report: dict[str, Any]) -> str:
                     for mode, v in run_["measured_s"].items()
                 )
                 why = f" ({run_['reason']})" if "reason" in run_ else ""
+                air, wind_z = run_.get("trim_step_air_max_ms"), run_.get("trim_step_wind_z_ms")
+                if name == "alt_step" and air is not None and wind_z is not None:
+                    why += f" [step air <= {air:.1f} m/s, wind z {wind_z:+.2f} m/s]"
                 lines.append(
                     f"  {label:10} run {run_['index']:3} {run_['condition'][:30]:30} climb "
                     f"{run_['climb_accel_ms2']:5.2f} m/s^2 bound {run_['bound_s']:5.2f} s "

@@ -8,6 +8,7 @@ and each setpoint and parameter write reaches the drone one link delay later.
 from __future__ import annotations
 
 import functools
+import math
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -82,6 +83,8 @@ class Sample:
     locked: bool
     on_ground: bool = True  # some foot or motor top touches the floor
     yaw_unwrapped: float = 0.0  # deg, true, continuous across +-180
+    air_xy: float = 0.0  # m/s, true horizontal speed through the air (drone - wind)
+    wind_z: float = 0.0  # m/s, true vertical wind (up +)
 
 
 @dataclass
@@ -249,6 +252,7 @@ def _tick(stab: Stabilizer, vehicle: VirtualCrazyflie, link: _Link, run: Run, t:
 def _sample(vehicle: VirtualCrazyflie, stab: Stabilizer, t: float) -> Sample:
     s = vehicle.physics.state
     roll, pitch_legacy, yaw = vehicle.true_attitude_deg
+    wind_x, wind_y, wind_z = vehicle.wind.last
     return Sample(
         t=t,
         roll=roll,
@@ -267,4 +271,6 @@ def _sample(vehicle: VirtualCrazyflie, stab: Stabilizer, t: float) -> Sample:
         flight=stab.flight.state,
         locked=vehicle.locked,
         on_ground=s.on_ground,
+        air_xy=math.hypot(s.vx - wind_x, s.vy - wind_y),
+        wind_z=wind_z,
     )
