@@ -1,13 +1,17 @@
 """Heading steps start from the heading the drone has: the flight logic mirrors the
 firmware's yaw setpoint from the setpoints it sends, and a stroke with the heading target
-at rest sets the goal to the heading plus the step and the target to that setpoint
+at rest sets the goal to the heading plus the step and the target to that setpoint; the
+firmware's attitude yaw integral is mirrored too and cancelled through the setpoint
 (units: deg, deg/s, s)."""
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import pytest
 
-from fogpilot.services.stabilizer.config import FlightConfig
+from fogpilot.services.stabilizer.config import ATT_YAW_KI, ATT_YAW_KP, FlightConfig
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import LEFT_AT_S, YAW_STEP_DEG, draw, fly
 from fogpilot.services.stabilizer.flight import YAWRATE_SIGN, Command, FlightLogic
@@ -89,3 +93,23 @@ def test_heavy_drones_turn_the_step_from_where_they_point() -> None:
         yaw = {round(s.t, 2): s.yaw_unwrapped for s in run.samples}
         turned = yaw[round(LEFT_AT_S + 1.5, 2)] - yaw[LEFT_AT_S]
         assert turned == pytest.approx(YAW_STEP_DEG, abs=1.0), index
+
+
+@pytest.mark.parametrize("cancel", [True, False])
+def test_the_attitude_yaw_integral_is_cancelled_by_moving_the_setpoint(cancel: bool) -> None:
+    """The firmware's setpoint 3 deg off the heading (target at the heading: no drift
+    correction): the mirrored integral gathers 3 deg s per s, and the setpoint is moved by
+    -ki/kp x it, so it decays as 3 exp(-t ki/kp); without the cancel it stays."""
+    flight = FlightLogic(dataclasses.replace(FlightConfig(), yaw_integral_cancel=cancel))
+    flight.state = "flying"
+    flight.z_goal = flight.z_target = 0.5
+    flight.yaw_goal = flight.yaw_target = 0.0
+    flight.track_setpoint(Command("attitude"), 0.02, est(0.0, yaw=3.0))  # reset: 3 deg
+    t = 0.0
+    for _ in range(60):
+        t += 0.02
+        cmd = flight.command(est(t, yaw=0.0), t)
+        flight.track_setpoint(dataclasses.replace(cmd, thrust=40000.0), 0.02, est(t, yaw=0.0))
+    assert flight.setpoint_yaw is not None
+    expected = 3.0 * math.exp(-1.2 * ATT_YAW_KI / ATT_YAW_KP) if cancel else 3.0
+    assert flight.setpoint_yaw == pytest.approx(expected, abs=0.05)

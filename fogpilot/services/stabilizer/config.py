@@ -20,6 +20,9 @@ ATT_KP = 6.0  # deg/s per deg, pid_attitude.roll_kp
 ATT_KI = 3.0  # deg/s per deg s
 ATT_I_LIMIT = 20.0  # deg s
 THRUST_CAP = 60000  # firmware caps commanded thrust here
+ATT_YAW_KP = 6.0  # deg/s per deg, pid_attitude.yaw_kp
+ATT_YAW_KI = 1.0  # deg/s per deg s, pid_attitude.yaw_ki
+ATT_YAW_I_LIMIT = 360.0  # deg s, clamp of the stored attitude yaw integral
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,9 @@ class FlightConfig:
     load_catch_after_s: float = 0.5
     yaw_kp: float = 0.5  # deg/s per deg beyond the deadband: heading drift correction
     yaw_deadband_deg: float = 1.0  # heading error the drift correction leaves alone
+    # Cancel the firmware's attitude yaw integral (mirrored from the setpoints sent) by
+    # moving its setpoint against it (see ``FlightLogic.track_setpoint``); False: off.
+    yaw_integral_cancel: bool = True
     velocity_kp_deg: float = 6.0  # deg of tilt per m/s of horizontal speed (damping)
     velocity_tilt_max_deg: float = 8.0
     min_flying_thrust: float = 15000.0

@@ -14,7 +14,14 @@ from dataclasses import dataclass
 from typing import Literal
 
 from fogpilot.schemas.messages import Action, Gesture
-from fogpilot.services.stabilizer.config import RATE_KP, THRUST_CAP, FlightConfig
+from fogpilot.services.stabilizer.config import (
+    ATT_YAW_I_LIMIT,
+    ATT_YAW_KI,
+    ATT_YAW_KP,
+    RATE_KP,
+    THRUST_CAP,
+    FlightConfig,
+)
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.hover import HoverObserver
 
@@ -143,6 +150,8 @@ class FlightLogic:
         self._heading_yaw: float | None = None  # deg, the heading of the last estimate
         self.setpoint_yaw: float | None = None  # deg, the firmware's yaw setpoint (mirror)
         self._sent_yawrate = 0.0  # deg/s (cflib sign), of the last setpoint sent
+        self._att_yaw_i = 0.0  # deg s, mirror of the firmware's attitude yaw integral
+        self._yaw_cancel_rate = 0.0  # deg/s (firmware sign), see _cancel_att_yaw_integral
 
     @property
     def airborne(self) -> bool:
@@ -230,9 +239,29 @@ class FlightLogic:
         heading estimate (``crtp.md``)."""
         if sent.kind == "stop" or sent.thrust <= 0.0 or est is None:
             self.setpoint_yaw = est.yaw if est is not None else None
+            self._att_yaw_i = self._yaw_cancel_rate = 0.0
         elif self.setpoint_yaw is not None:
             self.setpoint_yaw += YAWRATE_SIGN * self._sent_yawrate * dt
+            self._cancel_att_yaw_integral(est, dt)
         self._sent_yawrate = sent.yawrate if sent.kind == "attitude" else 0.0
+
+    def _cancel_att_yaw_integral(self, est: Estimate, dt: float) -> None:
+        """Mirror the firmware's attitude yaw integral (its setpoint minus its heading,
+        integrated, clamped) and move its setpoint by -ki/kp x each change of it, so the
+        attitude loop asks for kp x (the uncancelled setpoint - heading) alone. Why: during
+        a turn the heading lags the setpoint (~rate/kp), the integral gathers ~30/6 deg s
+        and, once the setpoint stops, holds the drone ~0.8 deg past it, decaying over
+        kp/ki = 6 s; measured (trim, seeds 1/7/71) turns stood 1.2-1.3 deg past on average
+        1.5 s after the stroke, inside the drift correction's deadband. The rate loop's
+        own integral still holds any yaw torque."""
+        if not self.config.yaw_integral_cancel or dt <= 0.0 or self.setpoint_yaw is None:
+            self._yaw_cancel_rate = 0.0
+            return
+        before = self._att_yaw_i
+        error = self.setpoint_yaw - est.yaw_raw
+        self._att_yaw_i = max(-ATT_YAW_I_LIMIT, min(ATT_YAW_I_LIMIT, before + error * dt))
+        # deg/s (firmware sign) that moves the setpoint by -ki/kp x the change over a tick
+        self._yaw_cancel_rate = -ATT_YAW_KI * (self._att_yaw_i - before) / ATT_YAW_KP / dt
 
     def land(self, reason: str, rate_ms: float | None = None) -> None:
         """Land now (a failsafe), the target descending at ``rate_ms`` (m/s) if given."""
@@ -530,7 +559,7 @@ class FlightLogic:
         error = target - est.yaw
         if rate == 0.0 and abs(error) > cfg.yaw_deadband_deg:
             rate += cfg.yaw_kp * (error - math.copysign(cfg.yaw_deadband_deg, error))
-        return YAWRATE_SIGN * rate
+        return YAWRATE_SIGN * (rate + self._yaw_cancel_rate)
 
     def _velocity_damping(self, est: Estimate) -> tuple[float, float]:
         """Tilt against horizontal speed (flow deck); level without it."""
