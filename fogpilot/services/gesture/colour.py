@@ -5,6 +5,13 @@ to give a per-pixel glove likelihood 0..255. It starts from a blue prior (or fro
 calibration file) and adapts online from the pixels of the tracked glove, so a glove
 that is washed out by sun or tinted by white balance stays inside the model, while a
 distractor of another blue gets a lower likelihood than the glove itself.
+
+Narrowing (``learn(..., trusted=True)``): once the glove has been learned with confidence
+from a settled, hand-sized track standing alone, prior bins far in hue/saturation from
+that glove get a lower weight, so a grey-purple sleeve or another blue inside the broad
+prior falls under the mask threshold while the glove does not. It relaxes back to the
+full prior when no trusted view came for a while (glove lost) or the colour correction
+jumps (white balance, exposure), so a glove whose colour moved is found again.
 """
 
 from __future__ import annotations
@@ -61,14 +68,37 @@ def prior_hist(cfg: GloveConfig) -> NDArray[np.float32]:
     return out
 
 
+@dataclass(frozen=True)
+class NarrowConfig:
+    """How far the prior narrows toward a confidently learned glove, and when it relaxes."""
+
+    confirm: int = 8  # trusted views (one every learn_every frames) before narrowing starts
+    full: int = 16  # ... and at which it is complete
+    floor: float = 0.45  # prior weight left to bins with no support from the learned glove
+    support: float = 0.2  # blurred trusted mass (of its peak) from which a bin is the glove's
+    hue_sigma: float = 1.5  # bins (6 hue units): a glove's hue hardly moves
+    sat_sigma: float = 3.0  # bins (48 sat units): shading and edges spread saturation
+    relax_after: int = 45  # frames without a trusted view before relaxing (glove lost)
+    relax_frames: int = 30  # ... over which the narrowing fades out
+    gain_jump: float = 0.12  # relative change of a colour-correction gain that resets it
+
+
 class ColourModel:
     """Adaptive H-S histogram; ``likelihood(hsv)`` gives a uint8 image (255 = glove-like)."""
 
-    def __init__(self, cfg: GloveConfig, rate: float = 0.1) -> None:
+    def __init__(
+        self, cfg: GloveConfig, rate: float = 0.1, narrow: NarrowConfig | None = None
+    ) -> None:
         self.cfg = cfg
         self.prior = prior_hist(cfg)
         self.learned = np.zeros_like(self.prior)
         self.rate = rate  # EMA weight of one observation of the glove
+        self.ncfg = narrow or NarrowConfig()
+        self.trusted = np.zeros_like(self.prior)  # what trusted views alone taught
+        self.trusted_views = 0
+        self.strength = 0.0  # 0: the full prior, 1: narrowed to ``floor`` far from the glove
+        self.since_trusted = 0  # frames since the last trusted view
+        self.ref_gains: NDArray[np.float32] | None = None  # colour correction when learned
         self._table = self._compose()
 
     def _compose(self) -> NDArray[np.float32]:
@@ -77,17 +107,72 @@ class ColourModel:
         peak = float(self.learned.max())
         learned = self.learned / peak if peak > 0 else self.learned
         spread = cv2.GaussianBlur(learned, (3, 3), 0)
-        table = np.maximum(self.prior * 160.0, np.minimum(spread * 1.6, 1.0) * 255.0)
+        prior = self.prior * self._prior_weight() if self.strength > 0 else self.prior
+        table = np.maximum(prior * 160.0, np.minimum(spread * 1.6, 1.0) * 255.0)
         out: NDArray[np.float32] = table.astype(np.float32)
         return out
+
+    def _prior_weight(self) -> NDArray[np.float32]:
+        """Per-bin prior weight: 1 near the trusted glove, down to ``floor`` far from it."""
+        n = self.ncfg
+        peak = float(self.trusted.max())
+        if peak <= 0:
+            return np.ones_like(self.prior)
+        # hue wraps at 180 but the blue prior is far from the wrap: a plain border is right
+        blur = cv2.GaussianBlur(
+            self.trusted / peak,
+            (0, 0),
+            sigmaX=n.sat_sigma,
+            sigmaY=n.hue_sigma,
+            borderType=cv2.BORDER_REPLICATE,
+        )
+        support = np.clip(blur / max(float(blur.max()), 1e-6) / n.support, 0.0, 1.0)
+        far = n.floor + (1.0 - n.floor) * support
+        out: NDArray[np.float32] = (1.0 - self.strength * (1.0 - far)).astype(np.float32)
+        return out
+
+    def tick(self, gains: NDArray[np.float32]) -> None:
+        """Once per frame with the current colour-correction gains: relax the narrowing
+        when the glove went unseen for a while or the correction jumped (the glove's
+        colour may have moved out of the narrowed model)."""
+        n = self.ncfg
+        self.since_trusted += 1
+        before = self.strength
+        if self.ref_gains is not None:
+            jump = float(np.max(np.abs(gains / self.ref_gains - 1.0)))
+            if jump > n.gain_jump:
+                self._forget()
+        if self.since_trusted > n.relax_after:
+            self.strength = max(0.0, self.strength - 1.0 / max(n.relax_frames, 1))
+            if self.strength == 0.0:
+                self._forget()
+        if self.strength != before:
+            self._table = self._compose()
+
+    def _forget(self) -> None:
+        """Start the confirmation over: the trusted glove is no longer known to be right."""
+        self.strength = 0.0
+        self.trusted_views = 0
+        self.trusted[:] = 0
+        self.ref_gains = None
 
     def likelihood(self, hsv: Image) -> Image:
         """Back-projection of the model on an HSV uint8 image (uint8, 0..255)."""
         out: Image = cv2.calcBackProject([hsv], [0, 1], self._table, [0, 180, 0, 256], 1.0)
         return out
 
-    def learn(self, hsv: Image, mask: Image) -> None:
-        """Fold the colours of ``mask`` pixels (the tracked glove) into the model."""
+    def learn(
+        self,
+        hsv: Image,
+        mask: Image,
+        trusted: bool = False,
+        gains: NDArray[np.float32] | None = None,
+    ) -> None:
+        """Fold the colours of ``mask`` pixels (the tracked glove) into the model.
+
+        ``trusted``: the pixels are the glove for sure (a settled, hand-sized track on its
+        own); enough such views narrow the prior toward them. ``gains``: the colour
+        correction they were seen under (a later jump of it relaxes the narrowing)."""
         hist = cv2.calcHist([hsv], [0, 1], mask, [H_BINS, S_BINS], [0, 180, 0, 256])
         total = float(hist.sum())
         if total < 4:
@@ -97,7 +182,20 @@ class ColourModel:
         # Refuse colours far outside a plausible blue: a glove is never green or red.
         norm[(hc < self.cfg.hue_lo - 12) | (hc > self.cfg.hue_hi + 12), :] = 0
         self.learned = (1 - self.rate) * self.learned + self.rate * norm
+        if trusted:
+            self._learn_trusted(norm, gains)
         self._table = self._compose()
+
+    def _learn_trusted(self, norm: NDArray[np.float32], gains: NDArray[np.float32] | None) -> None:
+        n = self.ncfg
+        self.trusted = (1 - self.rate) * self.trusted + self.rate * norm
+        self.trusted_views += 1
+        self.since_trusted = 0
+        if gains is not None:
+            g = np.asarray(gains, np.float32)
+            self.ref_gains = g.copy() if self.ref_gains is None else 0.8 * self.ref_gains + 0.2 * g
+        ramp = (self.trusted_views - n.confirm) / max(n.full - n.confirm, 1)
+        self.strength = float(np.clip(ramp, 0.0, 1.0))
 
     def learned_hist(self) -> list[list[float]]:
         peak = float(self.learned.max())

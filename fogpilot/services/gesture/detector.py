@@ -221,6 +221,11 @@ class RobustConfig:
     # noise, is larger than the grey level's, an average of three; a glove's colour edge
     # on a background of its luminance is still tens of grey levels in B or R)
     motion_colour_weight: float = 0.5
+    # Colour narrowing (.colour NarrowConfig): once a settled, hand-sized, isolated glove
+    # has been learned, prior bins far from its hue/saturation count less (a sleeve or
+    # another blue inside the broad prior drops out); relaxes when the glove is lost or
+    # the colour correction jumps.
+    colour_narrow: bool = True
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -1244,8 +1249,16 @@ class RobustDetector:
             # every per-frame bound: a walker has merged into the glove's blob
             t.alien = True
         if not ambiguous and self.frames % self.cfg.learn_every == 0:
+            # colour narrowing (.colour): only a settled, hand-sized glove on its own teaches it
+            # (followed for half a second, not cut by the border, nothing blue around it)
+            settled = len(t.recent) >= 15 and not (t.alien or t.merged or t.at_border)
+            trusted = self.cfg.colour_narrow and settled and not t.suspect
+            trusted = trusted and self._hand_sized(t) and self._isolated(mask, t)
             self.seg.colour.learn(
-                np.ascontiguousarray(seg.hsv[roi]), np.ascontiguousarray(mask[roi])
+                np.ascontiguousarray(seg.hsv[roi]),
+                np.ascontiguousarray(mask[roi]),
+                trusted=trusted,
+                gains=self.seg.gains,
             )
         score = float(np.clip(cv2.mean(seg.like[roi])[0] / 200.0 + 0.3, 0.0, 1.0))
         return FrameResult(

@@ -118,6 +118,7 @@ class Segmenter:
 
     def segment(self, small: Image) -> Segmented:
         smooth = cv2.blur(self._correct(small), (3, 3))  # sensor noise scrambles hue
+        self.colour.tick(self.gains)  # a jump of the correction relaxes a narrowed model
         hsv = cv2.cvtColor(smooth, cv2.COLOR_BGR2HSV)
         like = self.colour.likelihood(hsv)
         _, mask = cv2.threshold(like, self.cfg.like_thr, 255, cv2.THRESH_BINARY)
