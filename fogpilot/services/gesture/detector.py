@@ -102,6 +102,7 @@ import numpy as np
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.appearance import AppearanceConfig, GloveAppearance, moved_alone
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
+from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.fragments import moving_pieces
 from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
@@ -252,6 +253,15 @@ class RobustConfig:
     # unshifted).
     look_rigid: float = 0.6
     look_jump: float = 0.5  # hand sizes the first unmerged measurement may jump by
+    # The track's own drift (:mod:`.drift`): no onset from a track whose measured centre
+    # has moved steadily, below a stroke's speed, for this many frames in a row without
+    # standing still (0: off). A hand starts its strokes from rest; a track slid onto a
+    # fragment of a passing car creeps along with it until the fragment's centre jumps.
+    onset_drift: int = 6
+    # ... nor from a track followed blind (an ambiguous frame: merged with a moving
+    # object) and not seen standing still since: it may have come out on a piece of it
+    onset_after_blind: bool = False
+    drift: DriftConfig = field(default_factory=DriftConfig)
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -431,6 +441,7 @@ class RobustDetector:
         self.looked = False  # this frame's glove was found by its template (merged)
         self.was_looked = False  # ... and last frame's
         self.bgr: Image | None = None  # this frame's corrected colour image
+        self.drift = Drift(self.cfg.drift)  # the track's steady slow motion (drift.py)
 
     @property
     def colour(self) -> ColourModel:
@@ -980,6 +991,17 @@ class RobustDetector:
         t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
 
+    def _note_drift(self, t: Track) -> None:
+        """Feed the track's measured velocity over the baseline (only across unbroken
+        measurements: its history is cleared at every gap) to :attr:`drift`."""
+        n = self.cfg.track.baseline
+        if len(t.history) <= n:
+            return
+        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
+        tc = self.cfg.track
+        onset = max(tc.on * t.size, tc.min_px, tc.jitter_k * t.jitter)  # Track.classify's
+        self.drift.update((x1 - x0) / n, (y1 - y0) / n, t.size, t.direction != "none", onset)
+
     def _may_start(self, t: Track) -> bool:
         """A stroke starts from a glove wholly in view (the centre of a blob the border
         cuts off moves as it enters or leaves, whatever the object does) that is not a
@@ -987,6 +1009,8 @@ class RobustDetector:
         stood still since: a hand rests between strokes, a walker never does)."""
         if self.cfg.onset_border and t.at_border:
             return False
+        if self.drift.blocked(self.cfg.onset_drift, self.cfg.onset_after_blind):
+            return False  # crept along steadily, never at rest: not a stroke's start
         return not (self.cfg.onset_suspect and t.suspect)
 
     def _isolated(self, mask: Image, t: Track) -> bool:
@@ -1292,6 +1316,7 @@ class RobustDetector:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
+        self.drift = Drift(self.cfg.drift)
         self.track.ref = self.hand_area
         self.track.blind = self.cfg.background and self.frames < self.cfg.bg_static
         self.track.ids = {best.label}
@@ -1358,6 +1383,10 @@ class RobustDetector:
             # shrinks later)
             t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
             t.alien = t.alien or t.oversize >= self.cfg.alien_frames
+        if ambiguous:
+            self.drift.lost_sight()
+        else:
+            self._note_drift(t)
         raw = "none" if ambiguous else self._classify(mask, t, moved)
         if raw != "none" and self.looked and not self._moved_alone(t):
             t.direction = raw = "none"  # moving with the object it merged with

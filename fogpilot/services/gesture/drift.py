@@ -1,0 +1,83 @@
+"""The track's own drift: steady motion too slow for a stroke, held for a while.
+
+A hand starts its stroke from rest: it accelerates through the onset speed within a
+frame or two of leaving its resting spot. A track that slid off the resting hand onto a
+fragment of a passing car (after the car merged with the glove and split again) creeps
+along with the car, steadily, below the onset speed, for many frames, until the fragment
+shrinks or speeds up and its centre crosses the onset speed: a stroke nobody made. The
+object registry (:mod:`.objects`) calls such a blob suspect only while it keeps its
+identity there, and a fragment of a breaking-up blob is a new object every few frames
+(tuning seeds 903/904/602, ``mixed``: each of their 4 wrong commands came from such a
+track, never marked suspect in the frame of its onset).
+
+So the track's measured centre is judged by itself: frames in a row it has moved
+steadily (one direction, above ``speed`` hand sizes and ``min_px`` px per frame) while
+no stroke was under way. ``drifting(n)``: that run is at least ``n`` frames; only a rest
+(``rest`` frames below that speed) or a turn starts it again. Units: analysis px, frames.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class DriftConfig:
+    speed: float = 0.01  # hand sizes per frame above which the centre moves ...
+    min_px: float = 0.5  # ... and at least this many px per frame
+    turn: float = 0.5  # cosine to the run's direction below which it is a new run
+    rest: int = 3  # frames below that speed in a row that end a run (standing still)
+    # onset speeds above which a frame is a stroke's, not drift (a stroke whose onset
+    # another rule holds back for a few frames is no drift; a fragment creeping with a
+    # car moves about at the onset speed of its own small size)
+    fast: float = 2.0
+
+
+class Drift:
+    """``update`` once per frame the track has a measured velocity."""
+
+    def __init__(self, cfg: DriftConfig | None = None) -> None:
+        self.cfg = cfg or DriftConfig()
+        self.run = 0  # frames of steady motion with no stroke under way
+        self.still = 0  # frames in a row below the speed
+        self.ux = self.uy = 0.0  # direction of the run
+        self.unsure = False  # followed blind (ambiguous) since it last stood still
+
+    def lost_sight(self) -> None:
+        """The track had no trustworthy measurement this frame (merged with a moving
+        object): what it comes out on may be a piece of that object, so it must be seen
+        standing still before its next stroke (:meth:`blocked`)."""
+        self.unsure = True
+
+    def update(self, vx: float, vy: float, size: float, stroking: bool, onset: float) -> None:
+        """One frame: velocity (px/frame) of the measured centre, the hand's size (px),
+        whether a stroke is under way (its frames are the stroke's, not drift) and the
+        onset speed (px/frame). A frame ``fast`` times that or faster is not counted."""
+        cfg = self.cfg
+        speed = (vx * vx + vy * vy) ** 0.5
+        if speed < max(cfg.speed * size, cfg.min_px):
+            self.still += 1
+            if self.still >= cfg.rest:
+                self.run, self.unsure = 0, False
+            return
+        self.still = 0
+        ux, uy = vx / speed, vy / speed
+        if stroking:
+            # a stroke is the hand's own motion: the run starts again after it
+            self.run, self.ux, self.uy = 0, ux, uy
+            return
+        if speed >= cfg.fast * onset:
+            return
+        if self.run and ux * self.ux + uy * self.uy >= cfg.turn:
+            self.run += 1
+        else:
+            self.run, self.ux, self.uy = 1, ux, uy
+
+    def drifting(self, frames: int) -> bool:
+        """Whether it has drifted steadily for ``frames`` frames (0: never)."""
+        return 0 < frames <= self.run
+
+    def blocked(self, frames: int, after_blind: bool) -> bool:
+        """Whether no stroke may start now: drifting for ``frames`` frames, or (with
+        ``after_blind``) not seen still since it was last followed blind."""
+        return self.drifting(frames) or (after_blind and self.unsure)

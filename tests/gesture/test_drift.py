@@ -1,0 +1,97 @@
+"""The track's own drift (drift.py): steady motion below a stroke's speed, and the
+robust detector's onset rule on it."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.drift import Drift
+
+BLUE = (170, 60, 20)  # BGR, a saturated blue
+
+
+def test_a_steady_creep_drifts_and_a_rest_ends_it() -> None:
+    d = Drift()
+    for _ in range(8):
+        d.update(1.0, 0.1, 20.0, stroking=False, onset=2.0)  # 0.05 hand sizes per frame, one way
+    assert d.run == 8 and d.drifting(6) and not d.drifting(9)
+    d.update(0.0, 0.0, 20.0, stroking=False, onset=2.0)
+    d.update(0.1, 0.0, 20.0, stroking=False, onset=2.0)
+    assert d.drifting(6)  # two slow frames are no rest ...
+    d.update(0.0, 0.1, 20.0, stroking=False, onset=2.0)
+    assert d.run == 0 and not d.drifting(1)  # ... three are
+
+
+def test_a_hand_starting_from_rest_does_not_drift() -> None:
+    d = Drift()
+    for _ in range(20):  # resting, trembling
+        d.update(0.3, -0.2, 20.0, stroking=False, onset=2.0)
+    for v in (1.0, 3.0, 5.0, 8.0, 8.0, 8.0, 8.0):  # accelerating through its onset
+        d.update(v, 0.0, 20.0, stroking=False, onset=2.0)
+    assert d.run == 2 and not d.drifting(6)  # (its onset held back by another rule)
+    assert not d.drifting(0)  # 0: the rule is off
+
+
+def test_a_turn_starts_a_new_run_and_a_stroke_is_no_drift() -> None:
+    d = Drift()
+    for _ in range(5):
+        d.update(1.0, 0.0, 20.0, stroking=False, onset=2.0)
+    d.update(-1.0, 0.0, 20.0, stroking=False, onset=2.0)  # turned round: trembling, not creeping
+    assert d.run == 1
+    for _ in range(10):
+        d.update(4.0, 0.0, 20.0, stroking=True, onset=2.0)
+    assert d.run == 0
+
+
+def _frame(x: float | None) -> np.ndarray:
+    rng = np.random.default_rng(0)
+    img = np.clip(rng.normal(120, 6, (480, 640, 3)), 0, 255).astype(np.uint8)
+    if x is not None:
+        cv2.circle(img, (int(round(x)), 240), 25, BLUE, -1)
+    return img
+
+
+def _path(creep: int) -> list[float | None]:
+    """An empty view for 10 frames; the glove in it, still for 20 frames, then ``creep``
+    frames at 2 px/frame (under half the onset speed for its size), then 8 frames at
+    8 px/frame (a stroke's speed)."""
+    xs: list[float | None] = [None] * 10
+    x = 200.0
+    xs += [x] * 20
+    for _ in range(creep):
+        x += 2.0
+        xs.append(x)
+    for _ in range(8):
+        x += 8.0
+        xs.append(x)
+    return xs
+
+
+def _raws(cfg: RobustConfig, xs: list[float | None]) -> set[str]:
+    det = RobustDetector(cfg=cfg)
+    return {det.process(_frame(x)).raw for x in xs}
+
+
+def test_no_onset_from_a_track_that_crept_along_before_it_sped_up() -> None:
+    # the object registry's own rules (a blob moving steadily since it appeared is
+    # suspect) are off: a car's fragment is a new object every few frames there
+    base = RobustConfig(onset_suspect=False, passers=False)
+    crept = _path(20)
+    assert "right" in _raws(RobustConfig(onset_suspect=False, passers=False, onset_drift=0), crept)
+    assert _raws(base, crept) == {"none"}
+    # the same speed-up from rest (a stroke) is a stroke
+    assert "right" in _raws(base, _path(0))
+
+
+def test_after_a_blind_frame_a_stroke_needs_a_rest_first() -> None:
+    d = Drift()
+    d.lost_sight()  # merged with a moving object: no trustworthy measurement
+    assert d.blocked(6, after_blind=True) and not d.blocked(6, after_blind=False)
+    d.update(1.0, 0.0, 20.0, stroking=False, onset=2.0)  # came out creeping with it
+    d.update(0.0, 0.0, 20.0, stroking=False, onset=2.0)
+    assert d.blocked(6, after_blind=True)
+    for _ in range(2):  # seen standing still: the hand left behind, resting
+        d.update(0.0, 0.0, 20.0, stroking=False, onset=2.0)
+    assert not d.blocked(6, after_blind=True)
