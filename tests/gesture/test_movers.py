@@ -74,8 +74,10 @@ def test_a_walker_coming_in_from_the_edge_at_a_steady_speed_gives_no_direction()
     det = RobustDetector()
     raws = [det.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)]
     assert set(raws) == {"none"}
-    # without the suspect and border rules the same walker is a "right" stroke
-    old = RobustDetector(cfg=RobustConfig(onset_suspect=False, onset_border=False, passers=False))
+    # without the suspect, border and drift rules the same walker is a "right" stroke
+    old = RobustDetector(
+        cfg=RobustConfig(onset_suspect=False, onset_border=False, passers=False, onset_drift=0)
+    )
     assert "right" in {old.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)}
 
 

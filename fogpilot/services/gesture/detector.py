@@ -258,9 +258,12 @@ class RobustConfig:
     # standing still (0: off). A hand starts its strokes from rest; a track slid onto a
     # fragment of a passing car creeps along with it until the fragment's centre jumps.
     onset_drift: int = 6
-    # ... nor from a track followed blind (an ambiguous frame: merged with a moving
-    # object) and not seen standing still since: it may have come out on a piece of it
-    onset_after_blind: bool = False
+    # ... nor from a track that never made a stroke, followed blind (an ambiguous frame:
+    # merged with a moving object) and not seen at rest since (``drift.settle``): it
+    # may have come out on a piece of that object. Tuning seeds 903/904/602: the last 2
+    # wrong commands gone, 2 strokes of 392 lost; seed 600 (28 clips) identical. For
+    # every track (not only unproven ones) it cost 10 strokes on seed 602.
+    onset_after_blind: bool = True
     drift: DriftConfig = field(default_factory=DriftConfig)
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
@@ -1009,7 +1012,7 @@ class RobustDetector:
         stood still since: a hand rests between strokes, a walker never does)."""
         if self.cfg.onset_border and t.at_border:
             return False
-        if self.drift.blocked(self.cfg.onset_drift, self.cfg.onset_after_blind):
+        if self.drift.blocked(self.cfg.onset_drift, self.cfg.onset_after_blind and not t.proven):
             return False  # crept along steadily, never at rest: not a stroke's start
         return not (self.cfg.onset_suspect and t.suspect)
 

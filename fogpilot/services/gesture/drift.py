@@ -13,7 +13,15 @@ track, never marked suspect in the frame of its onset).
 So the track's measured centre is judged by itself: frames in a row it has moved
 steadily (one direction, above ``speed`` hand sizes and ``min_px`` px per frame) while
 no stroke was under way. ``drifting(n)``: that run is at least ``n`` frames; only a rest
-(``rest`` frames below that speed) or a turn starts it again. Units: analysis px, frames.
+(``rest`` frames below that speed) or a turn starts it again.
+
+A track that comes out of a merge with a moving object (an ambiguous frame,
+:meth:`Drift.lost_sight`) may come out on a piece of it and make its onset within a few
+frames, before any drift shows: :meth:`Drift.blocked` then also holds back a stroke
+until the track was seen at rest (``rest`` frames under ``settle`` onset speeds; a
+resting glove's fading mask moves its centre by about a px a frame, more than the drift
+speed). The detector applies that only to a track that never made a stroke.
+Units: analysis px, frames.
 """
 
 from __future__ import annotations
@@ -30,7 +38,8 @@ class DriftConfig:
     # onset speeds above which a frame is a stroke's, not drift (a stroke whose onset
     # another rule holds back for a few frames is no drift; a fragment creeping with a
     # car moves about at the onset speed of its own small size)
-    fast: float = 2.0
+    fast: float = 1.5
+    settle: float = 0.5  # onset speeds below which a frame counts to a rest after blindness
 
 
 class Drift:
@@ -42,6 +51,7 @@ class Drift:
         self.still = 0  # frames in a row below the speed
         self.ux = self.uy = 0.0  # direction of the run
         self.unsure = False  # followed blind (ambiguous) since it last stood still
+        self.calm = 0  # frames in a row below ``settle`` onset speeds
 
     def lost_sight(self) -> None:
         """The track had no trustworthy measurement this frame (merged with a moving
@@ -55,10 +65,15 @@ class Drift:
         onset speed (px/frame). A frame ``fast`` times that or faster is not counted."""
         cfg = self.cfg
         speed = (vx * vx + vy * vy) ** 0.5
+        # a resting glove's mask (speckled, fading into the background) moves its
+        # centre by up to a px a frame: under ``settle`` onset speeds it is at rest
+        self.calm = self.calm + 1 if speed < cfg.settle * onset else 0
+        if self.calm >= cfg.rest:
+            self.unsure = False
         if speed < max(cfg.speed * size, cfg.min_px):
             self.still += 1
             if self.still >= cfg.rest:
-                self.run, self.unsure = 0, False
+                self.run = 0
             return
         self.still = 0
         ux, uy = vx / speed, vy / speed
