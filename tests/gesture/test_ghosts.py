@@ -86,8 +86,8 @@ def test_sensor_noise_in_a_dim_scene_replaces_no_background() -> None:
     for _ in range(120):
         frame = np.clip(base + rng.normal(0, 5, base.shape), 0, 255).astype(np.uint8)
         det.process(frame)
-        assert det.ghost is not None
-        peak = max(peak, int(det.ghost.max()))
+        assert det.background.ghost is not None
+        peak = max(peak, int(det.background.ghost.max()))
     assert peak < det.cfg.bg_ghost
 
 

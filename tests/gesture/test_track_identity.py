@@ -155,17 +155,17 @@ CAR_RULES = RobustConfig(bg_noise_q=0.25, bg_gain_matched=True)
 
 def test_the_background_noise_estimate_is_the_median_on_plain_noise() -> None:
     d1 = _max3_noise(np.random.default_rng(4), (60, 80), 6.0)
-    est = RobustDetector(cfg=CAR_RULES)._bg_noise(d1)
+    est = RobustDetector(cfg=CAR_RULES).background.noise(d1)
     assert 0.8 * np.median(d1) <= est <= 1.25 * np.median(d1)
-    assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5))._bg_noise(d1) == np.median(d1)
+    assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5)).background.noise(d1) == np.median(d1)
 
 
 def test_a_car_covering_most_of_the_view_does_not_raise_the_background_noise() -> None:
     # 60 % of the sampled pixels are a big blue car, 80 grey levels off the background
     d1 = _max3_noise(np.random.default_rng(5), (60, 80), 3.0)
     d1[:, :48] = 80
-    assert RobustDetector(cfg=CAR_RULES)._bg_noise(d1) < 10.0
-    assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5))._bg_noise(d1) == 80.0
+    assert RobustDetector(cfg=CAR_RULES).background.noise(d1) < 10.0
+    assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5)).background.noise(d1) == 80.0
 
 
 def _car_foreground(cfg: RobustConfig) -> tuple[float, float]:

@@ -1,0 +1,241 @@
+"""The robust detector's background: the known, still background of the corrected image.
+
+It is learned selectively (only where the image matches it), so an arm or a glove passing
+in front of a blue book does not smear into it and the book is background again the
+moment it is uncovered. A pixel becomes known background once it has matched for
+``bg_static`` frames in a row; a pixel that differs for ``bg_replace`` frames is a
+lasting change (an object put down) and its background is replaced. A still blue object
+(book, flag, a wall behind the hand) thus drops out of the glove's blob, so a glove
+touching or passing in front of it stays a blob of its own; until the background is
+known (the first frames) every pixel may be the glove. Nothing is learned under the
+confirmed track (the detector's freeze box: a resting hand does not fade away), and the
+comparison is made after a per-channel gain (flicker and auto exposure change the whole
+frame).
+
+The switches are the ``bg_*`` fields of :class:`.detector.RobustConfig`.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.ghosts import covered_by
+from fogpilot.services.gesture.segment import median_u8
+from fogpilot.services.gesture.types import Image
+
+if TYPE_CHECKING:
+    from fogpilot.services.gesture.detector import RobustConfig
+
+Box = tuple[int, int, int, int]  # x0, y0, x1, y1 (end exclusive)
+
+# median / 25 % point of max(|n1|, |n2|, |n3|), n Gaussian: F^3 = 0.5 -> 1.265 sigma,
+# F^3 = 0.25 -> 0.896 sigma (F the half-normal CDF)
+_MAX3_MEDIAN_OVER_Q25 = 1.265 / 0.896
+
+
+class Background:
+    """Per-pixel background state; ``foreground()`` once per frame."""
+
+    def __init__(self, cfg: RobustConfig) -> None:
+        self.cfg = cfg
+        self.bg: Image | None = None  # float32 BGR background of the corrected image
+        self.bg8: Image | None = None  # the same, uint8 (what is compared)
+        self.stable: Image | None = None  # uint8 frames each pixel has matched the background
+        self.known: Image | None = None  # 0/255: pixels whose background is known
+        self.changed: Image | None = None  # uint8 frames each pixel has differed from it
+        self.matched: Image | None = None  # 0/255: pixels that matched it last frame
+        self.ghost: Image | None = None  # uint8 frames a pixel has been still and changed
+        # the freeze boxes (the tracked glove) of the last ``bg_ghost_recent`` frames
+        self.covered: deque[Box | None] = deque(maxlen=max(cfg.bg_ghost_recent, 1))
+        self.first: Image | None = None  # 0/255: background still from the first frame
+
+    def foreground(
+        self,
+        bgr: Image,
+        frames: int,
+        freeze: Box | None = None,
+        freeze_core: Box | None = None,
+        motion: Image | None = None,
+        colour: Image | None = None,
+        on_still_objects: Callable[[Image], Image] | None = None,
+    ) -> Image | None:
+        """Pixels (0/255) that may be the glove: all but the known, still background
+        (None on the first frame, which only seeds it).
+
+        ``freeze``: the box not learned this frame (the confirmed glove), ``freeze_core``
+        the track's own window within it; ``frames``: frames the detector has seen (ghosts
+        form only in the first ``bg_ghost_until``); ``motion``/``colour``: this frame's
+        motion and colour masks (ghosts); ``on_still_objects``: keeps the ghost candidates
+        that lie on objects the tracker saw stand still.
+        """
+        cfg = self.cfg
+        if (
+            self.bg is None
+            or self.bg8 is None
+            or self.bg.shape != bgr.shape
+            or self.stable is None
+            or self.known is None
+            or self.changed is None
+        ):
+            self.bg = bgr.astype(np.float32)
+            self.bg8 = bgr.copy()
+            self.stable = np.zeros(bgr.shape[:2], np.uint8)
+            self.known = np.zeros(bgr.shape[:2], np.uint8)
+            self.changed = np.zeros(bgr.shape[:2], np.uint8)
+            self.ghost = np.zeros(bgr.shape[:2], np.uint8)
+            self.first = np.full(bgr.shape[:2], 255, np.uint8)
+            return None
+        # compared in uint8 (a float comparison costs ~0.5 ms more at 320x240)
+        # The gain from the pixels that matched last frame: a blue car covering half the
+        # view would otherwise lift the blue gain by a third and every still pixel differ.
+        # (on a 1/64 sample: a masked mean of the whole image costs ~0.3 ms)
+        seen = self.matched
+        if not cfg.bg_gain_matched or seen is None or seen.shape != bgr.shape[:2]:
+            mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
+        else:
+            sub = seen[::8, ::8]
+            if cv2.countNonZero(sub) >= 0.1 * sub.size:
+                mf, mb = cv2.mean(bgr[::8, ::8], sub), cv2.mean(self.bg8[::8, ::8], sub)
+            else:  # hardly anything matched (a cut, the camera moved): the whole frame
+                mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
+        gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
+        ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
+        db, dg, dr = cv2.split(cv2.absdiff(bgr, ref))
+        d1 = cv2.max(cv2.max(db, dg), dr)
+        noise = self.noise(d1[::4, ::4])
+        thr = max(cfg.bg_thr, cfg.bg_noise * noise)
+        fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1]
+        match = cv2.bitwise_not(fg)
+        self.matched = match
+        if freeze is not None:
+            x0, y0, x1, y1 = freeze
+            free: Image = np.full(bgr.shape[:2], 255, np.uint8)
+            free[y0:y1, x0:x1] = 0
+            if cfg.bg_ghost > 0 and cfg.bg_ghost_core and freeze_core is not None:
+                # a pixel whose background is not known yet is shielded only by the
+                # glove's own window: a ghost touching the glove is no part of the hand
+                cx0, cy0, cx1, cy1 = freeze_core
+                core = np.full(bgr.shape[:2], 255, np.uint8)
+                core[cy0:cy1, cx0:cx1] = 0
+                free = cv2.bitwise_or(free, cv2.bitwise_and(core, cv2.bitwise_not(self.known)))
+        else:
+            free = np.full(bgr.shape[:2], 255, np.uint8)
+        self.stable = cv2.bitwise_and(
+            cv2.add(self.stable, 1, mask=free, dst=self.stable.copy()), match
+        )
+        self.changed = cv2.bitwise_and(
+            cv2.add(self.changed, 1, mask=free, dst=self.changed.copy()), fg
+        )
+        newly = cv2.threshold(self.stable, cfg.bg_static - 1, 255, cv2.THRESH_BINARY)[1]
+        self.known = cv2.bitwise_or(self.known, newly)
+        lasting = cv2.threshold(self.changed, cfg.bg_replace - 1, 255, cv2.THRESH_BINARY)[1]
+        if 0 < cfg.bg_replace_unknown < cfg.bg_replace:
+            lasting = cv2.bitwise_or(lasting, self._uncovered())
+        if cv2.countNonZero(lasting):
+            np.copyto(self.bg, bgr.astype(np.float32), where=lasting[:, :, None] > 0)
+            self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
+            self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
+            if self.first is not None:
+                self.first = cv2.bitwise_and(self.first, cv2.bitwise_not(lasting))
+        if (
+            0 < cfg.bg_ghost
+            and frames < cfg.bg_ghost_until
+            and motion is not None
+            and motion.shape == fg.shape
+        ):
+            ghosts = self._ghosts(fg, motion, free, colour, on_still_objects)
+            if cv2.countNonZero(ghosts):
+                # still at their new value for as long as a first-frame pixel must match
+                # to be known: known background at that value
+                np.copyto(self.bg, bgr.astype(np.float32), where=ghosts[:, :, None] > 0)
+                self.known = cv2.bitwise_or(self.known, ghosts)
+                self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(ghosts))
+                fg = cv2.bitwise_and(fg, cv2.bitwise_not(ghosts))
+                match = cv2.bitwise_not(fg)
+        cv2.accumulateWeighted(bgr, self.bg, cfg.bg_rate, cv2.bitwise_and(match, free))
+        self.bg8 = cv2.convertScaleAbs(self.bg)
+        background = cv2.bitwise_and(self.known, match)
+        out: Image = cv2.bitwise_not(background)
+        return out
+
+    def _ghosts(
+        self,
+        fg: Image,
+        motion: Image,
+        free: Image,
+        colour: Image | None,
+        on_still_objects: Callable[[Image], Image] | None,
+    ) -> Image:
+        """Pixels (0/255) that have been glove-coloured, different from their background
+        and still for ``bg_ghost`` frames in a row, outside the tracked glove (``free``):
+        a blue object that something covered while the background was learned (the arm
+        or the hand resting at the start, known background after ``bg_static`` frames)
+        and that is now uncovered: a "ghost", which stayed glove-coloured foreground for
+        ``bg_replace`` frames, merged with the hand, and for good once a track touched
+        it (its freeze kept it from being replaced). They are known background at once:
+        still for as long as a first-frame pixel must match to become known.
+
+        Still means no frame-to-frame change above the motion threshold, which is
+        noise-aware (a dim scene's noise changes a pixel every few frames; the hand
+        moving over it changes it at once). Only glove-coloured pixels: an arm resting
+        on a blue book between strokes learned that fast left a ghost of the book each
+        time it moved off. The earlier switch (``bg_replace_unknown``: any pixel not
+        known yet that differed for a few frames) also replaced pixels the hand or a
+        flickering dim speckle covered for a moment; on a dim tuning clip (seed 501
+        clip 11) a track then slid onto a speckle cluster: 2 wrong commands (none
+        with this rule on that clip).
+        """
+        assert self.ghost is not None
+        cfg = self.cfg
+        still = cv2.bitwise_and(cv2.bitwise_and(fg, cv2.bitwise_not(motion)), free)
+        if cfg.bg_ghost_recent > 0:
+            still = cv2.bitwise_and(still, covered_by(still.shape[:2], self.covered))
+        if cfg.bg_ghost_colour and colour is not None:
+            still = cv2.bitwise_and(still, colour)
+        if cfg.bg_ghost_first and self.first is not None:
+            still = cv2.bitwise_and(still, self.first)
+        self.ghost = cv2.bitwise_and(cv2.add(self.ghost, 1), still)
+        out: Image = cv2.threshold(self.ghost, cfg.bg_ghost - 1, 255, cv2.THRESH_BINARY)[1]
+        if cv2.countNonZero(out):
+            if cfg.bg_ghost_objects and on_still_objects is not None:
+                out = on_still_objects(out)
+            self.ghost = cv2.bitwise_and(self.ghost, cv2.bitwise_not(out))
+            if self.first is not None:
+                self.first = cv2.bitwise_and(self.first, cv2.bitwise_not(out))
+        return out
+
+    def noise(self, d1: Image) -> float:
+        """The background difference of a pixel that matches, from a sample of ``d1``.
+
+        The median when ``bg_noise_q`` is 0.5. A lower quantile, scaled to the median of
+        the same noise (the largest of three channels' Gaussian differences: its 25 % point
+        is 0.71 of its median), stays the noise while a blue car or a passer-by covers up
+        to three quarters of the view, where the median became the car's difference
+        (thresholds of 120 grey levels: a resting glove dropped out of the mask)."""
+        q = self.cfg.bg_noise_q
+        if q >= 0.5:
+            return median_u8(d1)
+        cdf = np.cumsum(cv2.calcHist([np.ascontiguousarray(d1)], [0], None, [256], [0, 256]))
+        return float(np.searchsorted(cdf.ravel(), q * cdf[-1])) * _MAX3_MEDIAN_OVER_Q25
+
+    def _uncovered(self) -> Image:
+        """Pixels (0/255) not known yet that have differed from their background guess
+        for ``bg_replace_unknown`` frames in a row: the guess is what covered them when
+        the detector started (the arm, the moving hand), not the background.
+
+        Compared with that guess, a blue shirt uncovered by the arm differed for
+        ``bg_replace`` frames (3 s) and stayed a glove-coloured band merged with the
+        hand, which made every stroke of the first seconds ambiguous. Replaced after a
+        few frames, the shirt is known background ``bg_static`` frames later, as fast as
+        a pixel seen from the start. Sensor noise does not differ frames in a row.
+        """
+        assert self.changed is not None and self.known is not None
+        k = self.cfg.bg_replace_unknown
+        soon = cv2.threshold(self.changed, k - 1, 255, cv2.THRESH_BINARY)[1]
+        out: Image = cv2.bitwise_and(soon, cv2.bitwise_not(self.known))
+        return out
