@@ -231,8 +231,20 @@ def moved_alone(
     around[iy0 : max(int(y0 + r_in) + 1 - ya, 0), ix0 : max(int(x0 + r_in) + 1 - xa, 0)] = 0
     if cv2.countNonZero(around) < min_px:
         return True
-    past = then[ya:yb, xa:xb]
-    still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), around)[:3])
-    shifted = now[ya + dy : yb + dy, xa + dx : xb + dx]
-    moved = sum(cv2.mean(cv2.absdiff(shifted, past), around)[:3])
+    still, moved = shift_difference(then, now, around, (xa, ya, xb, yb), dx, dy)
     return bool(moved >= rigid * still)
+
+
+def shift_difference(
+    then: Image, now: Image, where: Image, box: tuple[int, int, int, int], dx: int, dy: int
+) -> tuple[float, float]:
+    """Mean colour difference (summed over B, G, R) of ``then`` in ``box`` (xa, ya, xb,
+    yb; the caller keeps ``box`` shifted by (dx, dy) inside the image) against ``now``,
+    over the pixels set in ``where`` (0/255, the box's size): (left in place, ``now``
+    shifted by (dx, dy)). Whether pixels moved by a shift: the second is the smaller."""
+    xa, ya, xb, yb = box
+    past = then[ya:yb, xa:xb]
+    still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), where)[:3])
+    shifted = now[ya + dy : yb + dy, xa + dx : xb + dx]
+    moved = sum(cv2.mean(cv2.absdiff(shifted, past), where)[:3])
+    return still, moved

@@ -100,7 +100,12 @@ import cv2
 import numpy as np
 
 from fogpilot.schemas.messages import Gesture
-from fogpilot.services.gesture.appearance import AppearanceConfig, GloveAppearance, moved_alone
+from fogpilot.services.gesture.appearance import (
+    AppearanceConfig,
+    GloveAppearance,
+    moved_alone,
+    shift_difference,
+)
 from fogpilot.services.gesture.background import Background
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
@@ -742,9 +747,7 @@ class RobustDetector:
         m = mask[ya:yb, xa:xb]
         if cv2.countNonZero(m) < 8:
             return True
-        past = then[ya:yb, xa:xb]
-        still = sum(cv2.mean(cv2.absdiff(now[ya:yb, xa:xb], past), m)[:3])
-        moved = sum(cv2.mean(cv2.absdiff(now[ya + dy : yb + dy, xa + dx : xb + dx], past), m)[:3])
+        still, moved = shift_difference(then, now, m, (xa, ya, xb, yb), dx, dy)
         return moved <= self.cfg.onset_image * still
 
     def _defer(self, t: Track, raw: Gesture, shape: tuple[int, ...]) -> None:
