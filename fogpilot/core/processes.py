@@ -116,10 +116,14 @@ class ManagedProcess:
     nice: int = 0  # added to the child's niceness (> 0: yields the CPU to the others)
     realtime: int = 0  # SCHED_RR priority asked for (0: the normal scheduler)
     _log: IO[bytes] | None = field(default=None, repr=False)
+    # Where this run's output begins in the (appended) log file: a restarted child's log
+    # still holds its previous run's lines, which must not answer ``wait_for_log``.
+    _log_start: int = field(default=0, repr=False)
 
     def start(self, env: dict[str, str] | None = None) -> ManagedProcess:
         self.log_path.parent.mkdir(parents=True, exist_ok=True)
         self._log = open(self.log_path, "ab")  # closed in stop()
+        self._log_start = self._log.tell()
         self.popen = subprocess.Popen(
             self.argv,
             stdout=self._log,
@@ -185,14 +189,23 @@ class ManagedProcess:
         except OSError:
             return ""
 
+    def run_log_text(self) -> str:
+        """What the current (or last) run wrote, without earlier runs' lines."""
+        try:
+            with open(self.log_path, "rb") as log:
+                log.seek(self._log_start)
+                return log.read().decode(errors="replace")
+        except OSError:
+            return ""
+
     def wait_for_log(self, needle: str, timeout: float) -> bool:
-        """Poll the log for ``needle`` (for children that have no liveliness token)."""
+        """Poll this run's log for ``needle`` (for children that have no liveliness token)."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            if needle in self.log_text():
+            if needle in self.run_log_text():
                 return True
             if not self.alive():
-                return needle in self.log_text()
+                return needle in self.run_log_text()
             time.sleep(0.05)
         return False
 

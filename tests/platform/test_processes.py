@@ -121,3 +121,19 @@ def test_a_child_of_a_realtime_parent_asked_for_nothing_runs_normally(tmp_path: 
     with realtime_thread(3) as granted:
         reported, child_granted = _policy_of_child(tmp_path, 0)
     assert (reported, child_granted) == (os.SCHED_OTHER, False), granted
+
+
+def test_a_restarted_child_waits_for_its_own_ready_line_not_the_last_runs(tmp_path: Path) -> None:
+    group = ProcessGroup(tmp_path)
+    first = group.start("svc", [], argv=[sys.executable, "-c", "print('ready', flush=True)"])
+    assert first.wait_for_log("ready", timeout=30)
+    group.stop_all(timeout=2.0)
+    # Same name, same (appended) log file: the first run's "ready" is still in it.
+    slow = "import time; time.sleep(60); print('ready', flush=True)"
+    second = group.start("svc", [], argv=[sys.executable, "-c", slow])
+    try:
+        assert second.log_path == first.log_path and "ready" in second.log_text()
+        assert not second.wait_for_log("ready", timeout=0.5)
+        assert second.run_log_text() == ""
+    finally:
+        group.stop_all(timeout=2.0)
