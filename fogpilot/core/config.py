@@ -143,6 +143,7 @@ def read_auth_file(path: Path) -> tuple[str, str]:
 
 
 REALTIME_QUEUE_BATCHES = 16  # zenoh's maximum
+CONNECT_RETRY = {"period_init_ms": 250, "period_max_ms": 1000, "period_increase_factor": 1.5}
 
 
 def zenoh_config(opts: BusOptions) -> zenoh.Config:
@@ -167,6 +168,11 @@ def zenoh_config(opts: BusOptions) -> zenoh.Config:
         # express batches per priority, a burst waiting > 1 ms on a busy core is dropped.
         config.insert_json5("transport/link/tx/queue/size/real_time", str(REALTIME_QUEUE_BATCHES))
         config.insert_json5("transport/link/tx/queue/size/interactive_high", "8")
+        # A lost router is retried every 0.25 s growing to 1 s (zenoh: 1 s growing to 4 s).
+        # Why: the radio levels the drone 0.2 s after its setpoints stop and lands it after
+        # 1.7 s; with zenoh's schedule a router restart of ~1 s cost the services 1-1.4 s
+        # more to come back (measured on loopback), and 2-4 s on a loaded machine.
+        config.insert_json5("connect/retry", json.dumps(CONNECT_RETRY))
     if opts.mode == "router" and opts.config_file is None:
         # Routers here connect explicitly; gossip would announce loopback peers to others.
         config.insert_json5("scouting/gossip/enabled", "false")

@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
+import json
 import math
 import queue
 import threading
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import msgpack
 import pytest
 import zenoh
 
 from fogpilot.core.bus import AliveWatcher, Bus, LatestSlot, open_session
-from fogpilot.core.config import BusOptions
+from fogpilot.core.config import BusOptions, zenoh_config
 from fogpilot.core.stats import StatsRecorder
 from fogpilot.schemas import Keys, Setpoint, encode
 from fogtest.clients import client_config, matched_publisher, wait_until
@@ -108,3 +110,14 @@ def test_alive_watcher_sees_tokens_come_and_go(harness: Harness) -> None:
     assert watcher.wait_for(["fogpilot/alive/test/x1"], 10, gone=True)
     other.close()
     watcher.close()
+
+
+def test_sessions_retry_a_lost_router_within_a_second_unless_a_config_file_says_otherwise(
+    tmp_path: Path,
+) -> None:
+    retry = json.loads(zenoh_config(BusOptions()).get_json("connect/retry"))
+    assert retry["period_init_ms"] <= 250 and retry["period_max_ms"] <= 1000
+    own = tmp_path / "site.json5"
+    own.write_text("{mode: 'client', connect: {retry: {period_init_ms: 2000}}}")
+    from_file = json.loads(zenoh_config(BusOptions(config_file=own)).get_json("connect/retry"))
+    assert from_file["period_init_ms"] == 2000  # a user's file is left alone
