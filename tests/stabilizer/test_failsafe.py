@@ -6,7 +6,7 @@ Crazyflie in simulated time (the physics decides whether the drone fell or lande
 
 from __future__ import annotations
 
-from fogpilot.schemas import Control, GestureCommand, Telemetry
+from fogpilot.schemas import Control, GestureCommand, LinkStatus, Telemetry
 from fogpilot.services.stabilizer.config import EnvelopeConfig, StabilizerConfig
 from fogpilot.services.stabilizer.failsafe import BlindDescent
 from fogpilot.services.stabilizer.logic import Stabilizer
@@ -78,6 +78,47 @@ def test_telemetry_back_too_late_keeps_landing_from_where_the_drone_is() -> None
     s.tick(back)
     assert s.flight.state == "landing" and s.flight.z_target is not None
     assert 0.15 <= s.flight.z_target <= 0.2
+
+
+def _link(failsafe: str) -> LinkStatus:
+    return LinkStatus.model_validate(
+        {"uav": UAV, "seq": 1, "stamp_ns": 1, "state": "connected", "failsafe": failsafe}
+    )
+
+
+def test_a_flight_the_radio_failsafe_landed_ends_and_never_lifts_off_by_itself() -> None:
+    s, t = _flying()
+    # The bus came back while the radio was still descending: our flight resumed, the
+    # radio (which ignores the stream until a zero-thrust setpoint) went on landing.
+    s.on_link(_link("descend"))
+    s.on_telemetry(_tel(3000, t + 0.02, z=0.3), t + 0.02)
+    s.tick(t + 0.02)
+    assert s.flight.state == "flying"  # in the air the radio's own descent is under way
+    s.on_link(_link("stopped"))
+    states = []
+    for k in range(1, 300):  # 3 s on the floor, where the radio put it
+        now = t + 0.02 + 0.01 * k
+        s.on_telemetry(_tel(3000 + k, now, z=0.01), now)
+        s.on_gesture(_beat(3000 + k), now)
+        if k % 2 == 0:
+            s.tick(now)
+            states.append(s.flight.state)
+    assert "radio's failsafe landed" in s.flight.reason or s.flight.state == "armed", s.flight
+    assert s.flight.state == "armed"
+    assert "takeoff" not in states  # no re-lift of its own (a touchdown would respool)
+
+
+def test_a_stale_radio_failsafe_status_does_not_end_a_take_off() -> None:
+    s = Stabilizer()
+    s.on_link(_link("stopped"))  # the latch the armed zero-thrust setpoints release
+    s.on_telemetry(_tel(0, 0.0, z=0.01), 0.0)
+    s.on_control(Control(uav=UAV, seq=1, stamp_ns=1, action="arm"), 0.0)
+    s.tick(0.0)
+    s.on_control(Control(uav=UAV, seq=2, stamp_ns=1, action="takeoff"), 0.0)
+    s.tick(0.02)
+    s.on_telemetry(_tel(1, 0.03, z=0.01), 0.03)
+    s.tick(0.04)
+    assert s.flight.state == "takeoff"
 
 
 def test_lost_gestures_hold_then_land_and_a_returning_stream_does_not_take_off() -> None:

@@ -80,10 +80,11 @@ def test_a_stalled_spool_aborts_the_take_off() -> None:
     s.on_control(ctl("arm"), 0.0)
     s.tick(0.0)
     s.on_control(ctl("takeoff"), 0.0)
-    thrusts = []
+    thrusts = [0.0]
     for k in range(1, 200):
         t = 0.01 * k
-        s.on_telemetry(tel(k, t, z=0.01, roll=6.0), t)  # tipped on its foot all along
+        # Tipped on its foot all along; the motors run what they are sent.
+        s.on_telemetry(tel(k, t, z=0.01, roll=6.0, thrust=thrusts[-1]), t)
         if k % 2 == 0:
             thrusts.append(s.tick(t).command.thrust)
     assert s.flight.state == "armed" and "aborted" in s.flight.reason

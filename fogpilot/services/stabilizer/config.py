@@ -189,6 +189,17 @@ class TrimConfig:
 
 
 @dataclass(frozen=True)
+class ThrustLockConfig:
+    """Take-off thrust the drone does not run (see ``thrustlock``)."""
+
+    detect_s: float = 0.4  # telemetry latency is 10-100 ms; the motors answer in one tick
+    min_thrust: float = 10000.0  # units sent, well above the firmware's 1000 floor
+    idle_thrust: float = 1000.0  # units reported: the firmware treats less as zero
+    retries: int = 3  # handshakes per take-off command before it is aborted
+    fresh_s: float = 0.1  # telemetry older than this decides nothing
+
+
+@dataclass(frozen=True)
 class StabilizerConfig:
     """Everything the stabilizer logic needs."""
 
@@ -196,4 +207,5 @@ class StabilizerConfig:
     flight: FlightConfig = FlightConfig()
     envelope: EnvelopeConfig = EnvelopeConfig()
     trim: TrimConfig = TrimConfig()
+    thrust_lock: ThrustLockConfig = ThrustLockConfig()
     paper_min_estimate_deg: float = 1.0  # |E| below this: delta undefined, taken as 0

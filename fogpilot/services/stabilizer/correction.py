@@ -108,6 +108,11 @@ class Correction:
         the flight logic's). ``hover`` is its hover-thrust estimate (units)."""
         return None
 
+    @property
+    def spool_stall_detail(self) -> str:
+        """Why the take-off's spool-up stalled (``takeoff_thrust`` said "stalled")."""
+        return ""
+
     def on_ground(self, t: float) -> None:
         """Landed, stopped or disarmed: undo anything flight-specific."""
 
@@ -337,6 +342,10 @@ class TrimCorrection(Correction):
         if self.spool.state == "idle":
             return None
         return self.spool.step(est, t, self.config.envelope.thrust_slew_per_s)
+
+    @property
+    def spool_stall_detail(self) -> str:
+        return self.spool.stall_detail
 
     def on_load_caught(self, t: float) -> None:
         self._load_caught = True

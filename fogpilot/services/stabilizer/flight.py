@@ -126,6 +126,7 @@ class FlightLogic:
         self.yaw_target: float | None = None
         self.zero_thrust_sent = 0  # thrust-lock handshake
         self._takeoff_pending: float | None = None
+        self._takeoff_hover_thrust = self.hover_thrust  # the estimate a take-off began with
         self._last_t: float | None = None
         self._target_z_rate = 0.0  # m/s, feed-forward of the slew
         self._target_yaw_rate = 0.0  # deg/s
@@ -275,6 +276,18 @@ class FlightLogic:
             self._takeoff_pending = None
             self._go("armed", reason)
 
+    def retry_takeoff(self, reason: str) -> None:
+        """The drone does not run the take-off's thrust (its thrust lock is closed): back
+        to armed with the goal pending, so the next setpoint is the zero-thrust handshake
+        and the take-off starts again from rest. The hover estimate the stuck take-off
+        ramped up (``liftoff_ramp_per_s``) learnt nothing: it goes back."""
+        if self.state != "takeoff":
+            return
+        self._takeoff_pending = self.z_goal or self.config.hover_height_m
+        self.zero_thrust_sent = 0
+        self.hover_thrust = self._takeoff_hover_thrust
+        self._go("armed", reason)
+
     def resume(self, state: FlightState, z_goal: float | None, est: Estimate, reason: str) -> None:
         """Back to ``state`` (take-off or flying) after a blind spell: the targets restart
         where the drone is and slew back to the goals it held before (``z_goal``, m)."""
@@ -346,6 +359,7 @@ class FlightLogic:
         if self._takeoff_pending is None or self.state != "armed" or self.zero_thrust_sent < 1:
             return False
         height, self._takeoff_pending = self._takeoff_pending, None
+        self._takeoff_hover_thrust = self.hover_thrust
         self.z_target = est.z if est.z is not None else 0.0
         self.z_goal = height
         self.yaw_goal = self.yaw_target = est.yaw

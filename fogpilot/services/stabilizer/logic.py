@@ -9,15 +9,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fogpilot.schemas import Control, GestureCommand, ParamResult, Telemetry
+from fogpilot.schemas import Control, GestureCommand, LinkStatus, ParamResult, Telemetry
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.stabilizer.config import StabilizerConfig
 from fogpilot.services.stabilizer.correction import Attitude, ParamRequest, make_correction
 from fogpilot.services.stabilizer.envelope import Envelope
 from fogpilot.services.stabilizer.estimate import Estimate, Estimator
-from fogpilot.services.stabilizer.failsafe import BlindDescent, GestureWatch
+from fogpilot.services.stabilizer.failsafe import RESUME_MIN_Z_M, BlindDescent, GestureWatch
 from fogpilot.services.stabilizer.filters import wrap_deg
 from fogpilot.services.stabilizer.flight import YAWRATE_SIGN, Command, FlightLogic
+from fogpilot.services.stabilizer.thrustlock import ThrustLockWatch
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,6 +75,9 @@ class Stabilizer:
         self._was_airborne = False
         self._origin_ns = 0  # gesture capture time not yet reflected by a scheduled tick
         self._catches_seen = 0  # the hover observer's load catches passed on
+        self._thrust_lock = ThrustLockWatch(self.config.thrust_lock)
+        self.radio_failsafe = "none"  # the radio's failsafe state, from its LinkStatus
+        self._sent_thrust = 0.0  # units, of the last setpoint
 
     @property
     def estimate(self) -> Estimate | None:
@@ -99,8 +103,14 @@ class Stabilizer:
 
     def on_control(self, msg: Control, t: float) -> bool:
         accepted = self.flight.control(msg.action, self.estimate, msg.height)
+        if accepted and msg.action == "takeoff":
+            self._thrust_lock.new_takeoff()
         self._after_transition(t)
         return accepted
+
+    def on_link(self, msg: LinkStatus) -> None:
+        """The radio's link status (on change and at 1 Hz): its failsafe state."""
+        self.radio_failsafe = msg.failsafe
 
     def on_param_result(self, msg: ParamResult) -> None:
         self.correction.on_param_result(msg.name, msg.ok, msg.applied)
@@ -133,6 +143,7 @@ class Stabilizer:
             flight.control("stop", est, None)
             flight.reason = "tilt beyond the stop angle"
         self._supervise_telemetry(est, t)
+        self._supervise_radio(est)
         holding = self._gesture_stale(t)
         if holding and not self._holding:
             flight.hold()
@@ -140,6 +151,20 @@ class Stabilizer:
         self._gestures.update(flight.state in ("takeoff", "flying"), holding, t)
         if self._gestures.land_due(self.config.envelope, t):
             flight.land("gesture input lost: landing", self.config.envelope.failsafe_land_rate_ms)
+
+    def _supervise_radio(self, est: Estimate | None) -> None:
+        """The radio's failsafe landed the drone under a flight we believe goes on (the bus
+        was gone long enough for it to commit to landing, and our telemetry came back while
+        it was still descending): the flight is over. Why: the radio ignores the stream until
+        a zero-thrust setpoint, so "flying" on the floor would wind the altitude loop up,
+        and a touchdown's re-lift would send exactly that setpoint and take off again on
+        its own -- the latch exists so that only the operator restarts the motors. Only
+        once on the floor: a take-off passes a stale "stopped" on its way up, and in the
+        air the radio's own descent is under way."""
+        if self.flight.state != "flying" or self.radio_failsafe not in ("descend", "stopped"):
+            return
+        if est is not None and est.z is not None and est.z < RESUME_MIN_Z_M:
+            self.flight.land(f"the radio's failsafe landed the drone ({self.radio_failsafe})")
 
     def _supervise_telemetry(self, est: Estimate | None, t: float) -> None:
         """Stale: level and descend blind; back soon while airborne: resume the flight."""
@@ -167,6 +192,22 @@ class Stabilizer:
             else:  # keep landing, from where the drone is now (not where it went blind)
                 flight.resume("landing", 0.0, est, "telemetry back: landing")
 
+    def _watch_thrust_lock(self, est: Estimate, t: float) -> None:
+        """A take-off whose thrust the drone does not run: handshake again (see thrustlock)."""
+        watch = self._thrust_lock
+        if not watch.update(t, self._sent_thrust, est.thrust, self.telemetry_age(t)):
+            return
+        if watch.exhausted:
+            self.flight.abort_takeoff(
+                "take-off aborted: the drone does not run the thrust it is sent"
+                " (thrust lock closed, or the radio's failsafe latched)"
+            )
+        else:
+            self.flight.retry_takeoff(
+                f"take-off: the motors stay off, thrust-lock handshake {watch.handshakes}"
+            )
+        self._after_transition(t)
+
     def tick(self, t: float, *, immediate: bool = False) -> TickOutput:
         """Compute the setpoint due at ``t`` (s). ``immediate``: an extra setpoint between
         scheduled ticks (a gesture changed a target); the gesture's origin stamp then
@@ -175,6 +216,8 @@ class Stabilizer:
         self._last_tick = t
         est = self.estimate
         self._supervise(est, t)
+        if est is not None and self.flight.state == "takeoff":
+            self._watch_thrust_lock(est, t)
         restart = False
         if est is not None and self.flight.begin_takeoff_if_ready(est):
             self.correction.on_takeoff(t)
@@ -194,6 +237,7 @@ class Stabilizer:
         self.flight.track_setpoint(out, dt, est)
         if out.kind == "attitude" and out.thrust == 0.0:
             self.flight.zero_thrust_sent += 1
+        self._sent_thrust = out.thrust if out.kind == "attitude" else 0.0
         origin = self._origin_ns
         if not immediate:
             self._origin_ns = 0
@@ -217,7 +261,10 @@ class Stabilizer:
                 elif spool.state == "spooling":
                     self.flight.back_on_floor()  # (also before the first lift-off: no-op)
                 elif spool.state == "stalled":
-                    self.flight.abort_takeoff("take-off aborted: the motors cannot level the load")
+                    detail = self.correction.spool_stall_detail
+                    self.flight.abort_takeoff(
+                        f"take-off aborted: the motors cannot level the load ({detail})"
+                    )
                     return Command("attitude")
         target = self.flight.yaw_target if self.flight.yaw_target is not None else est.yaw
         taking_off = self.flight.state == "takeoff"

@@ -1,6 +1,6 @@
 """Fog stabilizer for one drone: telemetry, gestures and control in; setpoints out.
 
-Subscribes to ``<prefix>/uav/<uav>/{telemetry,gesture,control,param_result}``, filters
+Subscribes to ``<prefix>/uav/<uav>/{telemetry,gesture,control,param_result,link}``, filters
 the telemetry (Kalman: roll, pitch, unwrapped yaw with rates and gyro bias; altitude and
 vertical speed with a flow deck), runs the flight logic (arm, take-off, land, stop,
 disarm; altitude and heading hold; gestures step the targets) and the safety envelope,
@@ -53,6 +53,7 @@ from fogpilot.core.runtime import Service, run_service
 from fogpilot.schemas import (
     Control,
     GestureCommand,
+    LinkStatus,
     ParamResult,
     ParamUpdate,
     Setpoint,
@@ -186,10 +187,12 @@ class StabilizerNode:
         self._gesture_alive_prefix = f"{keys.prefix}/alive/{gesture_service}/"
         self.seq = 0
         self.ticks = 0
+        self._flight_logged: tuple[str, str] = ("", "")  # (state, reason) last logged
         bus.subscribe(keys.telemetry(uav), Telemetry, self._on_telemetry)
         bus.subscribe(keys.gesture(uav), GestureCommand, self._on_gesture)
         bus.subscribe(keys.control(uav), Control, self._on_control)
         bus.subscribe(keys.param_result(uav), ParamResult, self._on_param_result)
+        bus.subscribe(keys.link(uav), LinkStatus, self._on_link)
 
     @staticmethod
     def now() -> float:
@@ -218,6 +221,10 @@ class StabilizerNode:
             "control %s from %r: %s", msg.action, msg.source, reason if not accepted else "accepted"
         )
 
+    def _on_link(self, msg: LinkStatus) -> None:
+        with self.lock:
+            self.logic.on_link(msg)
+
     def _on_param_result(self, msg: ParamResult) -> None:
         with self.lock:
             self.logic.on_param_result(msg)
@@ -245,8 +252,13 @@ class StabilizerNode:
         with self.lock:
             out = self._publish(alive, immediate=False)
             snapshot = self.logic.snapshot(self.now()) if self.ticks % STATE_EVERY == 0 else None
+            flight = (self.logic.flight.state, self.logic.flight.reason)
         self.ticks += 1
         self._after_publish(out)
+        if flight != self._flight_logged:
+            self._flight_logged = flight
+            state, reason = flight
+            self.service.log.info("flight %s%s", state, f": {reason}" if reason else "")
         if snapshot is not None:
             fields = dataclasses.asdict(snapshot)
             self.states.put(

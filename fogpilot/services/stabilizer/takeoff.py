@@ -58,6 +58,7 @@ class SpoolUp:
         self.config = config
         self.max_thrust = max_thrust
         self.state: SpoolState = "idle"
+        self.stall_detail = ""  # why the last stall was declared, with the measured figure
         self.thrust = 0.0
         self.base = 0.0  # units, the fast part of the spool ends here
         self.floor_z = 0.0  # m, centre of mass at rest
@@ -108,6 +109,9 @@ class SpoolUp:
                 return SpoolOutput(self.thrust, self.state)
             if self.tilt(est) > cfg.spool_abort_tilt_deg:
                 self.state = "stalled"
+                self.stall_detail = (
+                    f"tipped {self.tilt(est):.1f} deg {100 * rise:.1f} cm off the floor"
+                )
                 return SpoolOutput(0.0, self.state)
             if rise > cfg.spool_clear_m or t - self._lift_t > cfg.spool_clear_s:
                 self.state = "idle"
@@ -123,6 +127,10 @@ class SpoolUp:
             return SpoolOutput(self.thrust, self.state, liftoff=weight)
         if t - self.t0 > cfg.spool_timeout_s:
             self.state = "stalled"
+            self.stall_detail = (
+                f"no lift-off in {cfg.spool_timeout_s:.0f} s, thrust {self.thrust:.0f},"
+                f" tilt {self.tilt(est):.1f} deg"
+            )
             return SpoolOutput(0.0, self.state)
         if self.thrust < self.base:
             self.thrust = min(self.base, self.thrust + fast_rate_per_s * dt)
