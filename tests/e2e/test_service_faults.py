@@ -315,7 +315,12 @@ def test_flood_of_malformed_messages_is_rejected_and_the_drone_flies_on(
         if s.flight != "flying"
     ]
     links = probe.link.since(started, flooded + 1.0)
-    assert all(s.failsafe == "none" and s.state == "connected" for _, s in links), links
+    off = [
+        (round(at - started, 2), s)
+        for at, s in links
+        if s.failsafe != "none" or s.state != "connected"
+    ]
+    assert not off, f"radio link or failsafe changed during the flood: {off[:5]}"
     for name in ("camera", *SUBSCRIBED):
         assert p.group.processes[name].alive(), f"{name} died\n{p.logs(name)}"
     print(
@@ -499,6 +504,15 @@ def test_radio_killed_firmware_watchdog_levels_and_stops_then_radio_reconnects(
     sim = p.group.start("sim", ["sim", "--listen", p.uri, "--uav", UAV, *p.sim_args])
     assert sim.wait_for_log("ready", 30.0), p.logs("sim")
     rebooted = time.monotonic()
-    probe.link.wait_for(lambda s: s.state == "connected", 20.0, after=rebooted, context=p.logs)
+    # The radio is on the new drone once its telemetry comes from the new boot (a link
+    # status "connected" may still be the old link's, until the radio notices it died).
+    booted_ms = tel.drone_ms if tel.drone_ms is not None else 0
+    probe.telemetry.wait_for(
+        lambda t: t.drone_ms is not None and t.drone_ms < booted_ms,
+        30.0,
+        after=rebooted,
+        what="from the rebooted drone",
+        context=p.logs,
+    )
     p.fly(HEIGHT_M)
     print(f"radio killed: {report}; after a reboot of the drone it flies again")

@@ -335,7 +335,20 @@ class Pipeline:
         self.wait_state(lambda s: True, 5.0, "at all")
         flight = probe.flight()
         if flight == "flying":
-            return
+            # Believed flying is not enough: after a fault the drone may be on the floor
+            # under a flight the stabilizer is about to end (the radio's failsafe landed
+            # it). In the air near its target (gestures move it), or whatever state it
+            # settles in.
+            def airborne(s: StabilizerState) -> bool:
+                near = s.z_target is None or (s.z is not None and abs(s.z - s.z_target) < 0.15)
+                return s.z is not None and s.z > 0.15 and near
+
+            _, state = self.wait_state(
+                lambda s: s.flight != "flying" or airborne(s), timeout, "hovering or landed"
+            )
+            if state.flight == "flying":
+                return
+            flight = state.flight
         if flight in ("takeoff", "landing"):
             _, state = self.wait_state(
                 lambda s: s.flight in ("flying", "armed", "stopped"), timeout, "settled"
@@ -349,14 +362,32 @@ class Pipeline:
         if probe.flight() == "idle":
             self.control("arm")
             self.wait_state(lambda s: s.flight == "armed", 5.0, "armed")
-        # The stabilizer refuses a take-off until it has altitude telemetry.
-        self.wait_state(
-            lambda s: s.z is not None and (s.telemetry_age_ms or 1e9) < 100.0,
-            10.0,
-            "with fresh altitude telemetry",
-        )
-        self.control("takeoff", height)
-        self.wait_state(lambda s: s.flight == "flying", timeout, "flying after take-off")
+        for attempt in (1, 2):
+            # The stabilizer refuses a take-off until it has altitude telemetry; a stream
+            # that has only just started (a radio reconnecting) may still stall.
+            self._wait_steady_telemetry()
+            self.control("takeoff", height)
+            self.wait_state(lambda s: s.flight != "armed", 5.0, "taking off")
+            _, state = self.wait_state(
+                lambda s: s.flight in ("flying", "armed"), timeout, "flying after take-off"
+            )
+            if state.flight == "flying":
+                return
+            # A failsafe ended the take-off (stale telemetry on the floor, say): an
+            # operator takes off again once; a second failure is the test's failure.
+            print(f"take-off attempt {attempt} ended armed: {state.reason}")
+        raise AssertionError(f"no take-off in two attempts (last: {state})\n{self.logs()}")
+
+    def _wait_steady_telemetry(self, states: int = 3) -> None:
+        """Fresh altitude telemetry in ``states`` StabilizerStates in a row (10 Hz)."""
+        fresh = [0]
+
+        def steady(s: StabilizerState) -> bool:
+            ok = s.z is not None and (s.telemetry_age_ms or 1e9) < 100.0
+            fresh[0] = fresh[0] + 1 if ok else 0
+            return fresh[0] >= states
+
+        self.wait_state(steady, 10.0, "with steady altitude telemetry")
 
     # --- diagnostics -------------------------------------------------------------------
 
