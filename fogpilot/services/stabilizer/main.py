@@ -22,7 +22,12 @@ flight and does not return within --gesture-land-after (2 s), lands at 0.4 m/s (
 does not take off again (the operator must). Stale telemetry (> 0.3 s) levels and
 descends open-loop at a limited sink rate (0.25 m/s); telemetry back within 3 s while
 still airborne resumes the interrupted flight (a radio fade does not end it); otherwise
-the motors stop once the drone should be on the floor (at most 5 s).
+the motors stop once the drone should be on the floor (at most 5 s). A flight the
+radio's own failsafe landed (its LinkStatus says descend/stopped) ends on the floor: it is
+not re-lifted without the operator. A take-off whose thrust the drone does not run (its
+thrust lock closed again, e.g. it rebooted after the handshake) sends the zero-thrust
+handshake again, up to 3 times, then is aborted with that reason. Every flight state
+change is logged with its reason.
 
 gestures (image directions): up/down change the altitude target by --altitude-step,
 left/right the heading by --heading-step (left = counter-clockwise, --mirror swaps).
