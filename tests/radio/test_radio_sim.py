@@ -182,8 +182,13 @@ def test_bad_setpoints_params_and_wildcards_are_rejected(make_rig: Any) -> None:
     assert answers[3].ok and answers[3].applied == pytest.approx(200.0)
     # Nothing reached the drone: it never spun a motor.
     since = rig.telemetry.since(0.0)
-    # (the samples that break it, should it ever fail: it did once on a loaded machine)
-    spun = [(round(at, 3), m.seq, m.m1, m.thrust) for at, m in since if m.m1 != 0 or m.thrust != 0]
+    # (the samples that break it, should it ever fail: it did once on a loaded machine).
+    # A sample without motor values (m1 None: not logged in that packet) shows no spin.
+    spun = [
+        (round(at, 3), m.seq, m.m1, m.thrust)
+        for at, m in since
+        if (m.m1 is not None and m.m1 != 0) or m.thrust != 0
+    ]
     assert since and not spun, spun
 
 
