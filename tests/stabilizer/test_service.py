@@ -57,8 +57,9 @@ def test_setpoints_at_50hz_takeoff_and_garbage_counted(harness) -> None:  # type
     telemetry = matched_publisher(session, KEYS.telemetry("cf1"))
     control = matched_publisher(session, KEYS.control("cf1"))
     # Before any telemetry: idle, stop setpoints at ~50 Hz.
-    first = [setpoints.get(timeout=5.0) for _ in range(26)]
-    period = (first[-1][0] - first[0][0]) / 25
+    first = [setpoints.get(timeout=5.0) for _ in range(51)]
+    # The stabilizer's own stamps: its schedule, not when this (loaded) process got them.
+    period = (first[-1][1].stamp_ns - first[0][1].stamp_ns) / 50 / 1e9
     assert 0.015 < period < 0.03
     assert all(sp.kind == "stop" for _, sp in first)
     telemetry.put(_telemetry(1))
