@@ -11,10 +11,16 @@ import math
 
 import pytest
 
-from fogpilot.services.stabilizer.config import ATT_YAW_KI, ATT_YAW_KP, FlightConfig
+from fogpilot.services.stabilizer.config import (
+    ATT_YAW_KI,
+    ATT_YAW_KP,
+    FlightConfig,
+    StabilizerConfig,
+)
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import LEFT_AT_S, YAW_STEP_DEG, draw, fly
 from fogpilot.services.stabilizer.flight import YAWRATE_SIGN, Command, FlightLogic
+from fogpilot.services.stabilizer.simloop import Event, Scenario, simulate
 
 
 def est(t: float, yaw: float, z: float = 0.5) -> Estimate:
@@ -113,3 +119,16 @@ def test_the_attitude_yaw_integral_is_cancelled_by_moving_the_setpoint(cancel: b
     assert flight.setpoint_yaw is not None
     expected = 3.0 * math.exp(-1.2 * ATT_YAW_KI / ATT_YAW_KP) if cancel else 3.0
     assert flight.setpoint_yaw == pytest.approx(expected, abs=0.05)
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_a_plain_take_off_keeps_the_heading_it_started_with(seed: int) -> None:
+    """No load, still air: the floor's unloaded yaw target is not the heading goal, and
+    the target leaves the floor at the drone's own yaw rate (it used to turn 7-8 deg on
+    every take-off, or, with only the goal fixed, swing 40 deg and back)."""
+    takeoff = (Event(0.0, action="arm"), Event(0.2, action="takeoff", height=0.5))
+    run = simulate(Scenario(StabilizerConfig(), takeoff, 4.0, seed=seed))
+    start = run.samples[0].yaw_unwrapped
+    worst = max(abs(s.yaw_unwrapped - start) for s in run.samples)
+    assert run.samples[-1].z > 0.4  # it did take off
+    assert worst < 2.0, f"heading swung {worst:.1f} deg"

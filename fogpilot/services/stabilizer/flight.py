@@ -429,9 +429,13 @@ class FlightLogic:
         drone then hung at 0.15 m)."""
         assert self.yaw_target is not None
         cfg = self.config
-        goal = est.yaw + est.yaw_rate * cfg.floor_yaw_lead_s - self._floor_yaw_unload(est)
+        heading = est.yaw + est.yaw_rate * cfg.floor_yaw_lead_s
+        goal = heading - self._floor_yaw_unload(est)
         if self._floor_owns_goal:
-            self.yaw_goal = goal
+            # The heading, not the unloaded target: the unload is the firmware's yaw loop's
+            # business on the floor, and a goal that kept it turned every take-off by the
+            # offset of the moment it left the floor (7-8 deg, no load, still air).
+            self.yaw_goal = heading
         limit = cfg.floor_yaw_rate_dps
         rate = max(-limit, min(limit, (goal - self.yaw_target) / dt)) if dt > 0.0 else 0.0
         self.yaw_target += rate * dt
@@ -459,8 +463,12 @@ class FlightLogic:
         if self.state != "takeoff":
             return False
         z = est.z if est.z is not None else 0.0
-        if z >= self.config.floor_heading_height_m:
+        if z >= self.config.floor_heading_height_m and not self._heading_free:
             self._heading_free = True
+            # The profile starts at the drone's own yaw rate: the floor's chase of the
+            # unloaded target leaves its rate anywhere up to the 120 deg/s limit, and the
+            # profile braking from there overshot the goal by ~40 deg.
+            self._target_yaw_rate = est.yaw_rate
         return not self._heading_free
 
     @property
