@@ -255,6 +255,12 @@ class RobustConfig:
     # unshifted).
     look_rigid: float = 0.6
     look_jump: float = 0.5  # hand sizes the first unmerged measurement may jump by
+    # A track whose blob grew past the known hand by itself (into pixels that were no
+    # blob: not a merge) was dropped as a person or car entering; the glove may be in
+    # it, joined by a still blue object uncovered behind it and not learned yet (a
+    # small hand: its own area is a fraction of what the arm uncovers). Its template
+    # decides first (``look_grown``), as for a merge.
+    look_grown: bool = True
     # Colour narrowing (.colour NarrowConfig): once a settled, hand-sized, isolated glove
     # has been learned, prior bins far from its hue/saturation count less (a sleeve or
     # another blue inside the broad prior drops out); relaxes when the glove is lost or
@@ -997,6 +1003,15 @@ class RobustDetector:
                 # background it rested into, several times its fragment).
                 ref = self.seen_area
             if k > 0 and ref is not None and area > k * ref:
+                if self.cfg.look_grown and t.proven and self.hand_area is not None:
+                    # a proven hand grown past its size into pixels that were no blob
+                    # (an uncovered still blue object not learned yet, a walker
+                    # entering; not a fragment filling out: it made its stroke whole):
+                    # the glove is followed by its own image when that fits distinctly
+                    looked = self._follow_look(t)
+                    if looked is not None:
+                        t.merged = True
+                        return looked, False
                 t.coast()  # grown past the known hand: a person or car entering
                 t.missed = self.cfg.track.max_missed + 1
                 return None, False
