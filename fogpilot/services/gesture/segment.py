@@ -48,6 +48,13 @@ class SegmentConfig:
     wb_rate: float = 0.3
     settle_frames: int = 5
     settle_rate: float = 0.3
+    # The chroma floor (below: 1.5x the scene's median chroma, ``chroma_min`` to 3x it)
+    # rises in a colourful scene as in a dim one and cuts a glove's blurred, darker rim;
+    # a small glove (a far hand, ~10 px across, on a red wall) kept only a speck of its
+    # core, below the smallest blob. The glove-coloured pixels above ``chroma_min`` that
+    # touch what passed are kept, this many px out from it (0: off; the rim of a glove
+    # at the analysis resolution is about one px).
+    chroma_grow: int = 1
 
 
 @dataclass(frozen=True)
@@ -65,6 +72,17 @@ def median_u8(img: Image) -> float:
     """Median of a uint8 image from its histogram (the lower middle value)."""
     cdf = np.cumsum(cv2.calcHist([np.ascontiguousarray(img)], [0], None, [256], [0, 256]).ravel())
     return float(np.searchsorted(cdf, 0.5 * cdf[-1]))
+
+
+def _grow_into(seed: Image, colour: Image, chroma: Image, floor: float, steps: int) -> Image:
+    """``seed`` (0/255) grown by up to ``steps`` px into the ``colour`` pixels whose
+    chroma is at least ``floor``."""
+    allowed = cv2.bitwise_and(colour, cv2.inRange(chroma, int(floor), 255))
+    out = seed
+    for _ in range(steps):
+        out = cv2.bitwise_and(cv2.dilate(out, _KERNEL3), allowed)
+    grown: Image = cv2.bitwise_or(out, seed)
+    return grown
 
 
 class Segmenter:
@@ -135,6 +153,9 @@ class Segmenter:
         c_min = float(np.clip(1.5 * floor, self.cfg.chroma_min, 3 * self.cfg.chroma_min))
         chroma_ok = cv2.inRange(chroma, int(c_min), 255)
         val_ok = cv2.inRange(hsv[:, :, 2], int(self.glove.val_min), 255)
-        mask = cv2.bitwise_and(cv2.bitwise_and(mask, val_ok), chroma_ok)
+        colour = cv2.bitwise_and(mask, val_ok)
+        mask = cv2.bitwise_and(colour, chroma_ok)
+        if self.cfg.chroma_grow > 0 and c_min > self.cfg.chroma_min:
+            mask = _grow_into(mask, colour, chroma, self.cfg.chroma_min, self.cfg.chroma_grow)
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL3)
         return Segmented(smooth, hsv, like, mask)
