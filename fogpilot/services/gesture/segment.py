@@ -76,13 +76,12 @@ def median_u8(img: Image) -> float:
 
 def _grow_into(seed: Image, colour: Image, chroma: Image, floor: float, steps: int) -> Image:
     """``seed`` (0/255) grown by up to ``steps`` px into the ``colour`` pixels whose
-    chroma is at least ``floor``."""
+    chroma is at least ``floor`` (``seed`` lies within them: its floor is higher)."""
     allowed = cv2.bitwise_and(colour, cv2.inRange(chroma, int(floor), 255))
     out = seed
     for _ in range(steps):
         out = cv2.bitwise_and(cv2.dilate(out, _KERNEL3), allowed)
-    grown: Image = cv2.bitwise_or(out, seed)
-    return grown
+    return out
 
 
 class Segmenter:
