@@ -23,7 +23,9 @@ back to the full frame):
    wrong command). Before that, the glove is looked for by its own image
    (:mod:`.appearance`: its pixels kept while it stood on a blob of its own), which a
    blue walker or car passing behind it does not share; a distinct fit is followed
-   (``look``). A track ambiguous for ``max_hold`` frames is dropped;
+   (``look``), as is a proven glove whose blob grew past the hand by itself, joined by
+   a still blue object not learned yet (``look_grown``; without a distinct fit it is
+   dropped as a person entering). A track ambiguous for ``max_hold`` frames is dropped;
 4. direction from the measured displacement over two frames relative to the hand size,
    with onset/release hysteresis (:mod:`.track`); an onset needs changed pixels in the
    glove's window (a blob changing shape moves its centre, not its pixels).

@@ -8,7 +8,8 @@ Per frame, on the analysis image (BGR uint8, a few hundred px wide):
    fast (an auto white balance swings or jumps) while the exposure gain follows slowly;
 3. HSV, back-projection of the adaptive hue/saturation model (:mod:`.colour`) or, near
    the clipping level, a pale cyan-blue (a sunlit glove whose blue channel clipped), a
-   value floor, a chroma floor above the sensor-noise floor, a 3x3 opening.
+   value floor, a chroma floor above the sensor-noise floor (the glove-coloured rim
+   around what passes it kept: ``chroma_grow``), a 3x3 opening.
 """
 
 from __future__ import annotations
