@@ -121,7 +121,9 @@ def _run(cfg: RobustConfig) -> list[tuple[str, str, bool]]:
 
 
 def test_a_stroke_in_front_of_a_walker_is_seen_by_the_glove_s_image() -> None:
-    rows = _run(RobustConfig())
+    # (the walker's own flat colour is not taken out here: with it, mover_colour.py,
+    # the glove never merges with this walker of another shade; see below)
+    rows = _run(RobustConfig(mover_colour=False))
     merged_up = [raw for what, raw, looked in rows if what == "up" and looked]
     assert merged_up, "the glove merged with the walker during its stroke up"
     assert "up" in [raw for what, raw, _ in rows if what == "up"]
@@ -129,8 +131,13 @@ def test_a_stroke_in_front_of_a_walker_is_seen_by_the_glove_s_image() -> None:
     # walker's "right"
     assert {raw for _, raw, _ in rows[25:]} == {"none", "up"}
     # the same scene without the template: the stroke up is lost in the merged blob
-    old = _run(RobustConfig(look=False))
+    old = _run(RobustConfig(look=False, mover_colour=False))
     assert "up" not in [raw for what, raw, _ in old if what == "up"]
+    # by default the walker's colour leaves the mask: the glove is never merged with it
+    # and its stroke up is seen all the same, nothing else after the first stroke
+    now = _run(RobustConfig())
+    assert "up" in [raw for what, raw, _ in now if what == "up"]
+    assert {raw for _, raw, _ in now[25:]} == {"none", "up"}
 
 
 def _striped(shift: int) -> np.ndarray:

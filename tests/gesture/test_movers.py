@@ -171,3 +171,20 @@ def _crossing_raws(cfg: RobustConfig) -> set[str]:
     for _ in range(30):  # the glove leaves the view (its size is still remembered)
         det.process(_scene(None, None))
     return {det.process(_scene(None, (-30.0 + 9.0 * i, 200.0))).raw for i in range(70)}
+
+
+def test_a_new_blob_where_a_passing_object_s_colour_was_taken_out_is_suspect() -> None:
+    objs = Objects()
+    glove = objs.update([_view(1, 100.0)])[1]
+    for _ in range(5):  # the glove rests, one object all along
+        glove = objs.update([_view(1, 100.0)])[1]
+    # a car's colour taken out around both: the glove goes on as itself, a piece of
+    # the car new there is the car's
+    carved = BlobView(2, 160.0, 100.0, 300.0, False, (150, 90, 170, 110), carved=True)
+    kept = BlobView(1, 100.0, 100.0, 400.0, False, (90, 90, 110, 110), carved=True)
+    things = objs.update([kept, carved])
+    assert things[1] is glove and not things[1].suspect
+    assert things[2].entered and things[2].suspect
+    # without the flag the same piece would be a new, unsuspected object
+    fresh = Objects().update([BlobView(2, 160.0, 100.0, 300.0, False, (150, 90, 170, 110))])
+    assert not fresh[2].suspect

@@ -77,6 +77,14 @@ Background and identity (the glove among other blue things):
   (``challenge_unsized``: a proven track left on a shrinking car fragment while the
   hand stroked away kept the hand from being re-acquired).
 
+A blob several times the hand's area is searched for a passing object's one flat colour
+(:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
+its pixels leave the mask, so a glove in front of a walker or car stays a blob of its own
+(followed, acquired and judged as anywhere else), and a blob new where that was done is a
+piece of the object (suspect, ``mover_pieces``). An onset also needs the track's blob to
+have been one object for ``onset_identity`` frames (the speckled pieces of a car the
+background half learned are a new object every frame or two).
+
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
 background and still for ``bg_ghost`` frames outside the tracked glove, where the
@@ -110,6 +118,7 @@ from fogpilot.services.gesture.background import Background
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.fragments import moving_pieces
+from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -272,6 +281,18 @@ class RobustConfig:
     # every track (not only unproven ones) it cost 10 strokes on seed 602.
     onset_after_blind: bool = True
     drift: DriftConfig = field(default_factory=DriftConfig)
+    # A passing object's own colour (:mod:`.mover_colour`): a blob several times the
+    # hand's area loses the pixels of its one flat colour when the glove's template does
+    # not share it, so a glove in front of a walker or car stays a blob of its own.
+    mover_colour: bool = True
+    mover_colour_cfg: MoverColourConfig = field(default_factory=MoverColourConfig)
+    # ... a blob new where it was taken out is a piece of that object (suspect, objects.py)
+    mover_pieces: bool = True
+    mover_colour_min: float = 10.0  # ... only with a remembered hand this many smallest blobs
+    # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
+    # many frames (0: off): the speckled pieces of a passing car that the background
+    # half learned are a new object every frame or two, and their suspect flag with them.
+    onset_identity: int = 3
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -443,6 +464,8 @@ class RobustDetector:
         self.was_looked = False  # ... and last frame's
         self.bgr: Image | None = None  # this frame's corrected colour image
         self.drift = Drift(self.cfg.drift)  # the track's steady slow motion (drift.py)
+        self.thing_age: int | None = None  # frames the track's blob has been one object
+        self.carved: list[Box] = []  # boxes of blobs a passing object's colour left (this frame)
 
     @property
     def colour(self) -> ColourModel:
@@ -814,12 +837,14 @@ class RobustDetector:
         return True when it is a passer-by: the track follows a walker, not the hand.
         A glove merged with a walker is not judged (the merged blob may carry either's
         identity)."""
+        self.thing_age = None
         if t.merged or t.missed or not t.ids:
             return False
         label = max(t.ids, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA]))
         thing = self.things.get(label)
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
+        self.thing_age = thing.age
         t.suspect = thing.suspect
         t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
@@ -844,6 +869,9 @@ class RobustDetector:
             return False
         if self.drift.blocked(self.cfg.onset_drift, self.cfg.onset_after_blind and not t.proven):
             return False  # crept along steadily, never at rest: not a stroke's start
+        age = self.thing_age
+        if not self.looked and age is not None and age < self.cfg.onset_identity:
+            return False  # its blob is another object every frame or two: fragments
         return not (self.cfg.onset_suspect and t.suspect)
 
     def _isolated(self, mask: Image, t: Track) -> bool:
@@ -1110,6 +1138,7 @@ class RobustDetector:
                     b.area,
                     b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
                     (b.x0, b.y0, b.x0 + b.w, b.y0 + b.h),
+                    self.cfg.mover_pieces and self._in_carved(b.x, b.y),
                 )
                 for b in blobs
             ]
@@ -1164,6 +1193,25 @@ class RobustDetector:
         self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
         return win, False
 
+    def _in_carved(self, x: float, y: float) -> bool:
+        """Whether (x, y) lies in a box a passing object's colour was taken out of."""
+        return any(x0 <= x < x1 and y0 <= y < y1 for x0, y0, x1, y1 in self.carved)
+
+    def _without_movers(self, mask: Image, bgr: Image) -> Image:
+        """The mask without a passing object's own colour (:mod:`.mover_colour`), judged
+        against the remembered hand's size and the glove's template colours."""
+        ref = self.hand_area if self.hand_area is not None else self.seen_area
+        look = self.look
+        if ref is None or look.patch is None or look.mask is None:
+            return mask
+        least = self.cfg.mover_colour_min * self.cfg.min_area_frac * mask.shape[0] * mask.shape[1]
+        if ref < least:
+            return mask  # a remembered "hand" of a few dozen px is a fragment's size
+        if not look.usable(self.frames):
+            return mask
+        glove = look.patch[look.mask[:, :, 0] > 0]
+        return take_out(mask, bgr, ref, glove, self.cfg.mover_colour_cfg, self.carved)
+
     @property
     def work_width(self) -> int:
         """Width (px) of the analysis image; a wider frame is reduced to it."""
@@ -1191,6 +1239,9 @@ class RobustDetector:
             fg = self._foreground(seg.bgr, motion, seg.mask)
             if fg is not None:
                 mask = cv2.bitwise_and(mask, fg)
+        self.carved = []
+        if self.cfg.mover_colour:
+            mask = self._without_movers(mask, seg.bgr)
         self.past.append((seg.bgr, mask))
         self.bgr, self.was_looked, self.looked = seg.bgr, self.looked, False
         win, ambiguous = self._step_track(mask, motion)

@@ -56,6 +56,9 @@ class BlobView:
     area: float
     at_border: bool
     box: tuple[int, int, int, int]  # x0, y0, x1, y1 (px, end exclusive)
+    # its centre lies where a passing object's colour was taken out of the mask this
+    # frame (:mod:`.mover_colour`): new there, it is a piece of that object
+    carved: bool = False
 
 
 class Thing:
@@ -160,7 +163,9 @@ class Objects:
         matched = self._matches(blobs)
         # judged on last frame's objects, before any of them moves on to a new blob
         going = {id(th) for th in matched.values()} if self.cfg.leaving else None
-        spawned = {b.label: self._on_mover(b, going) for b in blobs if b.label not in matched}
+        spawned = {
+            b.label: b.carved or self._on_mover(b, going) for b in blobs if b.label not in matched
+        }
         seen = {id(th) for th in matched.values()}
         for b in blobs:
             th = matched.get(b.label)
