@@ -57,9 +57,10 @@ def dominant_colour(pixels: Image) -> np.ndarray:
     q = (pixels >> 3).astype(np.int32)
     idx = (q[:, 0] << 10) | (q[:, 1] << 5) | q[:, 2]
     top = int(np.bincount(idx).argmax())
-    c = pixels[idx == top].astype(np.float32).mean(axis=0)
-    near = np.abs(pixels.astype(np.float32) - c).max(axis=1) <= 8.0
-    return np.asarray(pixels[near].astype(np.float32).mean(axis=0))
+    values = pixels.astype(np.float32)
+    c = values[idx == top].mean(axis=0)
+    near = np.abs(values - c).max(axis=1) <= 8.0
+    return np.asarray(values[near].mean(axis=0))
 
 
 def _within(bgr: Image, colour: np.ndarray, tol: float) -> Image:
@@ -89,19 +90,23 @@ def take_out(
     if glove is None or len(glove) == 0 or cv2.countNonZero(mask) < big:
         return mask
     out = mask
+    glove_f = glove.astype(np.float32)
     todo = [(0, 0, mask.shape[1], mask.shape[0])]
     for k in range(cfg.passes):
         least = big if k == 0 else cfg.piece * hand_area
         nxt: list[tuple[int, int, int, int]] = []
         for rx0, ry0, rx1, ry1 in todo:
             sub = out[ry0:ry1, rx0:rx1]
-            n, labels, stats, _ = cv2.connectedComponentsWithStats(sub, connectivity=8, ltype=cv2.CV_32S)
+            # (BBDT: the labels OpenCV's default gives, at a third of its cost here)
+            n, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
+                sub, 8, cv2.CV_32S, cv2.CCL_BBDT
+            )
             for i in range(1, n):
                 x, y, w, h, area = (int(v) for v in stats[i, :5])
                 if area < least:
                     continue
                 x0, y0 = rx0 + x, ry0 + y
-                blob = (labels[y : y + h, x : x + w] == i).astype(np.uint8) * 255
+                blob = cv2.compare(labels[y : y + h, x : x + w], i, cv2.CMP_EQ)
                 box_bgr = bgr[y0 : y0 + h, x0 : x0 + w]
                 s = cfg.sample
                 pick = blob[::s, ::s] > 0
@@ -109,12 +114,12 @@ def take_out(
                 if len(pixels) < 16:  # a small piece: every pixel
                     pixels = box_bgr[blob > 0]
                 colour = dominant_colour(pixels)
+                g = np.abs(glove_f - colour).max(axis=1) <= cfg.tol
+                if float(g.mean()) > cfg.glove_share:
+                    continue  # the glove's own colour: cannot be told apart
                 own = cv2.bitwise_and(_within(box_bgr, colour, cfg.tol), blob)
                 if cv2.countNonZero(own) < cfg.share * area:
                     continue  # no flat object: several colours, textured
-                g = np.abs(glove.astype(np.float32) - colour).max(axis=1) <= cfg.tol
-                if float(g.mean()) > cfg.glove_share:
-                    continue  # the glove's own colour: cannot be told apart
                 if out is mask:
                     out = mask.copy()
                 gone = cv2.bitwise_and(cv2.dilate(own, _KERNEL3), blob)
