@@ -106,7 +106,7 @@ def take_out(
                 if area < least:
                     continue
                 x0, y0 = rx0 + x, ry0 + y
-                blob = cv2.compare(labels[y : y + h, x : x + w], i, cv2.CMP_EQ)
+                blob = (labels[y : y + h, x : x + w] == i).view(np.uint8) * np.uint8(255)
                 box_bgr = bgr[y0 : y0 + h, x0 : x0 + w]
                 s = cfg.sample
                 pick = blob[::s, ::s] > 0
