@@ -17,6 +17,7 @@ The switches are the ``bg_*`` fields of :class:`.detector.RobustConfig`.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -36,6 +37,24 @@ Box = tuple[int, int, int, int]  # x0, y0, x1, y1 (end exclusive)
 # median / 25 % point of max(|n1|, |n2|, |n3|), n Gaussian: F^3 = 0.5 -> 1.265 sigma,
 # F^3 = 0.25 -> 0.896 sigma (F the half-normal CDF)
 _MAX3_MEDIAN_OVER_Q25 = 1.265 / 0.896
+
+
+def channel_max(img: Image) -> Image:
+    """Per-pixel largest of the channels of a 3-channel uint8 image."""
+    b, g, r = cv2.split(img)
+    out: Image = cv2.max(cv2.max(b, g), r)
+    return out
+
+
+def within(diff: Image, thr: float) -> Image:
+    """0/255: the pixels of a 3-channel uint8 ``diff`` whose every channel is not above
+    ``thr``: the complement of ``cv2.threshold(channel_max(diff), thr, 255,
+    THRESH_BINARY)``, which compares a uint8 image with ``floor(thr)``."""
+    lim = min(math.floor(thr), 255)
+    if lim < 0:  # (inRange would saturate a negative bound to 0)
+        return np.zeros(diff.shape[:2], np.uint8)
+    out: Image = cv2.inRange(diff, (0, 0, 0), (lim, lim, lim))
+    return out
 
 
 class Background:
@@ -105,12 +124,15 @@ class Background:
                 mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
         gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
-        db, dg, dr = cv2.split(cv2.absdiff(bgr, ref))
-        d1 = cv2.max(cv2.max(db, dg), dr)
-        noise = self.noise(d1[::4, ::4])
+        diff = cv2.absdiff(bgr, ref)
+        # the largest of the B, G, R differences (``d1``) is needed whole only through
+        # its threshold: its noise from the 1/16 sample alone, and a pixel matches when
+        # every channel is at most the threshold (one inRange: splitting the image and
+        # taking the maxima cost ~0.15 ms more at 320x240; same masks)
+        noise = self.noise(channel_max(diff[::4, ::4]))
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
-        fg = cv2.threshold(d1, thr, 255, cv2.THRESH_BINARY)[1]
-        match = cv2.bitwise_not(fg)
+        match = within(diff, thr)
+        fg = cv2.bitwise_not(match)
         self.matched = match
         if freeze is not None:
             x0, y0, x1, y1 = freeze
