@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fogpilot.services.gesture.background import channel_max, within
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 
 THRESHOLDS = (-3.0, 0.0, 0.5, 17.0, 18.0, 18.7, 54.2, 254.0, 254.9, 255.0, 300.0)
 
@@ -31,3 +32,32 @@ def test_within_is_the_complement_of_the_max_channel_threshold(thr: float) -> No
     img = _diff(2)
     fg = cv2.threshold(img.max(axis=2), thr, 255, cv2.THRESH_BINARY)[1]
     assert np.array_equal(within(img, thr), cv2.bitwise_not(fg))
+
+
+def _old_colour_motion(
+    small: np.ndarray, prev: np.ndarray, grey_diff: np.ndarray, w: float, thr: float
+) -> np.ndarray:
+    """The colour motion as it was computed before: the weighted largest channel
+    difference, at least the grey one's, thresholded."""
+    db, dg, dr = cv2.split(cv2.absdiff(small, prev))
+    colour = cv2.convertScaleAbs(cv2.max(cv2.max(db, dg), dr), alpha=w)
+    return cv2.threshold(cv2.max(colour, grey_diff), thr, 255, cv2.THRESH_BINARY)[1]
+
+
+@pytest.mark.parametrize("weight", (0.5, 0.37, 1.0, 1.3, -0.5))
+@pytest.mark.parametrize("thr", THRESHOLDS + (6.3, 7.0, 7.5))
+def test_colour_motion_is_the_weighted_largest_difference_thresholded(
+    weight: float, thr: float
+) -> None:
+    rng = np.random.default_rng(3)
+    prev = rng.integers(0, 256, (48, 64, 3), dtype=np.uint8)
+    step = rng.integers(-40, 41, prev.shape)
+    small = np.clip(prev.astype(int) + step, 0, 255).astype(np.uint8)
+    det = RobustDetector(cfg=RobustConfig(motion_colour_weight=weight, flicker_comp=False))
+    grey = cv2.absdiff(
+        cv2.cvtColor(small, cv2.COLOR_BGR2GRAY), cv2.cvtColor(prev, cv2.COLOR_BGR2GRAY)
+    )
+    new = cv2.bitwise_or(
+        cv2.threshold(grey, thr, 255, cv2.THRESH_BINARY)[1], det._colour_moving(small, prev, thr)
+    )
+    assert np.array_equal(new, _old_colour_motion(small, prev, grey, weight, thr))

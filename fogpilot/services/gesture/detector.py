@@ -93,6 +93,8 @@ the whole hand meanwhile).
 
 from __future__ import annotations
 
+import functools
+import math
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -358,6 +360,17 @@ def _inward(stats: Image, width: int, height: int) -> set[Gesture]:
     return out
 
 
+@functools.cache
+def _weighted_above(weight: float, level: int) -> int:
+    """Smallest uint8 difference ``d`` with ``convertScaleAbs(d, alpha=weight)`` above
+    ``level`` (``cv2.threshold`` compares a uint8 image with the floor of its float
+    threshold: pass that floor); 256 when there is none. From OpenCV's own rounding of
+    every level."""
+    levels = cv2.convertScaleAbs(np.arange(256, dtype=np.uint8).reshape(1, -1), alpha=weight)
+    above = np.flatnonzero(levels.ravel() > level)
+    return int(above[0]) if len(above) else 256
+
+
 def _box(stats: Image) -> Box:
     """Bounding box of these components (cv2 stats rows, at least one)."""
     x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
@@ -540,17 +553,21 @@ class RobustDetector:
             prev = cv2.convertScaleAbs(prev, alpha=gain)
         diff = cv2.absdiff(grey, prev)
         thr = self._motion_threshold(diff)
-        if self.cfg.motion_colour and prev_small is not None:
-            diff = self._colour_diff(small, prev_small, diff)
         _, moving = cv2.threshold(diff, thr, 255, cv2.THRESH_BINARY)
+        if self.cfg.motion_colour and prev_small is not None:
+            moving = cv2.bitwise_or(moving, self._colour_moving(small, prev_small, thr))
         return moving
 
-    def _colour_diff(self, small: Image, prev: Image, grey_diff: Image) -> Image:
-        """Largest frame difference of B, G and R (each brought to the current frame's
-        channel mean, as the grey one is for flicker), at least the grey one's.
+    def _colour_moving(self, small: Image, prev: Image, thr: float) -> Image:
+        """Pixels (0/255) whose largest frame difference of B, G and R (each brought to
+        the current frame's channel mean, as the grey one is for flicker), counted at
+        ``motion_colour_weight``, is above ``thr``.
 
         The threshold stays the grey one's (a dim scene's noise floor is measured on the
-        grey difference); a channel's difference counts at ``motion_colour_weight``.
+        grey difference). Weighting (``convertScaleAbs``, rounded) is monotonic, so it
+        is a threshold on each channel's raw difference (:func:`_weighted_above`): one
+        inRange instead of split, two maxima, the weighting and a threshold (~0.15 ms
+        at 320x240; the same mask as thresholding the weighted largest difference).
         """
         if self.cfg.flicker_comp:
             mc, mp = cv2.mean(small), cv2.mean(prev)
@@ -559,12 +576,11 @@ class RobustDetector:
             # the transform, ~40 us, is skipped in the steady light of most frames)
             if max(abs(v - 1.0) for v in gains) > 0.01:
                 prev = cv2.transform(prev, np.diag(gains).astype(np.float32))
-        db, dg, dr = cv2.split(cv2.absdiff(small, prev))
-        colour = cv2.convertScaleAbs(
-            cv2.max(cv2.max(db, dg), dr), alpha=self.cfg.motion_colour_weight
-        )
-        out: Image = cv2.max(colour, grey_diff)
-        return out
+        lo = _weighted_above(self.cfg.motion_colour_weight, math.floor(thr))
+        if lo == 0 or lo > 255:  # every pixel, none (inRange cannot take a bound of -1)
+            return np.full(small.shape[:2], 255 if lo == 0 else 0, np.uint8)
+        still: Image = cv2.inRange(cv2.absdiff(small, prev), (0, 0, 0), (lo - 1,) * 3)
+        return cv2.bitwise_not(still)
 
     def _motion_threshold(self, diff: Image) -> float:
         """Grey levels of frame difference that count as motion.
