@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
-from fogpilot.services.gesture.background import channel_max, within
+from fogpilot.services.gesture.background import channel_max, set_where, within
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 
 THRESHOLDS = (-3.0, 0.0, 0.5, 17.0, 18.0, 18.7, 54.2, 254.0, 254.9, 255.0, 300.0)
@@ -61,3 +61,17 @@ def test_colour_motion_is_the_weighted_largest_difference_thresholded(
         cv2.threshold(grey, thr, 255, cv2.THRESH_BINARY)[1], det._colour_moving(small, prev, thr)
     )
     assert np.array_equal(new, _old_colour_motion(small, prev, grey, weight, thr))
+
+
+@pytest.mark.parametrize("seed", (4, 5, 6))
+def test_set_where_is_a_masked_copy(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    dst = (rng.random((40, 50, 3)) * 255).astype(np.float32)
+    src = rng.integers(0, 256, dst.shape, dtype=np.uint8)
+    where = np.zeros(dst.shape[:2], np.uint8)
+    if seed != 6:  # (seed 6: an empty mask)
+        where[rng.integers(0, 40, 30), rng.integers(0, 50, 30)] = 255
+    expected = dst.copy()
+    np.copyto(expected, src.astype(np.float32), where=where[:, :, None] > 0)
+    set_where(dst, src, where)
+    assert np.array_equal(dst, expected)

@@ -57,6 +57,16 @@ def within(diff: Image, thr: float) -> Image:
     return out
 
 
+def set_where(dst: Image, src: Image, where: Image) -> None:
+    """``dst`` (float32, 3 channels) takes the values of ``src`` (uint8) where ``where``
+    (0/255) is set, within that mask's bounding box: a masked copy of the whole image,
+    with its float conversion, cost ~0.5 ms at 320x240 (what is replaced is usually a
+    small region: an object put down, a ghost)."""
+    x, y, w, h = cv2.boundingRect(where)
+    box = (slice(y, y + h), slice(x, x + w))
+    np.copyto(dst[box], src[box], where=where[box][:, :, None] > 0)
+
+
 class Background:
     """Per-pixel background state; ``foreground()`` once per frame."""
 
@@ -159,7 +169,7 @@ class Background:
         if 0 < cfg.bg_replace_unknown < cfg.bg_replace:
             lasting = cv2.bitwise_or(lasting, self._uncovered())
         if cv2.countNonZero(lasting):
-            np.copyto(self.bg, bgr.astype(np.float32), where=lasting[:, :, None] > 0)
+            set_where(self.bg, bgr, lasting)
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
             if self.first is not None:
@@ -174,7 +184,7 @@ class Background:
             if cv2.countNonZero(ghosts):
                 # still at their new value for as long as a first-frame pixel must match
                 # to be known: known background at that value
-                np.copyto(self.bg, bgr.astype(np.float32), where=ghosts[:, :, None] > 0)
+                set_where(self.bg, bgr, ghosts)
                 self.known = cv2.bitwise_or(self.known, ghosts)
                 self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(ghosts))
                 fg = cv2.bitwise_and(fg, cv2.bitwise_not(ghosts))
