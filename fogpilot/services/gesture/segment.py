@@ -130,11 +130,14 @@ class Segmenter:
         mask = cv2.bitwise_or(mask, clipped)
         # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
         # in a dim, noisy scene grey pixels get a random hue and a high saturation.
-        chroma = cv2.multiply(hsv[:, :, 1], hsv[:, :, 2], scale=1.0 / 255.0)
+        # (the S and V planes taken out once: a channel view passed to OpenCV is copied
+        # at each call, V was copied twice)
+        sat, val = cv2.extractChannel(hsv, 1), cv2.extractChannel(hsv, 2)
+        chroma = cv2.multiply(sat, val, scale=1.0 / 255.0)
         floor = median_u8(chroma[::4, ::4])  # a histogram: np.median sorts (~30 us)
         c_min = float(np.clip(1.5 * floor, self.cfg.chroma_min, 3 * self.cfg.chroma_min))
         chroma_ok = cv2.inRange(chroma, int(c_min), 255)
-        val_ok = cv2.inRange(hsv[:, :, 2], int(self.glove.val_min), 255)
+        val_ok = cv2.inRange(val, int(self.glove.val_min), 255)
         mask = cv2.bitwise_and(cv2.bitwise_and(mask, val_ok), chroma_ok)
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, _KERNEL3)
         return Segmented(smooth, hsv, like, mask)
