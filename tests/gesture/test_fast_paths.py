@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 
 from fogpilot.services.gesture.background import channel_max, set_where, within
-from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.detector import (
+    RobustConfig,
+    RobustDetector,
+    _Components,
+    _components,
+    _member,
+)
+from fogpilot.services.gesture.fragments import labels_in
 
 THRESHOLDS = (-3.0, 0.0, 0.5, 17.0, 18.0, 18.7, 54.2, 254.0, 254.9, 255.0, 300.0)
 
@@ -75,3 +82,26 @@ def test_set_where_is_a_masked_copy(seed: int) -> None:
     np.copyto(expected, src.astype(np.float32), where=where[:, :, None] > 0)
     set_where(dst, src, where)
     assert np.array_equal(dst, expected)
+
+
+def _labelled(seed: int) -> _Components:
+    rng = np.random.default_rng(seed)
+    mask = (rng.random((60, 80)) > 0.8).astype(np.uint8) * 255
+    return _components(mask)
+
+
+@pytest.mark.parametrize("seed", (7, 8))
+def test_labels_in_is_np_unique(seed: int) -> None:
+    labels = _labelled(seed).labels
+    for region in (labels, labels[10:30, 5:45], labels[0:0, 0:5], labels[::3, ::2]):
+        assert np.array_equal(labels_in(region), np.unique(region))
+
+
+@pytest.mark.parametrize("seed", (9, 10))
+def test_member_is_np_isin(seed: int) -> None:
+    comps = _labelled(seed)
+    ids = labels_in(comps.labels[20:40, 20:50])
+    ids = ids[ids > 0]
+    box = (15, 12, 61, 47)
+    expected = np.isin(comps.labels[12:47, 15:61], ids).astype(np.uint8) * 255
+    assert len(ids) > 1 and np.array_equal(_member(comps, ids, box), expected)

@@ -111,7 +111,7 @@ from fogpilot.services.gesture.appearance import (
 from fogpilot.services.gesture.background import Background
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
-from fogpilot.services.gesture.fragments import moving_pieces
+from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -334,7 +334,7 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     if x1 <= x0 or y1 <= y0:
         return None
     _, labels, stats, _ = _label(mask[y0:y1, x0:x1])
-    ids = np.unique(labels[win.y0 - y0 : win.y1 - y0, win.x0 - x0 : win.x1 - x0])
+    ids = labels_in(labels[win.y0 - y0 : win.y1 - y0, win.x0 - x0 : win.x1 - x0])
     st = stats[ids[ids > 0]]
     if len(st) == 0:
         return None
@@ -407,6 +407,16 @@ def _label(mask: Image) -> tuple[int, Image, Image, Image]:
 def _components(mask: Image) -> _Components:
     _, labels, stats, cents = _label(mask)
     return _Components(labels, stats, cents)
+
+
+def _member(comps: _Components, ids: Image, box: Box) -> Image:
+    """0/255 (uint8) over ``box`` (x0, y0, x1, y1) of the label image: the pixels of the
+    components ``ids``. A lookup table by label (``np.isin`` sorts: ~10x dearer)."""
+    x0, y0, x1, y1 = box
+    table = np.zeros(len(comps.stats), np.uint8)
+    table[ids] = 255
+    out: Image = table[comps.labels[y0:y1, x0:x1]]
+    return out
 
 
 @dataclass
@@ -922,7 +932,7 @@ class RobustDetector:
         """True when the merged components outside the hand's window hardly move now and
         have mostly been blue for ``merged_age`` frames (a walker's pixels are not: a
         uniformly coloured object changes only at its edges from one frame to the next)."""
-        ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
+        ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         st = comps.stats[ids[ids > 0]]
         if len(st) == 0:
             return False
@@ -951,7 +961,7 @@ class RobustDetector:
         st = comps.stats[ids]
         x0, y0 = int(st[:, 0].min()), int(st[:, 1].min())
         x1, y1 = int((st[:, 0] + st[:, 2]).max()), int((st[:, 1] + st[:, 3]).max())
-        cur = np.isin(comps.labels[y0:y1, x0:x1], ids)
+        cur = _member(comps, ids, (x0, y0, x1, y1)) > 0
         old = prev[y0:y1, x0:x1][cur]
         counts = np.bincount(old, minlength=1)
         counts[0] = 0
@@ -975,7 +985,7 @@ class RobustDetector:
         if win.area < self.cfg.min_fill * t.area:
             t.coast()
             return None, False
-        ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
+        ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
@@ -1039,7 +1049,7 @@ class RobustDetector:
             return
         box = _box(comps.stats[ids])
         x0, y0, x1, y1 = box
-        own = np.isin(comps.labels[y0:y1, x0:x1], ids).astype(np.uint8) * 255
+        own = _member(comps, ids, box)
         self.look.remember(self.bgr, own, box, (t.x, t.y), self.frames)
 
     def _moved_alone(self, t: Track) -> bool:
