@@ -7,6 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
+from fogpilot.services.gesture import detector
 from fogpilot.services.gesture.background import channel_max, set_where, within
 from fogpilot.services.gesture.detector import (
     RobustConfig,
@@ -105,3 +106,42 @@ def test_member_is_np_isin(seed: int) -> None:
     box = (15, 12, 61, 47)
     expected = np.isin(comps.labels[12:47, 15:61], ids).astype(np.uint8) * 255
     assert len(ids) > 1 and np.array_equal(_member(comps, ids, box), expected)
+
+
+def _flickering(n: int, width: int) -> list[np.ndarray]:
+    """A textured wall under flickering light with a blue disc sweeping across it."""
+    rng = np.random.default_rng(11)
+    wall = rng.normal(120, 8, (width * 3 // 4, width, 3))
+    out = []
+    for i in range(n):
+        img = np.clip(wall * (1.0 + 0.25 * np.sin(i * 2.1)), 0, 255).astype(np.uint8)
+        x = int(width * (0.3 + 0.3 * np.sin(i / 5.0)))
+        cv2.circle(img, (x, width // 3), width // 20, (170, 60, 20), -1)
+        out.append(img)
+    return out
+
+
+def _motions(frames: list[np.ndarray], reuse: bool) -> list[bytes]:
+    """The motion masks of a detector over analysis-size ``frames``, handed over as they
+    are or copied into one buffer the caller reuses (the detector keeps last frame's
+    image: a reused buffer is then this frame's too)."""
+    det = RobustDetector()
+    buf = np.empty_like(frames[0])
+    out = []
+    for f in frames:
+        if reuse:
+            np.copyto(buf, f)
+        moving = det._motion(buf if reuse else f)
+        out.append(b"" if moving is None else moving.tobytes())
+    return out
+
+
+@pytest.mark.parametrize("reuse", [False, True])
+def test_last_frames_means_kept_give_the_motion_of_means_taken_again(
+    monkeypatch: pytest.MonkeyPatch, reuse: bool
+) -> None:
+    frames = _flickering(24, 320)
+    kept = _motions(frames, reuse)
+    monkeypatch.setattr(detector, "_mean_again", lambda img, now, kept: cv2.mean(img))
+    assert kept == _motions(frames, reuse)
+    assert len(set(kept)) > 10  # (the masks do change)

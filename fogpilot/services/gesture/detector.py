@@ -96,6 +96,7 @@ from __future__ import annotations
 import functools
 import math
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import cv2
@@ -371,6 +372,19 @@ def _weighted_above(weight: float, level: int) -> int:
     return int(above[0]) if len(above) else 256
 
 
+Scalar = Sequence[float]  # what cv2.mean returns: four channel means
+
+
+def _mean_again(img: Image, now: Image, kept: tuple[Image, Scalar] | None) -> Scalar:
+    """``cv2.mean(img)`` of last frame's image ``img``: ``kept`` (image, mean) when it was
+    taken of that very image object, unless that is also this frame's image ``now`` (a
+    caller reusing one buffer). A pass over an image no longer in cache saved (the
+    detector keeps last frame's images as they were: it never writes into them)."""
+    if kept is not None and kept[0] is img and img is not now:
+        return kept[1]
+    return cv2.mean(img)
+
+
 def _box(stats: Image) -> Box:
     """Bounding box of these components (cv2 stats rows, at least one)."""
     x0, y0 = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
@@ -444,6 +458,10 @@ class RobustDetector:
         self.track: Track | None = None
         self.prev_grey: Image | None = None
         self.prev_small: Image | None = None  # last analysis image (colour motion)
+        # (image, its cv2.mean) of the last grey / analysis image whose mean was taken:
+        # the next frame's flicker compensation needs it again (:func:`_mean_again`)
+        self.grey_mean: tuple[Image, Scalar] | None = None
+        self.small_mean: tuple[Image, Scalar] | None = None
         # (corrected BGR, mask) of the last ``baseline + 1`` frames: the onset image check
         self.past: deque[tuple[Image, Image]] = deque(maxlen=self.cfg.track.baseline + 1)
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
@@ -559,7 +577,9 @@ class RobustDetector:
         if self.cfg.flicker_comp:
             # Flicker and auto-exposure scale the whole frame; uncorrected, every bright
             # still pixel (a blue flag) would count as moving.
-            gain = (float(cv2.mean(grey)[0]) + 1.0) / (float(cv2.mean(prev)[0]) + 1.0)
+            before = _mean_again(prev, grey, self.grey_mean)
+            self.grey_mean = (grey, cv2.mean(grey))
+            gain = (float(self.grey_mean[1][0]) + 1.0) / (float(before[0]) + 1.0)
             prev = cv2.convertScaleAbs(prev, alpha=gain)
         diff = cv2.absdiff(grey, prev)
         thr = self._motion_threshold(diff)
@@ -580,7 +600,9 @@ class RobustDetector:
         at 320x240; the same mask as thresholding the weighted largest difference).
         """
         if self.cfg.flicker_comp:
-            mc, mp = cv2.mean(small), cv2.mean(prev)
+            mp = _mean_again(prev, small, self.small_mean)
+            mc = cv2.mean(small)
+            self.small_mean = (small, mc)
             gains = [(mc[i] + 1.0) / (mp[i] + 1.0) for i in range(3)]
             # (within 1 % of one a gain moves no level by more than 2.5, weighted 1.3:
             # the transform, ~40 us, is skipped in the steady light of most frames)
