@@ -17,6 +17,7 @@ from fogpilot.services.gesture.detector import (
     _member,
 )
 from fogpilot.services.gesture.fragments import labels_in
+from fogpilot.services.gesture.segment import sample4
 
 THRESHOLDS = (-3.0, 0.0, 0.5, 17.0, 18.0, 18.7, 54.2, 254.0, 254.9, 255.0, 300.0)
 
@@ -145,3 +146,12 @@ def test_last_frames_means_kept_give_the_motion_of_means_taken_again(
     monkeypatch.setattr(detector, "_mean_again", lambda img, now, kept: cv2.mean(img))
     assert kept == _motions(frames, reuse)
     assert len(set(kept)) > 10  # (the masks do change)
+
+
+@pytest.mark.parametrize(
+    "shape", [(240, 320, 3), (480, 640, 3), (4, 8, 3), (239, 318, 3), (240, 320)]
+)
+def test_sample4_is_every_fourth_pixel(shape: tuple[int, ...]) -> None:
+    img = np.random.default_rng(12).integers(0, 256, shape, dtype=np.uint8)
+    out = sample4(img)
+    assert out.flags["C_CONTIGUOUS"] and np.array_equal(out, img[::4, ::4])

@@ -26,7 +26,7 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.ghosts import covered_by
-from fogpilot.services.gesture.segment import median_u8
+from fogpilot.services.gesture.segment import median_u8, sample4
 from fogpilot.services.gesture.types import Image
 
 if TYPE_CHECKING:
@@ -139,7 +139,7 @@ class Background:
         # its threshold: its noise from the 1/16 sample alone, and a pixel matches when
         # every channel is at most the threshold (one inRange: splitting the image and
         # taking the maxima cost ~0.15 ms more at 320x240; same masks)
-        noise = self.noise(channel_max(diff[::4, ::4]))
+        noise = self.noise(channel_max(sample4(diff)))
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
         match = within(diff, thr)
         fg = cv2.bitwise_not(match)

@@ -67,6 +67,17 @@ def median_u8(img: Image) -> float:
     return float(np.searchsorted(cdf, 0.5 * cdf[-1]))
 
 
+def sample4(img: Image) -> Image:
+    """``img[::4, ::4]`` as a contiguous image. A colour image whose sides are multiples
+    of 4 is reduced by OpenCV's nearest neighbour, which takes exactly those pixels
+    (~6 against ~20 us for numpy's strided copy at 320x240)."""
+    h, w = img.shape[:2]
+    if img.ndim == 3 and h % 4 == 0 and w % 4 == 0:
+        out: Image = cv2.resize(img, (w // 4, h // 4), interpolation=cv2.INTER_NEAREST)
+        return out
+    return np.ascontiguousarray(img[::4, ::4])
+
+
 class Segmenter:
     """Exposure- and white-balance-corrected colour segmentation; stateful (EMAs)."""
 
@@ -89,7 +100,7 @@ class Segmenter:
         A frame without enough neutral pixels keeps the last white balance.
         """
         # A 1/16 sample, in uint8 OpenCV calls (numpy reductions over (n, 3) cost ~0.6 ms).
-        sub = np.ascontiguousarray(small[::4, ::4])
+        sub = sample4(small)
         b, g, r = cv2.split(sub)
         hi = cv2.max(cv2.max(b, g), r)
         spread = cv2.subtract(hi, cv2.min(cv2.min(b, g), r))
