@@ -103,7 +103,10 @@ the whole hand meanwhile).
 
 from __future__ import annotations
 
+import functools
+import math
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import cv2
@@ -119,7 +122,7 @@ from fogpilot.services.gesture.appearance import (
 from fogpilot.services.gesture.background import Background
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
-from fogpilot.services.gesture.fragments import moving_pieces
+from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -361,7 +364,7 @@ def _touching_extent(mask: Image, win: _Window, reach: int) -> Box | None:
     if x1 <= x0 or y1 <= y0:
         return None
     _, labels, stats, _ = _label(mask[y0:y1, x0:x1])
-    ids = np.unique(labels[win.y0 - y0 : win.y1 - y0, win.x0 - x0 : win.x1 - x0])
+    ids = labels_in(labels[win.y0 - y0 : win.y1 - y0, win.x0 - x0 : win.x1 - x0])
     st = stats[ids[ids > 0]]
     if len(st) == 0:
         return None
@@ -385,6 +388,30 @@ def _inward(stats: Image, width: int, height: int) -> set[Gesture]:
     if (y0 + stats[:, cv2.CC_STAT_HEIGHT] >= height).any():
         out.add("up")
     return out
+
+
+@functools.cache
+def _weighted_above(weight: float, level: int) -> int:
+    """Smallest uint8 difference ``d`` with ``convertScaleAbs(d, alpha=weight)`` above
+    ``level`` (``cv2.threshold`` compares a uint8 image with the floor of its float
+    threshold: pass that floor); 256 when there is none. From OpenCV's own rounding of
+    every level."""
+    levels = cv2.convertScaleAbs(np.arange(256, dtype=np.uint8).reshape(1, -1), alpha=weight)
+    above = np.flatnonzero(levels.ravel() > level)
+    return int(above[0]) if len(above) else 256
+
+
+Scalar = Sequence[float]  # what cv2.mean returns: four channel means
+
+
+def _mean_again(img: Image, now: Image, kept: tuple[Image, Scalar] | None) -> Scalar:
+    """``cv2.mean(img)`` of last frame's image ``img``: ``kept`` (image, mean) when it was
+    taken of that very image object, unless that is also this frame's image ``now`` (a
+    caller reusing one buffer). A pass over an image no longer in cache saved (the
+    detector keeps last frame's images as they were: it never writes into them)."""
+    if kept is not None and kept[0] is img and img is not now:
+        return kept[1]
+    return cv2.mean(img)
 
 
 def _box(stats: Image) -> Box:
@@ -425,6 +452,16 @@ def _components(mask: Image) -> _Components:
     return _Components(labels, stats, cents)
 
 
+def _member(comps: _Components, ids: Image, box: Box) -> Image:
+    """0/255 (uint8) over ``box`` (x0, y0, x1, y1) of the label image: the pixels of the
+    components ``ids``. A lookup table by label (``np.isin`` sorts: ~10x dearer)."""
+    x0, y0, x1, y1 = box
+    table = np.zeros(len(comps.stats), np.uint8)
+    table[ids] = 255
+    out: Image = table[comps.labels[y0:y1, x0:x1]]
+    return out
+
+
 @dataclass
 class _Blob:
     label: int
@@ -450,6 +487,10 @@ class RobustDetector:
         self.track: Track | None = None
         self.prev_grey: Image | None = None
         self.prev_small: Image | None = None  # last analysis image (colour motion)
+        # (image, its cv2.mean) of the last grey / analysis image whose mean was taken:
+        # the next frame's flicker compensation needs it again (:func:`_mean_again`)
+        self.grey_mean: tuple[Image, Scalar] | None = None
+        self.small_mean: tuple[Image, Scalar] | None = None
         # (corrected BGR, mask) of the last ``baseline + 1`` frames: the onset image check
         self.past: deque[tuple[Image, Image]] = deque(maxlen=self.cfg.track.baseline + 1)
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
@@ -567,35 +608,42 @@ class RobustDetector:
         if self.cfg.flicker_comp:
             # Flicker and auto-exposure scale the whole frame; uncorrected, every bright
             # still pixel (a blue flag) would count as moving.
-            gain = (float(cv2.mean(grey)[0]) + 1.0) / (float(cv2.mean(prev)[0]) + 1.0)
+            before = _mean_again(prev, grey, self.grey_mean)
+            self.grey_mean = (grey, cv2.mean(grey))
+            gain = (float(self.grey_mean[1][0]) + 1.0) / (float(before[0]) + 1.0)
             prev = cv2.convertScaleAbs(prev, alpha=gain)
         diff = cv2.absdiff(grey, prev)
         thr = self._motion_threshold(diff)
-        if self.cfg.motion_colour and prev_small is not None:
-            diff = self._colour_diff(small, prev_small, diff)
         _, moving = cv2.threshold(diff, thr, 255, cv2.THRESH_BINARY)
+        if self.cfg.motion_colour and prev_small is not None:
+            moving = cv2.bitwise_or(moving, self._colour_moving(small, prev_small, thr))
         return moving
 
-    def _colour_diff(self, small: Image, prev: Image, grey_diff: Image) -> Image:
-        """Largest frame difference of B, G and R (each brought to the current frame's
-        channel mean, as the grey one is for flicker), at least the grey one's.
+    def _colour_moving(self, small: Image, prev: Image, thr: float) -> Image:
+        """Pixels (0/255) whose largest frame difference of B, G and R (each brought to
+        the current frame's channel mean, as the grey one is for flicker), counted at
+        ``motion_colour_weight``, is above ``thr``.
 
         The threshold stays the grey one's (a dim scene's noise floor is measured on the
-        grey difference); a channel's difference counts at ``motion_colour_weight``.
+        grey difference). Weighting (``convertScaleAbs``, rounded) is monotonic, so it
+        is a threshold on each channel's raw difference (:func:`_weighted_above`): one
+        inRange instead of split, two maxima, the weighting and a threshold (~0.15 ms
+        at 320x240; the same mask as thresholding the weighted largest difference).
         """
         if self.cfg.flicker_comp:
-            mc, mp = cv2.mean(small), cv2.mean(prev)
+            mp = _mean_again(prev, small, self.small_mean)
+            mc = cv2.mean(small)
+            self.small_mean = (small, mc)
             gains = [(mc[i] + 1.0) / (mp[i] + 1.0) for i in range(3)]
             # (within 1 % of one a gain moves no level by more than 2.5, weighted 1.3:
             # the transform, ~40 us, is skipped in the steady light of most frames)
             if max(abs(v - 1.0) for v in gains) > 0.01:
                 prev = cv2.transform(prev, np.diag(gains).astype(np.float32))
-        db, dg, dr = cv2.split(cv2.absdiff(small, prev))
-        colour = cv2.convertScaleAbs(
-            cv2.max(cv2.max(db, dg), dr), alpha=self.cfg.motion_colour_weight
-        )
-        out: Image = cv2.max(colour, grey_diff)
-        return out
+        lo = _weighted_above(self.cfg.motion_colour_weight, math.floor(thr))
+        if lo == 0 or lo > 255:  # every pixel, none (inRange cannot take a bound of -1)
+            return np.full(small.shape[:2], 255 if lo == 0 else 0, np.uint8)
+        still: Image = cv2.inRange(cv2.absdiff(small, prev), (0, 0, 0), (lo - 1,) * 3)
+        return cv2.bitwise_not(still)
 
     def _motion_threshold(self, diff: Image) -> float:
         """Grey levels of frame difference that count as motion.
@@ -942,7 +990,7 @@ class RobustDetector:
         """True when the merged components outside the hand's window hardly move now and
         have mostly been blue for ``merged_age`` frames (a walker's pixels are not: a
         uniformly coloured object changes only at its edges from one frame to the next)."""
-        ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
+        ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         st = comps.stats[ids[ids > 0]]
         if len(st) == 0:
             return False
@@ -971,7 +1019,7 @@ class RobustDetector:
         st = comps.stats[ids]
         x0, y0 = int(st[:, 0].min()), int(st[:, 1].min())
         x1, y1 = int((st[:, 0] + st[:, 2]).max()), int((st[:, 1] + st[:, 3]).max())
-        cur = np.isin(comps.labels[y0:y1, x0:x1], ids)
+        cur = _member(comps, ids, (x0, y0, x1, y1)) > 0
         old = prev[y0:y1, x0:x1][cur]
         counts = np.bincount(old, minlength=1)
         counts[0] = 0
@@ -995,7 +1043,7 @@ class RobustDetector:
         if win.area < self.cfg.min_fill * t.area:
             t.coast()
             return None, False
-        ids = np.unique(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
+        ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
@@ -1068,7 +1116,7 @@ class RobustDetector:
             return
         box = _box(comps.stats[ids])
         x0, y0, x1, y1 = box
-        own = np.isin(comps.labels[y0:y1, x0:x1], ids).astype(np.uint8) * 255
+        own = _member(comps, ids, box)
         self.look.remember(self.bgr, own, box, (t.x, t.y), self.frames)
 
     def _moved_alone(self, t: Track) -> bool:

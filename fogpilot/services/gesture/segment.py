@@ -85,6 +85,17 @@ def _grow_into(seed: Image, colour: Image, chroma: Image, floor: float, steps: i
     return out
 
 
+def sample4(img: Image) -> Image:
+    """``img[::4, ::4]`` as a contiguous image. A colour image whose sides are multiples
+    of 4 is reduced by OpenCV's nearest neighbour, which takes exactly those pixels
+    (~6 against ~20 us for numpy's strided copy at 320x240)."""
+    h, w = img.shape[:2]
+    if img.ndim == 3 and h % 4 == 0 and w % 4 == 0:
+        out: Image = cv2.resize(img, (w // 4, h // 4), interpolation=cv2.INTER_NEAREST)
+        return out
+    return np.ascontiguousarray(img[::4, ::4])
+
+
 class Segmenter:
     """Exposure- and white-balance-corrected colour segmentation; stateful (EMAs)."""
 
@@ -107,7 +118,7 @@ class Segmenter:
         A frame without enough neutral pixels keeps the last white balance.
         """
         # A 1/16 sample, in uint8 OpenCV calls (numpy reductions over (n, 3) cost ~0.6 ms).
-        sub = np.ascontiguousarray(small[::4, ::4])
+        sub = sample4(small)
         b, g, r = cv2.split(sub)
         hi = cv2.max(cv2.max(b, g), r)
         spread = cv2.subtract(hi, cv2.min(cv2.min(b, g), r))
@@ -148,11 +159,14 @@ class Segmenter:
         mask = cv2.bitwise_or(mask, clipped)
         # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
         # in a dim, noisy scene grey pixels get a random hue and a high saturation.
-        chroma = cv2.multiply(hsv[:, :, 1], hsv[:, :, 2], scale=1.0 / 255.0)
+        # (the S and V planes taken out once: a channel view passed to OpenCV is copied
+        # at each call, V was copied twice)
+        sat, val = cv2.extractChannel(hsv, 1), cv2.extractChannel(hsv, 2)
+        chroma = cv2.multiply(sat, val, scale=1.0 / 255.0)
         floor = median_u8(chroma[::4, ::4])  # a histogram: np.median sorts (~30 us)
         c_min = float(np.clip(1.5 * floor, self.cfg.chroma_min, 3 * self.cfg.chroma_min))
         chroma_ok = cv2.inRange(chroma, int(c_min), 255)
-        val_ok = cv2.inRange(hsv[:, :, 2], int(self.glove.val_min), 255)
+        val_ok = cv2.inRange(val, int(self.glove.val_min), 255)
         colour = cv2.bitwise_and(mask, val_ok)
         mask = cv2.bitwise_and(colour, chroma_ok)
         if self.cfg.chroma_grow > 0 and c_min > self.cfg.chroma_min:
