@@ -75,8 +75,15 @@ def test_a_walker_coming_in_from_the_edge_at_a_steady_speed_gives_no_direction()
     raws = [det.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)]
     assert set(raws) == {"none"}
     # without the suspect, border and drift rules the same walker is a "right" stroke
+    # (suspect_ends: its stroke also ends as soon as it is suspect, suspects.py)
     old = RobustDetector(
-        cfg=RobustConfig(onset_suspect=False, onset_border=False, passers=False, onset_drift=0)
+        cfg=RobustConfig(
+            onset_suspect=False,
+            onset_border=False,
+            passers=False,
+            onset_drift=0,
+            suspect_ends=False,
+        )
     )
     assert "right" in {old.process(_scene(-60.0 + 12.0 * i, None)).raw for i in range(70)}
 

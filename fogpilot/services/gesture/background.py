@@ -26,6 +26,7 @@ import numpy as np
 
 from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.segment import median_u8
+from fogpilot.services.gesture.steady import matched_for
 from fogpilot.services.gesture.types import Image
 
 if TYPE_CHECKING:
@@ -125,9 +126,7 @@ class Background:
                 free = cv2.bitwise_or(free, cv2.bitwise_and(core, cv2.bitwise_not(self.known)))
         else:
             free = np.full(bgr.shape[:2], 255, np.uint8)
-        self.stable = cv2.bitwise_and(
-            cv2.add(self.stable, 1, mask=free, dst=self.stable.copy()), match
-        )
+        self.stable = matched_for(self.stable, match, free, cfg.bg_leak)
         self.changed = cv2.bitwise_and(
             cv2.add(self.changed, 1, mask=free, dst=self.changed.copy()), fg
         )

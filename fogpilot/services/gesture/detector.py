@@ -100,6 +100,7 @@ import cv2
 import numpy as np
 
 from fogpilot.schemas.messages import Gesture
+from fogpilot.services.gesture.apart import apart_pixels
 from fogpilot.services.gesture.appearance import (
     AppearanceConfig,
     GloveAppearance,
@@ -112,6 +113,8 @@ from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.fragments import moving_pieces
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
+from fogpilot.services.gesture.speck import outgrown
+from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image
 
@@ -169,6 +172,8 @@ class RobustConfig:
     bg_noise_q: float = 0.5  # ... estimated from this quantile (0.5: the plain median)
     bg_gain_matched: bool = False  # brightness gain from last frame's matching pixels only
     bg_static: int = 20  # frames a pixel must have matched the background to be background
+    # ... counted with a lone miss halving the count, not clearing it (:mod:`.steady`)
+    bg_leak: bool = True
     bg_replace: int = 90  # frames a pixel must differ before its background is replaced
     bg_replace_unknown: int = 0  # ... while it is not known yet (what covered it at the start)
     # Glove-coloured, different from its background and still (no frame-to-frame change
@@ -202,6 +207,13 @@ class RobustConfig:
     reentry_slow: int = 2  # frames in a row below the onset speed that end the stroke ...
     reentry_late: int = 4  # ... and after this many the report would come too late
     reentry_sides: bool = True  # inward from the border it came in through (else: nearest)
+    # ... and not when the onset was held back because the track had been creeping
+    # steadily (``onset_drift``): a walker coming in slowly, then faster, then slower
+    reentry_drift: bool = True
+    # ... and only when the track has gone that way over its last second (by a quarter
+    # hand size, the major axis by ``dominance``): a centre that jumped in a merged
+    # frame held back an "up" while the glove went right (.suspects)
+    reentry_along: bool = True
     enter_grow: bool = True  # a fragment at the border filling out is the hand entering
     bg_wait: int = 0  # frames at the start without acquisition (background not known yet)
     onset_suspect: bool = True  # no onset on a suspect object until it stood still (objects)
@@ -271,6 +283,16 @@ class RobustConfig:
     # wrong commands gone, 2 strokes of 392 lost; seed 600 (28 clips) identical. For
     # every track (not only unproven ones) it cost 10 strokes on seed 602.
     onset_after_blind: bool = True
+    # A track stuck on a speck (:mod:`.speck`): with no proven hand remembered, an
+    # unproven track also gives way to a moving, non-suspect blob this many times its
+    # area (0: off), and the seen size it taught is taken back.
+    speck_ratio: float = 3.0
+    # A stroke ends when its object turns suspect (:mod:`.suspects`): no onset on a
+    # suspect object was the rule, a stroke begun a frame before it turned went on.
+    suspect_ends: bool = True
+    # An object apart from the glove (:mod:`.apart`): a blob at least the glove's size,
+    # clear of its window, is not counted as clutter for an onset or a re-entry report.
+    clutter_apart: bool = True
     drift: DriftConfig = field(default_factory=DriftConfig)
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
@@ -443,6 +465,10 @@ class RobustDetector:
         self.was_looked = False  # ... and last frame's
         self.bgr: Image | None = None  # this frame's corrected colour image
         self.drift = Drift(self.cfg.drift)  # the track's steady slow motion (drift.py)
+        self.seen_before: float | None = None  # seen_area when the track was acquired
+        self.replaying = False  # this frame's direction is a re-entry's held-back stroke
+        self.came_in = False  # the track's object is suspect as one that came in (suspects.py)
+        self.prev_stats: Image | None = None  # their cv2 stats (apart.py)
 
     @property
     def colour(self) -> ColourModel:
@@ -467,8 +493,16 @@ class RobustDetector:
             if st[i, 4] >= lo
         ]
 
-    def _acquire_score(self, b: _Blob, shape: tuple[int, int], motion: Image | None) -> float:
-        """How hand-like a blob is: hand-sized, not box-shaped, moving (0: never)."""
+    def _acquire_score(
+        self,
+        b: _Blob,
+        shape: tuple[int, int],
+        motion: Image | None,
+        before: bool = False,
+    ) -> float:
+        """How hand-like a blob is: hand-sized, not box-shaped, moving (0: never).
+        ``before``: with no proven hand, gate its size by the seen size from before the
+        track was acquired (:mod:`.speck`), not ``seen_area``."""
         hh, ww = shape
         if motion is None or b.area / (hh * ww) > self.cfg.max_area_frac:
             return 0.0
@@ -479,7 +513,8 @@ class RobustDetector:
         # when nothing else moves (its strokes need a start from rest anyway)
         suspect = self.cfg.suspect_weight if thing is not None and thing.suspect else 1.0
         gate = self.cfg.size_gate
-        ref = self.hand_area if self.hand_area is not None else self.seen_area
+        seen_area = self.seen_before if before else self.seen_area
+        ref = self.hand_area if self.hand_area is not None else seen_area
         if gate > 0 and ref is not None and b.area > gate * ref:
             return 0.0  # a passing person or car is several times the known hand's size
         fill = b.area / max(b.w * b.h, 1)
@@ -502,13 +537,14 @@ class RobustDetector:
         for several frames in a row, be of a similar size and lie outside the track.
         """
         unsized = self.cfg.challenge_unsized and not self._hand_sized(t)
-        if not (t.is_still() or t.alien or unsized or (self.cfg.challenge_suspect and t.suspect)):
-            t.challenger = 0
-            return False
-        if motion is None:
+        plain = t.is_still() or t.alien or unsized or (self.cfg.challenge_suspect and t.suspect)
+        # a track on a speck (.speck): only with no proven hand remembered
+        speck = self.cfg.speck_ratio > 0 and not t.proven and self.hand_area is None
+        if not (plain or speck) or motion is None:
             t.challenger = 0
             return False
         best = 0.0
+        by_speck = False
         # of a similar size to the hand, when one is remembered: a still fragment (of a
         # walker, of noise) would otherwise keep the one track from a hand 20x its size
         ref = t.area
@@ -516,15 +552,28 @@ class RobustDetector:
             ref = self.hand_area
         for b in blobs:
             inside = abs(b.x - t.x) < t.size and abs(b.y - t.y) < t.size
-            if inside or not 0.3 < b.area / ref < 3.0:
+            if inside:
                 continue
             other = self.things.get(b.label)
+            if speck and b.area >= 3.0 * ref:
+                roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
+                suspect = other is not None and other.suspect
+                if outgrown(t.area, b.area, cv2.countNonZero(roi), suspect, self.cfg.speck_ratio):
+                    score = self._acquire_score(b, shape, motion, before=True)
+                    by_speck = by_speck or score > 0
+                    best = max(best, score)
+                continue
+            if not plain or not 0.3 < b.area / ref < 3.0:
+                continue
             if t.suspect and not t.is_still() and other is not None and other.suspect:
                 continue  # one walker does not give way to another
             roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
                 best = max(best, self._acquire_score(b, shape, motion))
         t.challenger = t.challenger + 1 if best > 0 else 0
+        if t.challenger >= 3 and by_speck:
+            # the speck's size was no hand's: the memory from before it comes back
+            self.seen_area, self.unseen = self.seen_before, 0
         return t.challenger >= 3
 
     def _motion(self, small: Image) -> Image | None:
@@ -704,6 +753,7 @@ class RobustDetector:
         """The track's direction; a new onset must also come from a glove standing
         alone (checked only then)."""
         before = t.direction
+        self.replaying = t.replay > 0
         if t.replay > 0:
             t.replay -= 1
             return t.direction
@@ -712,7 +762,7 @@ class RobustDetector:
             # found by its template inside a merged blob, the glove's surroundings are
             # the object it merged with, and its image fits where its centre moved to
             looked = self.looked
-            if (not looked and not self._isolated(mask, t)) or not self._may_start(t):
+            if (not looked and not self._isolated(mask, t, apart=True)) or not self._may_start(t):
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
@@ -722,6 +772,7 @@ class RobustDetector:
                 t.direction = raw = "none"
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
+            self.replaying = True
         return raw
 
     def _image_moved(self, t: Track) -> bool:
@@ -756,6 +807,8 @@ class RobustDetector:
         border: a hand raised back into view comes in with its arm, from the edge."""
         if not self.cfg.reentry or t.deferred is not None or not t.via_border:
             return
+        if self.cfg.reentry_drift and self.drift.drifting(self.cfg.onset_drift):
+            return  # crept steadily into its "stroke": a walker coming in (.suspects)
         if self.cfg.reentry_sides and self.entry_dirs:
             # the border its blob touched while followed (a hand raised back in near a
             # corner is nearer to the side border than to the bottom it came through)
@@ -803,8 +856,15 @@ class RobustDetector:
         t.deferred = None
         mem = self.hand_area if self.hand_area is not None else self.seen_area
         lo, hi = self.cfg.reentry_band
-        if mem is None or not lo * mem <= t.area <= hi * mem or not self._isolated(mask, t):
+        if mem is None or not lo * mem <= t.area <= hi * mem:
             return False
+        if not self._isolated(mask, t, apart=True):
+            return False
+        if self.cfg.reentry_along and t.recent:
+            x0, y0 = t.recent[0]  # up to a second ago: before the stroke came in
+            dom = self.cfg.track.dominance
+            if not moved_along(direction, t.x - x0, t.y - y0, 0.25 * t.size, dom):
+                return False  # it did not go that way (a jump of a merged centre)
         t.direction = direction
         t.replay = self.cfg.reentry_frames - 1
         return True
@@ -821,6 +881,7 @@ class RobustDetector:
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
         t.suspect = thing.suspect
+        self.came_in = thing.suspect and (thing.entered or thing.passer)
         t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
 
@@ -846,7 +907,7 @@ class RobustDetector:
             return False  # crept along steadily, never at rest: not a stroke's start
         return not (self.cfg.onset_suspect and t.suspect)
 
-    def _isolated(self, mask: Image, t: Track) -> bool:
+    def _isolated(self, mask: Image, t: Track, apart: bool = False) -> bool:
         """True when little glove-coloured foreground lies around the track: in a ring
         out to ``clutter_reach`` hand sizes, at most ``onset_clutter`` times its area.
 
@@ -863,6 +924,16 @@ class RobustDetector:
             return cv2.countNonZero(mask[y0:y1, x0:x1]) if x1 > x0 and y1 > y0 else 0
 
         ring = count(self.cfg.clutter_reach) - count(self.cfg.window)
+        if ring <= self.cfg.onset_clutter * t.area:
+            return True
+        labels, stats = self.prev_labels, self.prev_stats
+        if not (apart and self.cfg.clutter_apart) or labels is None or stats is None:
+            return False
+        # (only on a frame the plain count refuses: an object apart is no clutter, apart.py)
+        r, w = self.cfg.clutter_reach * t.size, self.cfg.window * t.size
+        ring_box = (max(int(t.x - r), 0), max(int(t.y - r), 0), int(t.x + r) + 1, int(t.y + r) + 1)
+        win_box = (int(t.x - w), int(t.y - w), int(t.x + w) + 1, int(t.y + w) + 1)
+        ring -= apart_pixels(labels, stats, ring_box, win_box, t.area)
         return ring <= self.cfg.onset_clutter * t.area
 
     def _hand_sized(self, t: Track) -> bool:
@@ -1117,7 +1188,7 @@ class RobustDetector:
         try:
             return self._track_on(mask, motion, comps, blobs, shape)
         finally:
-            self.prev_labels = comps.labels
+            self.prev_labels, self.prev_stats = comps.labels, comps.stats
 
     def _track_on(
         self,
@@ -1149,6 +1220,7 @@ class RobustDetector:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
+        self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)
         self.track.ref = self.hand_area
         self.track.blind = self.cfg.background and self.frames < self.cfg.bg_static
@@ -1160,6 +1232,7 @@ class RobustDetector:
             self.track.ids = pieces
         thing = self.things.get(best.label)
         self.track.suspect = thing is not None and thing.suspect
+        self.came_in = thing is not None and thing.suspect and (thing.entered or thing.passer)
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
         self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
         return win, False
@@ -1221,6 +1294,12 @@ class RobustDetector:
         else:
             self._note_drift(t)
         raw = "none" if ambiguous else self._classify(mask, t, moved)
+        if (
+            raw != "none"
+            and self.cfg.suspect_ends
+            and ends_on_suspect(self.came_in, self.replaying)
+        ):
+            t.direction = raw = "none"  # its object turned suspect mid-stroke (.suspects)
         if raw != "none" and self.looked and not self._moved_alone(t):
             t.direction = raw = "none"  # moving with the object it merged with
         if t.alien or not self._hand_sized(t):
