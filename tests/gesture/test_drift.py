@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
-from fogpilot.services.gesture.drift import Drift
+from fogpilot.services.gesture.drift import Drift, DriftConfig
 
 BLUE = (170, 60, 20)  # BGR, a saturated blue
 
@@ -107,3 +107,20 @@ def test_a_jittering_resting_mask_is_at_rest_after_blindness() -> None:
     for _ in range(8):  # out of the merge creeping at 0.6 onset speeds: a car's piece
         d.update(1.2, 0.0, 30.0, stroking=False, onset=2.0)
     assert d.blocked(0, after_blind=True) and d.drifting(6)
+
+
+def test_a_blind_track_jittering_in_place_is_at_rest_one_moving_on_is_not() -> None:
+    rng = np.random.default_rng(1)
+    jitter = [(100.0 + rng.uniform(-1.5, 1.5), 100.0 + rng.uniform(-1.5, 1.5)) for _ in range(8)]
+    d = Drift(DriftConfig(rest_spread=0.15))  # (off by default, see DriftConfig)
+    d.unsure = True
+    d.settle_at(jitter, 25.0)  # a px or two each frame, its place the same: at rest
+    assert not d.unsure
+    creeping = [(100.0 + 1.5 * i, 100.0) for i in range(8)]  # a walker's piece, 1.5 px/frame
+    d.unsure = True
+    d.settle_at(creeping, 25.0)
+    assert d.unsure
+    off = Drift(DriftConfig())
+    off.unsure = True
+    off.settle_at(jitter, 25.0)
+    assert off.unsure

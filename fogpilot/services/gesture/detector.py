@@ -290,6 +290,11 @@ class RobustConfig:
     # A stroke ends when its object turns suspect (:mod:`.suspects`): no onset on a
     # suspect object was the rule, a stroke begun a frame before it turned went on.
     suspect_ends: bool = True
+    # ... and one suspect only for moving since it appeared, acquired while a hand was
+    # remembered. OFF: it removed the 4 wrong commands of seed 960 clip 12 with
+    # ``clutter_apart`` off, but with every default on (none there then) it cost a
+    # stroke on the 20 mixed tuning clips and one on seed 600 (moving_distractors)
+    suspect_ends_known: bool = False
     # An object apart from the glove (:mod:`.apart`): a blob at least the glove's size,
     # clear of its window, is not counted as clutter for an onset or a re-entry report.
     clutter_apart: bool = True
@@ -885,6 +890,11 @@ class RobustDetector:
         t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
 
+    def _known_restless(self, t: Track) -> bool:
+        """A suspect track acquired while a hand was remembered (.suspects:
+        ``suspect_ends_known``; not one that taught the first hand by this stroke)."""
+        return self.cfg.suspect_ends_known and t.ref is not None and t.suspect
+
     def _note_drift(self, t: Track) -> None:
         """Feed the track's measured velocity over the baseline (only across unbroken
         measurements: its history is cleared at every gap) to :attr:`drift`."""
@@ -895,6 +905,10 @@ class RobustDetector:
         tc = self.cfg.track
         onset = max(tc.on * t.size, tc.min_px, tc.jitter_k * t.jitter)  # Track.classify's
         self.drift.update((x1 - x0) / n, (y1 - y0) / n, t.size, t.direction != "none", onset)
+        if self.drift.unsure and not (t.merged or self.looked):
+            # (only then, and seen on a blob of its own: a blind track's rest by its
+            # place, drift.py; a track held inside a merged mass stands still too)
+            self.drift.settle_at(list(t.recent), t.size)
 
     def _may_start(self, t: Track) -> bool:
         """A stroke starts from a glove wholly in view (the centre of a blob the border
@@ -1297,7 +1311,7 @@ class RobustDetector:
         if (
             raw != "none"
             and self.cfg.suspect_ends
-            and ends_on_suspect(self.came_in, self.replaying)
+            and ends_on_suspect(self.came_in or self._known_restless(t), self.replaying)
         ):
             t.direction = raw = "none"  # its object turned suspect mid-stroke (.suspects)
         if raw != "none" and self.looked and not self._moved_alone(t):

@@ -40,6 +40,16 @@ class DriftConfig:
     # car moves about at the onset speed of its own small size)
     fast: float = 1.5
     settle: float = 0.5  # onset speeds below which a frame counts to a rest after blindness
+    # ... or its last ``rest_span`` measured centres within ``rest_spread`` hand sizes
+    # of their mean (0: off): a resting glove in a dim, noisy scene jitters by a px or
+    # two a frame, above ``settle`` onset speeds in one frame of three, and was never
+    # "at rest" three frames in a row (tuning seed 961 clip 40, ``mixed``: every stroke
+    # of a track followed blind once held back for 40 frames); its place does not move
+    # OFF: on seeds 960-963/903/904 (20 mixed clips) +1 stroke of 162 and +1 wrong
+    # command (a track followed by its template inside a merged mass, then out of it
+    # on a piece of a walker; also with the rest counted only on a blob of its own)
+    rest_spread: float = 0.0
+    rest_span: int = 8
 
 
 class Drift:
@@ -87,6 +97,19 @@ class Drift:
             self.run += 1
         else:
             self.run, self.ux, self.uy = 1, ux, uy
+
+    def settle_at(self, centres: list[tuple[float, float]], size: float) -> None:
+        """Clear the blind flag when the last ``rest_span`` of these centres (px, oldest
+        first) stay within ``rest_spread`` hand sizes (``size`` px) of their mean."""
+        cfg = self.cfg
+        if not self.unsure or cfg.rest_spread <= 0 or len(centres) < cfg.rest_span:
+            return
+        pts = centres[-cfg.rest_span :]
+        mx = sum(p[0] for p in pts) / len(pts)
+        my = sum(p[1] for p in pts) / len(pts)
+        spread = max(max(abs(p[0] - mx), abs(p[1] - my)) for p in pts)
+        if spread < cfg.rest_spread * size:
+            self.unsure = False
 
     def drifting(self, frames: int) -> bool:
         """Whether it has drifted steadily for ``frames`` frames (0: never)."""
