@@ -78,6 +78,15 @@ def _telemetry(seq: int, t: float) -> Telemetry:
         rate_pitch_outi=-12000.0,
         att_roll_outi=1.0,
         att_pitch_outi=-1.0,
+        m1=44000.0,
+        m2=41000.0,
+        m3=40000.0,
+        m4=43000.0,
+        # The slow block's accelerometer, a fresh value every sample (the air-speed
+        # estimate's costlier path; the radio refreshes it every 10th).
+        acc_x=0.01 + 1e-4 * (seq % 7),
+        acc_y=-0.005,
+        acc_z=1.0,
     )
 
 

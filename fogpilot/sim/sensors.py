@@ -2,6 +2,15 @@
 
 Units follow the firmware logs: gyro in deg/s (body x forward, y left, z up), accelerometer
 in g (1 g on z when resting level), battery in volts.
+
+The accelerometer reads the specific force at the centre of mass (``physics``): thrust,
+rotor drag and floor contact over the mass. Its body x/y reading is therefore the rotor
+drag of the air-relative velocity -- as on a real quadrotor, whose thrust has no
+horizontal body component -- and not the tilt. Checked effects left out: the IMU sits at
+the frame centre, not at the CoM a payload moves (measured in a 10 g / 28 mm windy eval
+flight: the angular-acceleration lever term is 0.0003-0.0008 g RMS, below the 0.003 g
+noise; the centripetal term is smaller still); the firmware's 30 Hz accelerometer low-pass
+(the log carries the raw sample here: noisier than the drone's, not cleaner).
 """
 
 from __future__ import annotations
@@ -21,6 +30,11 @@ class ImuNoise:
     gyro_bias_walk_dps_per_sqrt_s: float = 0.01  # random walk of the bias
     gyro_bias_max_dps: float = 0.5  # a real gyro's bias stays bounded (temperature)
     accel_noise_g: float = 0.003
+    # Constant accelerometer offset (g, body x, y, z): a MEMS part's zero-g offset plus the
+    # board's mounting tilt, which the stock firmware does not calibrate (it scales the
+    # gravity magnitude at rest, not the axes). The reference has no figure for it, so the
+    # default drone has none; a test or a scenario sets one (the fog learns it standing).
+    accel_bias_g: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass(slots=True)
@@ -64,9 +78,10 @@ class ImuModel:
         s.gx = math.degrees(wx) + self.bias_x + sg * g(0.0, 1.0)
         s.gy = math.degrees(wy) + self.bias_y + sg * g(0.0, 1.0)
         s.gz = math.degrees(wz) + self.bias_z + sg * g(0.0, 1.0)
-        s.ax = fx / GRAVITY_MS2 + sa * g(0.0, 1.0)
-        s.ay = fy / GRAVITY_MS2 + sa * g(0.0, 1.0)
-        s.az = fz / GRAVITY_MS2 + sa * g(0.0, 1.0)
+        bx, by, bz = n.accel_bias_g
+        s.ax = fx / GRAVITY_MS2 + bx + sa * g(0.0, 1.0)
+        s.ay = fy / GRAVITY_MS2 + by + sa * g(0.0, 1.0)
+        s.az = fz / GRAVITY_MS2 + bz + sa * g(0.0, 1.0)
         return s
 
 

@@ -186,6 +186,13 @@ class TrimConfig:
     # as the busiest motor's margin before the mixer clips falls below this (0: off).
     priority_full_margin: float = 6500.0  # units, ~10 % of a motor
     priority_lpf_s: float = 0.3  # low-pass of that margin, s
+    # Air-relative damping (``airspeed``): the tilt the thrust priority takes away from the
+    # station keeping goes to damping the air-relative velocity measured by the
+    # accelerometer instead, so near full motors the drone is steered to move with the
+    # air (rotor drag and its torque on an off-centre load -> 0) rather than left level
+    # to lag it. deg of tilt per m/s of air speed (0: off), clamped per axis.
+    air_tilt_kp_deg: float = 0.0
+    air_tilt_max_deg: float = 8.0
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from fogpilot.services.stabilizer.airspeed import tilt_against
 from fogpilot.services.stabilizer.config import (
     ATT_I_LIMIT,
     ATT_KI,
@@ -211,17 +212,32 @@ class TrimCorrection(Correction):
         if relaxing:
             for axis in self.axes.values():
                 self.gains.relax(axis.name, t)
-        # Near full thrust the flight logic's tilt (station keeping) yields to the collective.
+        # Near full thrust the flight logic's tilt (station keeping) yields to the collective,
+        # and (``air_tilt_kp_deg``) to moving with the air.
         share = self.priority.factor(est, t) if airborne else 1.0
+        air_roll, air_pitch = self._air_tilt(est, airborne)
         # Spooling on the floor: no tilt to ask for (the floor holds the frame); the
         # setpoint cancels the onboard attitude integrals instead (``floor_attitude``).
         if airborne and self.spool.active and self.config.trim.floor_att_cancel:
             hold_roll, hold_pitch = floor_attitude(est)
             return Attitude(hold_roll, hold_pitch, command.yaw_target)
         return Attitude(
-            share * command.roll + roll.total_deg,
-            share * command.pitch + pitch.total_deg,
+            share * command.roll + (1.0 - share) * air_roll + roll.total_deg,
+            share * command.pitch + (1.0 - share) * air_pitch + pitch.total_deg,
             command.yaw_target,
+        )
+
+    def _air_tilt(self, est: Estimate, airborne: bool) -> tuple[float, float]:
+        """The tilt (deg) that damps the air-relative velocity; none on the floor (a tilt
+        there only winds the onboard integrators up) or without an air estimate."""
+        cfg = self.config.trim
+        air = est.air
+        if cfg.air_tilt_kp_deg <= 0.0 or air is None or not airborne:
+            return 0.0, 0.0
+        if self._lifting or self.spool.active:
+            return 0.0, 0.0
+        return tilt_against(
+            air.air_x, air.air_y, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg
         )
 
     def floor_yaw_offset(self, est: Estimate) -> float:

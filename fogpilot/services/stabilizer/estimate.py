@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fogpilot.schemas import Telemetry
+from fogpilot.services.stabilizer.airspeed import AirEstimate, AirspeedEstimator
 from fogpilot.services.stabilizer.filters import (
     AltitudeFilter,
     AttitudeAxisFilter,
@@ -46,6 +47,9 @@ class Estimate:
     att_pitch_outi: float | None = None
     # motor commands M1..M4 (units, 0..65535) as the mixer set them; None when not logged
     motors: tuple[float, float, float, float] | None = None
+    # air-relative velocity and wind (m/s, world) from the accelerometer (``airspeed``);
+    # None without accelerometer telemetry, on the floor, or before the first sample
+    air: AirEstimate | None = None
 
 
 class Estimator:
@@ -56,8 +60,12 @@ class Estimator:
         self.pitch = AttitudeAxisFilter()
         self.yaw = AttitudeAxisFilter(unwrap=True)
         self.altitude = AltitudeFilter()
+        self.airspeed = AirspeedEstimator()
         self.estimate: Estimate | None = None
         self.received_t: float | None = None  # s, arrival time of the last telemetry
+        # Set by the owner before each update: the drone stands on the floor, rotors
+        # stopped (the accelerometer's x/y then read its bias).
+        self.resting = True
 
     def update(self, tel: Telemetry, t: float) -> Estimate:
         """Fuse one message that arrived at ``t`` (s)."""
@@ -72,6 +80,13 @@ class Estimator:
             self.altitude.update(tel.z, sample_t, tel.vz)
             z, vz = self.altitude.z, self.altitude.vz
         self.received_t = t
+        motors = _motors(tel)
+        acc = None
+        if tel.acc_x is not None and tel.acc_y is not None and tel.acc_z is not None:
+            acc = (tel.acc_x, tel.acc_y, tel.acc_z)
+        stopped = motors is None or max(motors) <= 0.0
+        ground = (tel.vx, tel.vy) if tel.vx is not None and tel.vy is not None else None
+        air = self.airspeed.update(sample_t, acc, motors, yaw, ground, self.resting and stopped)
         self.estimate = Estimate(
             t=t,
             roll=roll,
@@ -92,7 +107,8 @@ class Estimator:
             rate_pitch_outi=_negate(tel.rate_pitch_outi),
             att_roll_outi=tel.att_roll_outi,
             att_pitch_outi=_negate(tel.att_pitch_outi),
-            motors=_motors(tel),
+            motors=motors,
+            air=air,
         )
         return self.estimate
 

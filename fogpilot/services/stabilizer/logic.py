@@ -80,6 +80,7 @@ class Stabilizer:
         return self.estimator.estimate
 
     def on_telemetry(self, tel: Telemetry, t: float) -> None:
+        self.estimator.resting = self.flight.state in ("idle", "armed")
         self.estimator.update(tel, t)
 
     def on_gesture(self, msg: GestureCommand, t: float) -> bool:

@@ -13,6 +13,8 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from fogpilot.schemas import Control, GestureCommand, Telemetry
 from fogpilot.schemas.messages import Action, Gesture
 from fogpilot.services.stabilizer.config import StabilizerConfig
@@ -20,11 +22,13 @@ from fogpilot.services.stabilizer.filters import unwrap_near
 from fogpilot.services.stabilizer.flight import Command
 from fogpilot.services.stabilizer.logic import Stabilizer
 from fogpilot.sim.params import Payload
+from fogpilot.sim.sensors import ImuNoise
 from fogpilot.sim.vehicle import VirtualCrazyflie
 from fogpilot.sim.wind import WindConfig
 
 TELEMETRY_PERIOD_S = 0.01
 SETPOINT_PERIOD_S = 0.02
+SLOW_EVERY = 10  # the radio's slow log block (acc): one sample per 10 telemetry periods
 UAV = "cf1"
 _LOGS = {
     "roll": "stabilizer.roll",
@@ -85,6 +89,8 @@ class Sample:
     yaw_unwrapped: float = 0.0  # deg, true, continuous across +-180
     air_xy: float = 0.0  # m/s, true horizontal speed through the air (drone - wind)
     wind_z: float = 0.0  # m/s, true vertical wind (up +)
+    air_vx: float = 0.0  # m/s, true air-relative velocity (drone - wind), world x
+    air_vy: float = 0.0  # m/s, ... world y
 
 
 @dataclass
@@ -97,9 +103,24 @@ class Run:
     lock_reason: str = ""
 
 
-def read_telemetry(vehicle: VirtualCrazyflie, seq: int, stamp_ns: int) -> Telemetry:
-    """The Telemetry message the radio would publish for the sim's current log values."""
+# The radio's slow block (``radio.telemetry``): fetched as FP16 every 100 ms, carried in
+# every Telemetry until the next sample.
+_SLOW_LOGS = {"acc_x": "acc.x", "acc_y": "acc.y", "acc_z": "acc.z"}
+
+
+def read_slow(vehicle: VirtualCrazyflie) -> dict[str, float]:
+    """The slow block's values now, rounded as FP16 (what the radio fetches them as)."""
+    return {f: float(np.float16(vehicle.log(name))) for f, name in _SLOW_LOGS.items()}
+
+
+def read_telemetry(
+    vehicle: VirtualCrazyflie, seq: int, stamp_ns: int, slow: dict[str, float] | None = None
+) -> Telemetry:
+    """The Telemetry message the radio would publish for the sim's current log values
+    (``slow``: the slow block's latest values, carried)."""
     values = {field_: vehicle.log(name) for field_, name in _LOGS.items()}
+    if slow:
+        values.update(slow)
     values["yaw"] = max(-180.0, min(180.0, values["yaw"]))
     values["roll"] = max(-180.0, min(180.0, values["roll"]))
     values["pitch"] = max(-180.0, min(180.0, values["pitch"]))
@@ -143,6 +164,7 @@ class Scenario:
     gesture_dies_s: float | None = None  # gesture service dies (no heartbeat, token gone)
     gesture_returns_s: float | None = None  # ... and comes back (liveliness, heartbeats)
     payload_changes: tuple[tuple[float, Payload | None], ...] = ()  # (t s, payload) mid-run
+    imu_noise: ImuNoise | None = None  # the drone's IMU (None: the sim's default)
 
 
 class _Link:
@@ -171,6 +193,8 @@ class _Inputs:
         self.next_event = self.next_payload = self.seq = 0
         self.next_beat = 0.0
         self.last_gesture: Gesture = "none"
+        self.slow: dict[str, float] | None = None
+        self.periods = 0  # telemetry periods so far (the slow block's clock)
 
     def gesture_alive(self, t: float) -> bool:
         died, back = self.scenario.gesture_dies_s, self.scenario.gesture_returns_s
@@ -185,8 +209,11 @@ class _Inputs:
             self.vehicle.set_payload(self.payloads[self.next_payload][1])
             self.next_payload += 1
         self.seq += 1
+        if self.periods % SLOW_EVERY == 0:
+            self.slow = read_slow(self.vehicle)
+        self.periods += 1
         if not self.telemetry_fading(t):
-            stab.on_telemetry(read_telemetry(self.vehicle, self.seq, stamp), t)
+            stab.on_telemetry(read_telemetry(self.vehicle, self.seq, stamp, self.slow), t)
         alive = self.gesture_alive(t)
         stab.set_gesture_alive(alive)
         while self.next_event < len(self.events) and self.events[self.next_event].t <= t:
@@ -216,6 +243,7 @@ def simulate(
         wind=scenario.wind,
         seed=scenario.seed,
         start_z_m=scenario.start_z_m,
+        imu_noise=scenario.imu_noise,
     )
     stab = Stabilizer(scenario.config)
     run = Run()
@@ -273,4 +301,6 @@ def _sample(vehicle: VirtualCrazyflie, stab: Stabilizer, t: float) -> Sample:
         on_ground=s.on_ground,
         air_xy=math.hypot(s.vx - wind_x, s.vy - wind_y),
         wind_z=wind_z,
+        air_vx=s.vx - wind_x,
+        air_vy=s.vy - wind_y,
     )
