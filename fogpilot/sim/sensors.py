@@ -61,6 +61,7 @@ class ImuModel:
         self.noise = noise or ImuNoise()
         self.sample = ImuSample()
         self.bias_x = self.bias_y = self.bias_z = 0.0
+        self._acc_bias = self.noise.accel_bias_g
 
     def drift(self, dt: float) -> None:
         """Random-walk the gyro bias over ``dt`` seconds (call at a slow rate, e.g. 10 Hz)."""
@@ -78,7 +79,7 @@ class ImuModel:
         s.gx = math.degrees(wx) + self.bias_x + sg * g(0.0, 1.0)
         s.gy = math.degrees(wy) + self.bias_y + sg * g(0.0, 1.0)
         s.gz = math.degrees(wz) + self.bias_z + sg * g(0.0, 1.0)
-        bx, by, bz = n.accel_bias_g
+        bx, by, bz = self._acc_bias
         s.ax = fx / GRAVITY_MS2 + bx + sa * g(0.0, 1.0)
         s.ay = fy / GRAVITY_MS2 + by + sa * g(0.0, 1.0)
         s.az = fz / GRAVITY_MS2 + bz + sa * g(0.0, 1.0)

@@ -127,6 +127,12 @@ def test_air_tilt_takes_the_share_the_priority_took_from_the_damping() -> None:
     off = TrimCorrection(StabilizerConfig())
     level = off.correct(Attitude(0.0, -3.0, 0.0), estimate(full, lagging), 0.0, True)
     assert level.pitch == pytest.approx(off.trim[1])  # default: the tilt fades to level
+    # Still air: the air velocity is the ground velocity (a drift toward the load that
+    # relieves the busiest motor): left alone, as without the mechanism.
+    drifting = AirEstimate(air_x=-1.0, air_y=0.0, wind_x=0.1, wind_y=0.0)
+    still = TrimCorrection(config)
+    free = still.correct(Attitude(0.0, -3.0, 0.0), estimate(full, drifting), 0.0, True)
+    assert free.pitch == pytest.approx(still.trim[1])
 
 
 def test_sim_accelerometer_reads_rotor_drag_not_tilt() -> None:

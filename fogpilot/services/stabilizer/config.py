@@ -193,6 +193,13 @@ class TrimConfig:
     # to lag it. deg of tilt per m/s of air speed (0: off), clamped per axis.
     air_tilt_kp_deg: float = 0.0
     air_tilt_max_deg: float = 8.0
+    # ... weighted by the estimated wind speed: 0 up to ``air_tilt_wind_from_ms``, 1 from
+    # ``air_tilt_wind_full_ms``. In still air the air velocity is the ground velocity, and
+    # a loaded drone's drift toward its load (after a clipped climb) is rotor drag that
+    # relieves the busiest motor: damping it slowed such climbs (seed 1 runs 73 / 99:
+    # 8 g attached in hover, 1.89 -> 3.92 s, 1.88 -> 2.00 s at 6 deg per m/s ungated).
+    air_tilt_wind_from_ms: float = 0.3
+    air_tilt_wind_full_ms: float = 0.8
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,10 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   (6) keeps the floor from winding the onboard integrators past the airborne need while
   it spools (``floor_attitude``, ``floor_yaw_offset``): at 98 % of its motors a heavy
   drone's whole lift margin is ~1,500 units on the busiest motor.
+  (7) can (``air_tilt_kp_deg``, off by default: measured no better) give the tilt the
+  thrust priority takes from the station keeping to damping the air-relative velocity the
+  accelerometer measures (``airspeed``), in wind: the drone is steered to move with the
+  air instead of lagging it, so the rotor drag's torque on an off-centre load shrinks.
 """
 
 from __future__ import annotations
@@ -228,17 +232,22 @@ class TrimCorrection(Correction):
         )
 
     def _air_tilt(self, est: Estimate, airborne: bool) -> tuple[float, float]:
-        """The tilt (deg) that damps the air-relative velocity; none on the floor (a tilt
-        there only winds the onboard integrators up) or without an air estimate."""
+        """The tilt (deg) that damps the air-relative velocity, in wind only (see
+        ``air_tilt_wind_from_ms``); none on the floor (a tilt there only winds the onboard
+        integrators up) or without an air estimate."""
         cfg = self.config.trim
         air = est.air
         if cfg.air_tilt_kp_deg <= 0.0 or air is None or not airborne:
             return 0.0, 0.0
         if self._lifting or self.spool.active:
             return 0.0, 0.0
-        return tilt_against(
+        span = max(1e-6, cfg.air_tilt_wind_full_ms - cfg.air_tilt_wind_from_ms)
+        wind = math.hypot(air.wind_x, air.wind_y)
+        weight = max(0.0, min(1.0, (wind - cfg.air_tilt_wind_from_ms) / span))
+        roll, pitch = tilt_against(
             air.air_x, air.air_y, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg
         )
+        return weight * roll, weight * pitch
 
     def floor_yaw_offset(self, est: Estimate) -> float:
         """On the floor any yaw the firmware still pushes (read off the motors) is its rate
