@@ -190,7 +190,12 @@ class TrimConfig:
     # station keeping goes to damping the air-relative velocity measured by the
     # accelerometer instead, so near full motors the drone is steered to move with the
     # air (rotor drag and its torque on an off-centre load -> 0) rather than left level
-    # to lag it. deg of tilt per m/s of air speed (0: off), clamped per axis.
+    # to lag it. deg of tilt per m/s of air speed (0: off), clamped per axis. Measured at
+    # 6 (wind-gated as below) over 100 runs: seed 1 58/59 altitude steps as without (run 32
+    # 2.58 -> 2.17 s), seed 7 61/63 (run 97 4.60 -> 2.05 s, run 84 1.82 -> 3.35 s lost),
+    # heavy-end flight peak tilt reduction 0.425 -> 0.354 and 0.473 -> 0.434: off. The
+    # drag's torque on the busiest motor depends on the air velocity's direction against
+    # the load (it relieves as well as loads), which zero air speed ignores.
     air_tilt_kp_deg: float = 0.0
     air_tilt_max_deg: float = 8.0
     # ... weighted by the estimated wind speed: 0 up to ``air_tilt_wind_from_ms``, 1 from
