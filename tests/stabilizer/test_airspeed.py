@@ -208,3 +208,80 @@ def test_simloop_carries_the_slow_block_like_the_radio() -> None:
     assert 0 < changes <= len(seen) // SLOW_EVERY + 1
     for acc in seen:
         assert acc is not None and all(float(np.float16(x)) == x for x in acc)
+
+
+def sim_statics_worst_deg(grams: float, x_mm: float, y_mm: float) -> float:
+    """Brute force on the sim's own model: the body direction (deg) of 1 m/s of air speed
+    whose rotor drag puts the busiest motor highest in a torque-free hover."""
+    from fogpilot.sim.params import CrazyflieParams, Payload, mass_properties
+
+    p = CrazyflieParams()
+    mp = mass_properties(p, Payload.from_grams_mm(grams, x_mm, y_mm))
+    w = mp.mass_kg * GRAVITY_MS2
+    a, cx, cy = p.arm_m, mp.com_x_m, mp.com_y_m
+    hz, k = p.rotor_plane_height_m - mp.com_z_m, p.torque_per_thrust_m
+    c = p.rotor_drag_xy * 4.0 * math.sqrt(w / 4.0 / p.thrust_coeff_n_per_rad2s2)
+    mix = np.array(
+        [[1, 1, 1, 1], [-a - cy, -a - cy, a - cy, a - cy], [-a + cx, a + cx, a + cx, -a + cx],
+         [k, -k, k, -k]]
+    )  # fmt: skip
+
+    def busiest(deg: float) -> float:
+        dfx, dfy = -c * math.cos(math.radians(deg)), -c * math.sin(math.radians(deg))
+        b = np.array([w, hz * dfy, -hz * dfx, -(-cx * dfy + cy * dfx)])
+        return float(np.linalg.solve(mix, b).max())
+
+    return float(max(range(0, 360, 2), key=busiest))
+
+
+@pytest.mark.parametrize("x_mm, y_mm", [(26.5, -8.7), (20.0, -15.0), (15.0, -20.0)])
+def test_drag_load_direction_from_a_flown_hover_matches_the_sims_statics(
+    x_mm: float, y_mm: float
+) -> None:
+    """Hovering the virtual Crazyflie with a 10 g load: from the logged motors and the
+    torque the onboard holds, the fog's loading direction is within 25 deg of the
+    direction that loads the busiest motor most on the sim's own model. (Off the arm
+    axes: a load on an axis makes two motors equally busy, and the direction is the one
+    of whichever the mixer left higher -- a known limit.)"""
+    from fogpilot.services.stabilizer.airspeed import drag_load_direction
+    from fogpilot.services.stabilizer.config import RATE_KP
+    from fogpilot.services.stabilizer.evalsuite import script
+    from fogpilot.sim.params import Payload
+
+    got: list[tuple[float, float]] = []
+
+    def observe(t: float, stab: Stabilizer) -> None:
+        e = stab.estimate
+        if abs(t - 4.0) < 1e-6 and e is not None and e.motors is not None:
+            roll = (e.rate_roll_outi or 0.0) + RATE_KP * (e.att_roll_outi or 0.0)
+            pitch = (e.rate_pitch_outi or 0.0) + RATE_KP * (e.att_pitch_outi or 0.0)
+            g = drag_load_direction(e.motors, roll, pitch)
+            assert g is not None
+            got.append(g)
+
+    load = Payload.from_grams_mm(10.0, x_mm, y_mm)
+    simulate(Scenario(StabilizerConfig(), script(), 4.2, payload=load, seed=1), observe)
+    assert got
+    fog = math.degrees(math.atan2(got[0][1], got[0][0]))
+    worst = sim_statics_worst_deg(10.0, x_mm, y_mm)
+    assert abs((fog - worst + 180.0) % 360.0 - 180.0) < 25.0
+
+
+def test_loading_only_damps_the_air_velocity_that_loads_the_busiest_motor() -> None:
+    from fogpilot.services.stabilizer.airspeed import drag_load_direction
+
+    on = dataclasses.replace(TrimConfig(), air_tilt_kp_deg=6.0, air_tilt_loading_only=True)
+    config = dataclasses.replace(StabilizerConfig(), trim=on)
+    full = (65535.0, 52000.0, 48000.0, 62000.0)  # M1 (front right) busiest, no margin
+    held = {"rate_roll_outi": -3600.0, "rate_pitch_outi": -11000.0}  # load front right
+    g = drag_load_direction(full, held["rate_roll_outi"], held["rate_pitch_outi"])
+    assert g is not None
+    for sign, tilted in ((1.0, True), (-1.0, False)):
+        air = AirEstimate(air_x=sign * g[0], air_y=sign * g[1], wind_x=1.5, wind_y=0.0)
+        e = dataclasses.replace(estimate(full, air), **held)
+        correction = TrimCorrection(config)
+        out = correction.correct(Attitude(0.0, 0.0, 0.0), e, 0.0, True)
+        roll = out.roll - correction.trim[0]
+        pitch = out.pitch - correction.trim[1]
+        # Loading: tilt against it (6 deg per m/s); relieving: left alone.
+        assert math.hypot(roll, pitch) == (pytest.approx(6.0, rel=0.05) if tilted else 0.0)

@@ -33,6 +33,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 # Physical model of the Crazyflie 2.1 (``reference/crtp.md``; k_f as in the simulators
 # that report 0.12 N per motor at ~29,000 rpm).
 MOTOR_FULL = 65535.0
@@ -179,3 +181,44 @@ def tilt_against(
     pitch = max(-limit_deg, min(limit_deg, -kp_deg * forward))
     roll = max(-limit_deg, min(limit_deg, kp_deg * left))
     return roll, pitch
+
+
+# Statics of the drag's torque (``drag_load_direction``), ``reference/crtp.md``.
+ARM_M = 0.0325  # moment arm per axis (motor at 46 mm on the diagonal)
+TORQUE_PER_THRUST_M = 0.006  # rotor drag torque / thrust (0.005-0.007 m)
+ROTOR_PLANE_M = 0.017  # rotor plane above the centre of mass (1.5-2 cm)
+
+
+def drag_load_direction(
+    motors: tuple[float, float, float, float], roll_units: float, pitch_units: float
+) -> tuple[float, float] | None:
+    """Unit direction (body x, y) of the air velocity whose rotor drag loads the busiest
+    motor most (its opposite relieves it), from statics: the four thrusts that hold the
+    weight with zero torque about the centre of mass, whose offset is read off the
+    torque the onboard holds (``roll_units`` / ``pitch_units``, mixer units, command
+    frame), with the drag's force at the rotor plane. None without thrust. A load on an
+    arm axis makes two motors equally busy: the direction is then the one of whichever
+    the mixer left higher (the other's differs)."""
+    n = MAX_THRUST_N / MOTOR_FULL
+    forces = [max(0.0, m) * n for m in motors]
+    weight = sum(forces)
+    scale = drag_scale(motors)
+    if scale is None or weight <= 0.0:
+        return None
+    c = weight / scale  # k_d * sum(omega), N per m/s
+    a, k, hz = ARM_M, TORQUE_PER_THRUST_M, ROTOR_PLANE_M
+    cy = 2.0 * a * n * roll_units / weight
+    cx = -2.0 * a * n * pitch_units / weight
+    mix = np.array(
+        [
+            [1.0, 1.0, 1.0, 1.0],
+            [-a - cy, -a - cy, a - cy, a - cy],
+            [-a + cx, a + cx, a + cx, -a + cx],
+            [k, -k, k, -k],
+        ]
+    )
+    inv_row = np.linalg.inv(mix)[max(range(4), key=lambda i: motors[i])]
+    gx = float(inv_row @ np.array([0.0, 0.0, hz * c, c * cy]))
+    gy = float(inv_row @ np.array([0.0, -hz * c, 0.0, -c * cx]))
+    norm = math.hypot(gx, gy)
+    return None if norm <= 0.0 else (gx / norm, gy / norm)

@@ -204,6 +204,7 @@ class TrimConfig:
     # relieves the busiest motor: damping it slowed such climbs (seed 1 runs 73 / 99:
     # 8 g attached in hover, 1.89 -> 3.92 s, 1.88 -> 2.00 s at 6 deg per m/s ungated).
     air_tilt_wind_from_ms: float = 0.3
+    air_tilt_loading_only: bool = False  # damp only the part that loads the busiest motor
     air_tilt_wind_full_ms: float = 0.8
 
 

@@ -49,7 +49,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fogpilot.services.stabilizer.airspeed import tilt_against
+from fogpilot.services.stabilizer.airspeed import drag_load_direction, tilt_against
 from fogpilot.services.stabilizer.config import (
     ATT_I_LIMIT,
     ATT_KI,
@@ -244,9 +244,18 @@ class TrimCorrection(Correction):
         span = max(1e-6, cfg.air_tilt_wind_full_ms - cfg.air_tilt_wind_from_ms)
         wind = math.hypot(air.wind_x, air.wind_y)
         weight = max(0.0, min(1.0, (wind - cfg.air_tilt_wind_from_ms) / span))
-        roll, pitch = tilt_against(
-            air.air_x, air.air_y, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg
-        )
+        vx, vy = air.air_x, air.air_y
+        if cfg.air_tilt_loading_only and est.motors is not None:
+            r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
+            p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
+            g = drag_load_direction(est.motors, r, p)
+            if g is not None:
+                yaw = math.radians(est.yaw)
+                gx = math.cos(yaw) * g[0] - math.sin(yaw) * g[1]
+                gy = math.sin(yaw) * g[0] + math.cos(yaw) * g[1]
+                along = max(0.0, vx * gx + vy * gy)
+                vx, vy = along * gx, along * gy
+        roll, pitch = tilt_against(vx, vy, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg)
         return weight * roll, weight * pitch
 
     def floor_yaw_offset(self, est: Estimate) -> float:
