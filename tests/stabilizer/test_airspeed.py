@@ -111,7 +111,7 @@ def estimate(motors: tuple[float, float, float, float], air: AirEstimate | None)
 
 
 def test_air_tilt_takes_the_share_the_priority_took_from_the_damping() -> None:
-    on = dataclasses.replace(TrimConfig(), air_tilt_kp_deg=6.0)
+    on = dataclasses.replace(TrimConfig(), air_tilt_kp_deg=6.0, air_tilt_loading_only=False)
     config = dataclasses.replace(StabilizerConfig(), trim=on)
     lagging = AirEstimate(air_x=-1.0, air_y=0.0, wind_x=1.5, wind_y=0.0)  # air from behind
     full = (65535.0, 55000.0, 55000.0, 60000.0)  # no margin: share 0
@@ -124,9 +124,10 @@ def test_air_tilt_takes_the_share_the_priority_took_from_the_damping() -> None:
         Attitude(0.0, -3.0, 0.0), estimate(roomy, lagging), 0.0, True
     )
     assert calm.pitch == pytest.approx(-3.0)  # full margin: station keeping as before
-    off = TrimCorrection(StabilizerConfig())
+    none = dataclasses.replace(TrimConfig(), air_tilt_kp_deg=0.0)
+    off = TrimCorrection(dataclasses.replace(StabilizerConfig(), trim=none))
     level = off.correct(Attitude(0.0, -3.0, 0.0), estimate(full, lagging), 0.0, True)
-    assert level.pitch == pytest.approx(off.trim[1])  # default: the tilt fades to level
+    assert level.pitch == pytest.approx(off.trim[1])  # 0: the tilt fades to level
     # Still air: the air velocity is the ground velocity (a drift toward the load that
     # relieves the busiest motor): left alone, as without the mechanism.
     drifting = AirEstimate(air_x=-1.0, air_y=0.0, wind_x=0.1, wind_y=0.0)

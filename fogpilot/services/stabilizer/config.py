@@ -187,25 +187,34 @@ class TrimConfig:
     priority_full_margin: float = 6500.0  # units, ~10 % of a motor
     priority_lpf_s: float = 0.3  # low-pass of that margin, s
     # Air-relative damping (``airspeed``): the tilt the thrust priority takes away from the
-    # station keeping goes to damping the air-relative velocity measured by the
-    # accelerometer instead, so near full motors the drone is steered to move with the
-    # air (rotor drag and its torque on an off-centre load -> 0) rather than left level
-    # to lag it. deg of tilt per m/s of air speed (0: off), clamped per axis. Measured at
-    # 6 (wind-gated as below) over 100 runs: seed 1 58/59 altitude steps as without (run 32
-    # 2.58 -> 2.17 s), seed 7 61/63 (run 97 4.60 -> 2.05 s, run 84 1.82 -> 3.35 s lost),
-    # heavy-end flight peak tilt reduction 0.425 -> 0.354 and 0.473 -> 0.434: off. The
-    # drag's torque on the busiest motor depends on the air velocity's direction against
-    # the load (it relieves as well as loads), which zero air speed ignores.
+    # station keeping goes to damping the air-relative velocity the accelerometer
+    # measures -- only its part that loads the busiest motor (``air_tilt_loading_only``):
+    # the rotor drag of an air velocity puts pitch, roll and yaw torque on an off-centre
+    # load, onto the busiest motor in one half-plane of directions and off it in the other
+    # (statics: 1-5 % of a motor per m/s), so the drone is steered out of the loading
+    # direction and left free in the relieving one. deg of tilt per m/s (0: off), clamped
+    # per axis. Measured at 6 over 100 runs of seeds 1/7/43/23: 59/59, 62/63, 62/63, 65/65
+    # altitude steps (off: 58/59, 62/63, 62/63, 65/65; seed 1 run 32 2.58 -> 1.94 s, seed 7
+    # run 97 4.60 -> 2.19 s, seed 43 run 97 3.55 -> 2.28 s), every heading step, no flip,
+    # heavy-end flight peak tilt reduction 0.420 / 0.463 / 0.503 / 0.488 (off 0.425 / 0.473
+    # / 0.510 / ~0.50). Damping the whole air velocity (loading-only False) lost seed 7 run
+    # 84 (1.82 -> 3.35 s: its drift toward the load relieved the motor) and 7 points of
+    # the seed 1 tilt reduction. Off by default all the same: at 6, seed 1 run 32 turns its
+    # heading step 2.1 deg short 1.5 s after the stroke (before 0.8; mean over seed 1's
+    # eight windy 10 g runs 0.55 -> 0.71 deg), which fails the guard of the heading fix
+    # (``test_heavy_drones_turn_the_step_from_where_they_point``); the heading target (10 %
+    # in 2 s) stays met. Blocking the tilt during the turn did not change it (-2.09 deg).
     air_tilt_kp_deg: float = 0.0
     air_tilt_max_deg: float = 8.0
     # ... weighted by the estimated wind speed: 0 up to ``air_tilt_wind_from_ms``, 1 from
     # ``air_tilt_wind_full_ms``. In still air the air velocity is the ground velocity, and
     # a loaded drone's drift toward its load (after a clipped climb) is rotor drag that
     # relieves the busiest motor: damping it slowed such climbs (seed 1 runs 73 / 99:
-    # 8 g attached in hover, 1.89 -> 3.92 s, 1.88 -> 2.00 s at 6 deg per m/s ungated).
+    # 8 g attached in hover, 1.89 -> 3.92 s, 1.88 -> 2.00 s at 6 deg per m/s ungated, whole
+    # air velocity).
     air_tilt_wind_from_ms: float = 0.3
-    air_tilt_loading_only: bool = False  # damp only the part that loads the busiest motor
     air_tilt_wind_full_ms: float = 0.8
+    air_tilt_loading_only: bool = True  # damp only the part that loads the busiest motor
 
 
 @dataclass(frozen=True)

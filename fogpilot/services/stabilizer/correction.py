@@ -38,10 +38,11 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   (6) keeps the floor from winding the onboard integrators past the airborne need while
   it spools (``floor_attitude``, ``floor_yaw_offset``): at 98 % of its motors a heavy
   drone's whole lift margin is ~1,500 units on the busiest motor.
-  (7) can (``air_tilt_kp_deg``, off by default: measured worse, see config) give the tilt the
-  thrust priority takes from the station keeping to damping the air-relative velocity the
-  accelerometer measures (``airspeed``), in wind: the drone is steered to move with the
-  air instead of lagging it, so the rotor drag's torque on an off-centre load shrinks.
+  (7) can (``air_tilt_kp_deg``, off by default, see config) give the tilt the thrust
+  priority takes from the station keeping to damping the air-relative velocity the
+  accelerometer measures (``airspeed``), in wind, and only its part whose rotor drag
+  loads the busiest motor (``air_tilt_loading_only``): the drone is steered out of the
+  air velocities that cost it thrust and left free in those that relieve it.
 """
 
 from __future__ import annotations
