@@ -38,6 +38,11 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   (6) keeps the floor from winding the onboard integrators past the airborne need while
   it spools (``floor_attitude``, ``floor_yaw_offset``): at 98 % of its motors a heavy
   drone's whole lift margin is ~1,500 units on the busiest motor.
+  (7) can (``air_tilt_kp_deg``, off by default, see config) give the tilt the thrust
+  priority takes from the station keeping to damping the air-relative velocity the
+  accelerometer measures (``airspeed``), in wind, and only its part whose rotor drag
+  loads the busiest motor (``air_tilt_loading_only``): the drone is steered out of the
+  air velocities that cost it thrust and left free in those that relieve it.
 """
 
 from __future__ import annotations
@@ -45,6 +50,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from fogpilot.services.stabilizer.airspeed import drag_load_direction, tilt_against
 from fogpilot.services.stabilizer.config import (
     ATT_I_LIMIT,
     ATT_KI,
@@ -216,18 +222,47 @@ class TrimCorrection(Correction):
         if relaxing:
             for axis in self.axes.values():
                 self.gains.relax(axis.name, t)
-        # Near full thrust the flight logic's tilt (station keeping) yields to the collective.
+        # Near full thrust the flight logic's tilt (station keeping) yields to the collective,
+        # and (``air_tilt_kp_deg``) to moving with the air.
         share = self.priority.factor(est, t) if airborne else 1.0
+        air_roll, air_pitch = self._air_tilt(est, airborne)
         # Spooling on the floor: no tilt to ask for (the floor holds the frame); the
         # setpoint cancels the onboard attitude integrals instead (``floor_attitude``).
         if airborne and self.spool.active and self.config.trim.floor_att_cancel:
             hold_roll, hold_pitch = floor_attitude(est)
             return Attitude(hold_roll, hold_pitch, command.yaw_target)
         return Attitude(
-            share * command.roll + roll.total_deg,
-            share * command.pitch + pitch.total_deg,
+            share * command.roll + (1.0 - share) * air_roll + roll.total_deg,
+            share * command.pitch + (1.0 - share) * air_pitch + pitch.total_deg,
             command.yaw_target,
         )
+
+    def _air_tilt(self, est: Estimate, airborne: bool) -> tuple[float, float]:
+        """The tilt (deg) that damps the air-relative velocity, in wind only (see
+        ``air_tilt_wind_from_ms``); none on the floor (a tilt there only winds the onboard
+        integrators up) or without an air estimate."""
+        cfg = self.config.trim
+        air = est.air
+        if cfg.air_tilt_kp_deg <= 0.0 or air is None or not airborne:
+            return 0.0, 0.0
+        if self._lifting or self.spool.active:
+            return 0.0, 0.0
+        span = max(1e-6, cfg.air_tilt_wind_full_ms - cfg.air_tilt_wind_from_ms)
+        wind = math.hypot(air.wind_x, air.wind_y)
+        weight = max(0.0, min(1.0, (wind - cfg.air_tilt_wind_from_ms) / span))
+        vx, vy = air.air_x, air.air_y
+        if cfg.air_tilt_loading_only and est.motors is not None:
+            r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
+            p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
+            g = drag_load_direction(est.motors, r, p)
+            if g is not None:
+                yaw = math.radians(est.yaw)
+                gx = math.cos(yaw) * g[0] - math.sin(yaw) * g[1]
+                gy = math.sin(yaw) * g[0] + math.cos(yaw) * g[1]
+                along = max(0.0, vx * gx + vy * gy)
+                vx, vy = along * gx, along * gy
+        roll, pitch = tilt_against(vx, vy, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg)
+        return weight * roll, weight * pitch
 
     def floor_yaw_offset(self, est: Estimate) -> float:
         """On the floor any yaw the firmware still pushes (read off the motors) is its rate
