@@ -28,11 +28,11 @@ def _glove_px(cfg: SegmentConfig, glove: bool) -> int:
 
 def test_a_small_glove_on_a_red_wall_keeps_its_rim() -> None:
     cut = _glove_px(SegmentConfig(chroma_grow=0), glove=True)
-    kept = _glove_px(SegmentConfig(), glove=True)
+    kept = _glove_px(SegmentConfig(chroma_grow=1), glove=True)
     # the detector's smallest blob is 0.0005 of the image: 38 px at 320x240
     assert cut < 38 <= kept, (cut, kept)
     assert kept >= 1.3 * cut  # a rim, not a speck more
 
 
 def test_the_red_wall_alone_gains_no_pixel() -> None:
-    assert _glove_px(SegmentConfig(), glove=False) == 0
+    assert _glove_px(SegmentConfig(chroma_grow=1), glove=False) == 0

@@ -54,8 +54,11 @@ class SegmentConfig:
     # a small glove (a far hand, ~10 px across, on a red wall) kept only a speck of its
     # core, below the smallest blob. The glove-coloured pixels above ``chroma_min`` that
     # touch what passed are kept, this many px out from it (0: off; the rim of a glove
-    # at the analysis resolution is about one px).
-    chroma_grow: int = 1
+    # at the analysis resolution is about one px). OFF by default: alone it took the small
+    # tuning set (seeds 970-973) from 94.4 to 100 % (with look_grown), net zero on 10 sky
+    # clips, but merged with the mixed-condition rules it made a wrong command on tuning
+    # seed 600 clip_012 (a "right" 4 frames before a left stroke); 1 turns it on.
+    chroma_grow: int = 0
 
 
 @dataclass(frozen=True)
