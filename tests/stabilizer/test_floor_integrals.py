@@ -76,7 +76,9 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
     for k in range(1, 30):
         flight.command(est(0.02 * k, yaw=10.0, motors=wound), 0.02 * k)
     assert flight.yaw_target == pytest.approx(10.0 - cfg.floor_yaw_unload_deg, abs=0.3)
-    assert flight.yaw_goal == flight.yaw_target  # the floor owns the goal too
+    # The floor owns the goal too, but the goal is the heading: the unload is the
+    # firmware's business on the floor and must not turn the drone once it is off it.
+    assert flight.yaw_goal == pytest.approx(10.0, abs=1e-6)
     # Far more yaw than that: the offset stays within its bound.
     hard = tuple(float(m) for m in mix(45000.0, 0.0, 0.0, 5000.0))
     for k in range(30, 60):
@@ -87,10 +89,14 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
     for k in range(60, 90):
         flight.command(est(0.02 * k, yaw=10.0, motors=back), 0.02 * k)
     assert flight.yaw_target == pytest.approx(10.0 + 0.5 * cfg.floor_yaw_unload_deg, abs=0.3)
-    # Off the floor (3 cm): the profile holds the target where it is, no more offset.
+    # Off the floor (3 cm): no more offset; the target goes back to the heading through
+    # the profile (no jump), from the drone's own yaw rate.
     before = flight.yaw_target
-    flight.command(est(2.0, z=0.2, yaw=10.0, motors=wound), 2.0)
+    flight.command(est(1.8, z=0.2, yaw=10.0, motors=wound), 1.8)  # the next 20 ms tick
     assert abs(flight.yaw_target - before) < 1.0
+    for k in range(1, 100):
+        flight.command(est(1.8 + 0.02 * k, z=0.2, yaw=10.0, motors=wound), 1.8 + 0.02 * k)
+    assert flight.yaw_target == pytest.approx(10.0, abs=0.2)
 
 
 def test_no_floor_yaw_offset_in_a_relift_after_a_touchdown() -> None:
