@@ -36,6 +36,12 @@ class SegmentConfig:
     clip_val: int = 225  # value (0..255) from which a pixel counts as near clipping
     clip_hue_lo: int = 84  # ... and then may be this cyan (OpenCV hue) ...
     clip_sat: int = 25  # ... and this pale, and still be the glove
+    # ... when the camera's own pixel has that chroma (max - min of the raw B, G, R; 0:
+    # off). Near clipping the colour correction invents a colour: a white sleeve in the
+    # sun (raw ~(250, 252, 251)), under the blue-lifting white balance of a warm scene
+    # (a pink wall's grey world), became (255, 253, 221), the pale cyan of a clipped
+    # glove, and joined the glove's blob to the image border (no onset) on c151000 clip 19.
+    clip_raw_chroma: int = 14
     neutral_frac: float = 0.3  # a pixel is near-neutral (white balance) when max - min of
     neutral_add: float = 8.0  # ... B, G, R < neutral_frac * max + neutral_add
     # EMA weights per frame (after the first ``settle_frames`` at ``settle_rate``): the
@@ -148,6 +154,15 @@ class Segmenter:
         self.frames += 1
         return cv2.transform(small, np.diag(self.gains).astype(np.float32))
 
+    def _raw_chroma_ok(self, small: Image) -> Image:
+        """0/255 where the camera's own (uncorrected, smoothed like ``segment``'s image)
+        chroma reaches ``clip_raw_chroma``: a colour there is the scene's, not one the
+        white balance gave a clipped white."""
+        b, g, r = cv2.split(cv2.blur(small, (3, 3)))
+        spread = cv2.subtract(cv2.max(cv2.max(b, g), r), cv2.min(cv2.min(b, g), r))
+        out: Image = cv2.inRange(spread, self.cfg.clip_raw_chroma, 255)
+        return out
+
     def segment(self, small: Image) -> Segmented:
         smooth = cv2.blur(self._correct(small), (3, 3))  # sensor noise scrambles hue
         self.colour.tick(self.gains)  # a jump of the correction relaxes a narrowed model
@@ -159,6 +174,8 @@ class Segmenter:
         # chroma floor below still keeps white and grey out).
         lo = (self.cfg.clip_hue_lo, self.cfg.clip_sat, self.cfg.clip_val)
         clipped = cv2.inRange(hsv, lo, (int(self.glove.hue_hi), 255, 255))
+        if self.cfg.clip_raw_chroma > 0 and cv2.countNonZero(clipped):
+            clipped = cv2.bitwise_and(clipped, self._raw_chroma_ok(small))
         mask = cv2.bitwise_or(mask, clipped)
         # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
         # in a dim, noisy scene grey pixels get a random hue and a high saturation.
