@@ -154,13 +154,22 @@ class Segmenter:
         self.frames += 1
         return cv2.transform(small, np.diag(self.gains).astype(np.float32))
 
-    def _raw_chroma_ok(self, small: Image) -> Image:
-        """0/255 where the camera's own (uncorrected, smoothed like ``segment``'s image)
-        chroma reaches ``clip_raw_chroma``: a colour there is the scene's, not one the
-        white balance gave a clipped white."""
-        b, g, r = cv2.split(cv2.blur(small, (3, 3)))
+    def _with_raw_chroma(self, clipped: Image, small: Image) -> Image:
+        """``clipped`` (0/255) where the camera's own chroma (max - min of the uncorrected
+        B, G, R, smoothed like ``segment``'s image) reaches ``clip_raw_chroma``: a colour
+        there is the scene's, not one the white balance gave a clipped white. Worked out
+        only over the candidates' bounding box (a few ten us)."""
+        x, y, w, h = cv2.boundingRect(clipped)
+        # (one px more each side for the blur, so the box's rim is smoothed as a whole
+        # frame's would be)
+        hh, ww = clipped.shape[:2]
+        x0, y0, x1, y1 = max(x - 1, 0), max(y - 1, 0), min(x + w + 1, ww), min(y + h + 1, hh)
+        smooth = cv2.blur(small[y0:y1, x0:x1], (3, 3))[y - y0 : y - y0 + h, x - x0 : x - x0 + w]
+        b, g, r = cv2.split(smooth)
         spread = cv2.subtract(cv2.max(cv2.max(b, g), r), cv2.min(cv2.min(b, g), r))
-        out: Image = cv2.inRange(spread, self.cfg.clip_raw_chroma, 255)
+        out: Image = clipped  # (a fresh image of this frame's: changed in place)
+        box = out[y : y + h, x : x + w]
+        box &= cv2.inRange(spread, self.cfg.clip_raw_chroma, 255)
         return out
 
     def segment(self, small: Image) -> Segmented:
@@ -175,7 +184,7 @@ class Segmenter:
         lo = (self.cfg.clip_hue_lo, self.cfg.clip_sat, self.cfg.clip_val)
         clipped = cv2.inRange(hsv, lo, (int(self.glove.hue_hi), 255, 255))
         if self.cfg.clip_raw_chroma > 0 and cv2.countNonZero(clipped):
-            clipped = cv2.bitwise_and(clipped, self._raw_chroma_ok(small))
+            clipped = self._with_raw_chroma(clipped, small)
         mask = cv2.bitwise_or(mask, clipped)
         # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
         # in a dim, noisy scene grey pixels get a random hue and a high saturation.
