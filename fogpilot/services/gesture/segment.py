@@ -7,7 +7,8 @@ Per frame, on the analysis image (BGR uint8, a few hundred px wide):
 2. white balance from the near-neutral pixels (grey-world on neutrals only), followed
    fast (an auto white balance swings or jumps) while the exposure gain follows slowly;
 3. HSV, back-projection of the adaptive hue/saturation model (:mod:`.colour`) or, near
-   the clipping level, a pale cyan-blue (a sunlit glove whose blue channel clipped), a
+   the clipping level, a pale cyan-blue (a sunlit glove whose blue channel clipped) that
+   the camera's own pixel has, not only the corrected one (``clip_raw_chroma``), a
    value floor, a chroma floor above the sensor-noise floor (the glove-coloured rim
    around what passes it kept: ``chroma_grow``), a 3x3 opening.
 """
