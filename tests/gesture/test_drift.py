@@ -45,6 +45,36 @@ def test_a_turn_starts_a_new_run_and_a_stroke_is_no_drift() -> None:
     assert d.run == 0
 
 
+# A resting glove's measured velocity (px/frame over the baseline), three frames over
+# and over: one about the drift speed (0.5 px/frame for this size), always roughly the
+# same way, then two slower ones back (tuning seed 157000 clip 14, before its stroke)
+JITTER = [(-0.50, 0.37), (-0.06, -0.46), (0.13, 0.01), (-0.59, 0.39), (-0.18, -0.35), (0.30, -0.12)]
+
+
+def test_a_resting_glove_jittering_back_and_forth_does_not_drift() -> None:
+    d, old = Drift(), Drift(DriftConfig(progress=0.0))
+    for vx, vy in JITTER * 4:
+        for x in (d, old):
+            x.update(vx, vy, 34.8, stroking=False, onset=2.4)
+    assert old.drifting(6)  # counted without headway: its next stroke was held back
+    assert not d.drifting(3)  # the glove went nowhere
+    # the same frames' shifts all one way (a fragment creeping with pauses) still drift
+    d = Drift()
+    for vx, _ in JITTER * 4:
+        d.update(-abs(vx) - 0.3, 0.0, 34.8, stroking=False, onset=2.4)
+    assert d.drifting(6)
+
+
+def test_headway_counts_the_still_frames_of_a_run() -> None:
+    d = Drift()
+    for _ in range(4):
+        d.update(1.0, 0.0, 20.0, stroking=False, onset=2.0)
+    assert d.elapsed == 4 and d.headway(0.5)
+    d.update(-0.4, 0.0, 20.0, stroking=False, onset=2.0)  # a slow frame back: still in the run
+    assert d.run == 4 and d.elapsed == 5 and d.dx == 3.6 and d.headway(0.5)
+    assert not d.headway(0.8)  # 3.6 px in 5 frames
+
+
 def _frame(x: float | None) -> np.ndarray:
     rng = np.random.default_rng(0)
     img = np.clip(rng.normal(120, 6, (480, 640, 3)), 0, 255).astype(np.uint8)

@@ -50,6 +50,16 @@ class DriftConfig:
     # on a piece of a walker; also with the rest counted only on a blob of its own)
     rest_spread: float = 0.0
     rest_span: int = 8
+    # A run must make headway: the centre's net shift along the run's direction since
+    # it began, at least this fraction of what the drift speed (``speed`` hand sizes,
+    # ``min_px``) covers in the frames since then (0: off). A resting glove's centre
+    # jitters back and forth about that speed; the frames that happen to point the same
+    # way joined one run, two still frames between them did not end it, and the run
+    # reached ``onset_drift`` with the hand where it began: the next stroke was held back
+    # from its first frame to its last (sessions-8 tuning seeds 151000 clip 0, 157000
+    # clips 7 and 14: three clean/white-balance strokes). A car fragment creeping along
+    # covers its distance.
+    progress: float = 1.0
 
 
 class Drift:
@@ -62,6 +72,8 @@ class Drift:
         self.ux = self.uy = 0.0  # direction of the run
         self.unsure = False  # followed blind (ambiguous) since it last stood still
         self.calm = 0  # frames in a row below ``settle`` onset speeds
+        self.dx = self.dy = 0.0  # px the centre moved since the run began (``progress``)
+        self.elapsed = 0  # frames since the run began
 
     def lost_sight(self) -> None:
         """The track had no trustworthy measurement this frame (merged with a moving
@@ -80,10 +92,13 @@ class Drift:
         self.calm = self.calm + 1 if speed < cfg.settle * onset else 0
         if self.calm >= cfg.rest:
             self.unsure = False
-        if speed < max(cfg.speed * size, cfg.min_px):
+        floor = max(cfg.speed * size, cfg.min_px)
+        if speed < floor:
             self.still += 1
             if self.still >= cfg.rest:
                 self.run = 0
+            else:
+                self._move(vx, vy)
             return
         self.still = 0
         ux, uy = vx / speed, vy / speed
@@ -94,9 +109,23 @@ class Drift:
         if speed >= cfg.fast * onset:
             return
         if self.run and ux * self.ux + uy * self.uy >= cfg.turn:
-            self.run += 1
-        else:
-            self.run, self.ux, self.uy = 1, ux, uy
+            self._move(vx, vy)
+            if self.headway(floor):
+                self.run += 1
+                return
+        self.run, self.ux, self.uy = 1, ux, uy
+        self.dx, self.dy, self.elapsed = vx, vy, 1
+
+    def _move(self, vx: float, vy: float) -> None:
+        """Add one frame's shift (px) to the run's (while one is under way)."""
+        if self.run:
+            self.dx, self.dy, self.elapsed = self.dx + vx, self.dy + vy, self.elapsed + 1
+
+    def headway(self, floor: float) -> bool:
+        """Whether the run's net shift along its direction is at least ``progress`` times
+        ``floor`` px per frame since it began (True with ``progress`` 0)."""
+        need = self.cfg.progress * floor * self.elapsed
+        return self.cfg.progress <= 0 or self.dx * self.ux + self.dy * self.uy >= need
 
     def settle_at(self, centres: list[tuple[float, float]], size: float) -> None:
         """Clear the blind flag when the last ``rest_span`` of these centres (px, oldest
