@@ -142,11 +142,11 @@ def test_no_onset_from_a_blob_that_is_a_new_object_every_frame() -> None:
     det = RobustDetector(cfg=RobustConfig(onset_identity=3))
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
     det.thing_age = 1  # the blob under the track became another object a frame ago
-    assert not det._may_start(t)
+    assert not det._may_start(t, "right")
     det.thing_age = 3  # one object over the baseline of the stroke's speed
-    assert det._may_start(t)
+    assert det._may_start(t, "right")
     det.thing_age = None  # not judged (merged, or no blob of its own)
-    assert det._may_start(t)
+    assert det._may_start(t, "right")
     off = RobustDetector(cfg=RobustConfig(onset_identity=0))
     off.thing_age = 1
-    assert off._may_start(t)
+    assert off._may_start(t, "right")

@@ -68,6 +68,76 @@ def set_where(dst: Image, src: Image, where: Image) -> None:
     np.copyto(dst[box], src[box], where=where[box][:, :, None] > 0)
 
 
+# background levels below which a sampled pixel's ratio is too noisy to count (a dark
+# pixel's noise is a large fraction of it, clipped at black)
+_GAIN_LEVEL = 16
+# fraction of the sampled pixels that must be clear (not glove-coloured; for the gain
+# also of such a level) for their statistics to be used instead of the whole frame's
+_CLEAR_MIN = 0.1
+# The clear pixels' noise replaces the whole frame's only when that is this many times
+# more: a blue car over most of the view makes it tens of times more (2 against 39-62
+# grey levels, tuning seed 157000 clip 2); in a dim, noisy scene the two are alike (22
+# against 29, seed 600 clip 12, where the clear pixels' lower figure let more speckle
+# through and a track on it made a wrong command)
+_CLEAR_GAP = 2.0
+# ... looked at only when glove-coloured pixels cover this fraction of the view (a blue
+# car or shirt several times the hand; else they hardly move the whole frame's figures
+# and the clear pixels' cost nothing), and their gain used when it differs from the
+# whole frame's by more than this in a channel (else the difference is not redone)
+_CLEAR_BIG = 0.1
+_GAIN_SAME = 0.01
+
+
+def _sample8(img: Image) -> Image:
+    """``img[::8, ::8]`` as a contiguous image (OpenCV's nearest-neighbour reduction
+    when the sides are multiples of 8, as :func:`.segment.sample4`)."""
+    h, w = img.shape[:2]
+    if h % 8 == 0 and w % 8 == 0:
+        out: Image = cv2.resize(img, (w // 8, h // 8), interpolation=cv2.INTER_NEAREST)
+        return out
+    return np.ascontiguousarray(img[::8, ::8])
+
+
+def clear_gain(bgr: Image, bg8: Image, clear: Image) -> list[float] | None:
+    """Per-channel brightness gain of ``bgr`` over the background ``bg8`` (uint8 BGR):
+    the median of ``(frame + 1) / (background + 1)`` (to 1/128) over every eighth pixel
+    each way that is ``clear`` (0/255, not glove-coloured) with a background level of
+    at least ``_GAIN_LEVEL``; None when a channel has fewer than ``_CLEAR_MIN`` of the
+    sample.
+
+    A global change (flicker, auto exposure, the white balance following the scene)
+    scales every pixel alike, so the median is that scale; a blue car or shirt, however
+    much of the view it covers, is not counted, and anything else only while it
+    covers less than half of what is left. (Histograms of the ratio in uint8: ~4x
+    cheaper than numpy medians of the float ratios.)"""
+    back = _sample8(bg8)
+    one = (1.0, 1.0, 1.0, 0.0)
+    ratio = cv2.divide(cv2.add(_sample8(bgr), one), cv2.add(back, one), scale=128.0)
+    keep = _sample8(clear)
+    levels = cv2.split(cv2.threshold(back, _GAIN_LEVEL - 1, 255, cv2.THRESH_BINARY)[1])
+    need = _CLEAR_MIN * keep.size
+    gains: list[float] = []
+    for c in range(3):
+        hist = cv2.calcHist([ratio], [c], cv2.bitwise_and(levels[c], keep), [256], [0, 256])
+        cdf = np.cumsum(hist.ravel())
+        if cdf[-1] < need:
+            return None
+        gains.append(float(np.searchsorted(cdf, 0.5 * cdf[-1])) / 128.0)
+    return gains
+
+
+def clear_noise(d1: Image, clear: Image) -> float | None:
+    """Median of the sampled largest channel difference ``d1`` (uint8) over the pixels
+    that are ``clear`` (0/255, same shape); None when fewer than ``_CLEAR_MIN`` are."""
+    hist = cv2.calcHist(
+        [np.ascontiguousarray(d1)], [0], np.ascontiguousarray(clear), [256], [0, 256]
+    )
+    cdf = np.cumsum(hist.ravel())
+    if cdf[-1] < _CLEAR_MIN * d1.size:
+        return None
+    return float(np.searchsorted(cdf, 0.5 * cdf[-1]))
+
+
 class Background:
     """Per-pixel background state; ``foreground()`` once per frame."""
 
@@ -124,23 +194,25 @@ class Background:
         # The gain from the pixels that matched last frame: a blue car covering half the
         # view would otherwise lift the blue gain by a third and every still pixel differ.
         # (on a 1/64 sample: a masked mean of the whole image costs ~0.3 ms)
-        seen = self.matched
-        if not cfg.bg_gain_matched or seen is None or seen.shape != bgr.shape[:2]:
-            mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
-        else:
-            sub = seen[::8, ::8]
-            if cv2.countNonZero(sub) >= 0.1 * sub.size:
-                mf, mb = cv2.mean(bgr[::8, ::8], sub), cv2.mean(self.bg8[::8, ::8], sub)
-            else:  # hardly anything matched (a cut, the camera moved): the whole frame
-                mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
-        gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
+        gain = self._gain(bgr, self.bg8)
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
         diff = cv2.absdiff(bgr, ref)
         # the largest of the B, G, R differences (``d1``) is needed whole only through
         # its threshold: its noise from the 1/16 sample alone, and a pixel matches when
         # every channel is at most the threshold (one inRange: splitting the image and
         # taking the maxima cost ~0.15 ms more at 320x240; same masks)
-        noise = self.noise(channel_max(sample4(diff)))
+        d1 = channel_max(sample4(diff))
+        noise = self.noise(d1)
+        if (
+            cfg.bg_clear_stats
+            and cfg.bg_noise * noise > cfg.bg_thr  # (only then does the noise matter)
+            and colour is not None
+            and colour.shape == bgr.shape[:2]
+        ):
+            few = sample4(colour)
+            if cv2.countNonZero(few) >= _CLEAR_BIG * few.size:  # a big blue object
+                clear = cv2.bitwise_not(colour)
+                diff, noise = self._clear_stats(bgr, clear, gain, diff, d1, noise)
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
         match = within(diff, thr)
         fg = cv2.bitwise_not(match)
@@ -193,6 +265,44 @@ class Background:
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
         return out
+
+    def _gain(self, bgr: Image, bg8: Image) -> list[float]:
+        """Per-channel brightness gain of this frame over the background."""
+        seen = self.matched
+        if self.cfg.bg_gain_matched and seen is not None and seen.shape == bgr.shape[:2]:
+            sub = seen[::8, ::8]
+            if cv2.countNonZero(sub) >= 0.1 * sub.size:
+                mf, mb = cv2.mean(bgr[::8, ::8], sub), cv2.mean(bg8[::8, ::8], sub)
+            else:  # hardly anything matched (a cut, the camera moved): the whole frame
+                mf, mb = cv2.mean(bgr), cv2.mean(bg8)
+        else:
+            mf, mb = cv2.mean(bgr), cv2.mean(bg8)
+        return [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
+
+    def _clear_stats(
+        self, bgr: Image, clear: Image, gain: list[float], diff: Image, d1: Image, noise: float
+    ) -> tuple[Image, float]:
+        """The difference image and noise again from the ``clear`` pixels (0/255: not
+        glove-coloured), called when the noise lifts the threshold (a noisy scene, or a
+        big blue object that the whole frame's ``gain`` and median take for part of the
+        background): the gain from their median ratio (:func:`clear_gain`; kept when
+        too few are clear or it is within ``_GAIN_SAME``), and the noise from their
+        median difference when the whole frame's is ``_CLEAR_GAP`` times that (a blue
+        object's difference, not noise)."""
+        assert self.bg8 is not None
+        robust = clear_gain(bgr, self.bg8, clear)
+        if (
+            robust is not None
+            and max(abs(a - b) for a, b in zip(robust, gain, strict=True)) > _GAIN_SAME
+        ):
+            ref = cv2.transform(self.bg8, np.diag(np.asarray(robust, np.float32)))
+            diff = cv2.absdiff(bgr, ref)
+            d1 = channel_max(sample4(diff))
+            noise = self.noise(d1)
+        quiet = clear_noise(d1, sample4(clear))
+        if quiet is not None and noise > _CLEAR_GAP * quiet:
+            noise = quiet
+        return diff, noise
 
     def _ghosts(
         self,

@@ -185,6 +185,15 @@ class RobustConfig:
     # with both on 369/423 and 1 wrong, both off 373/423 and 0 wrong.
     bg_noise_q: float = 0.5  # ... estimated from this quantile (0.5: the plain median)
     bg_gain_matched: bool = False  # brightness gain from last frame's matching pixels only
+    # The comparison's brightness gain and noise from the pixels that are not
+    # glove-coloured (:func:`.background.clear_gain`, ``clear_noise``; whole-frame
+    # figures when too few are): a blue car over a third of the view lifted the
+    # whole-frame blue gain by a third and, with a walker, covered over half of it: every
+    # still pixel differed by ~30 levels, the noise threshold (3 x the median
+    # difference) rose to ~90 and the glove on the car matched the car
+    # (tuning seed 157000 clip 2, moving_distractors: 3 strokes lost). The noise only
+    # where the whole frame's is twice theirs (``background._CLEAR_GAP``).
+    bg_clear_stats: bool = True
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     # ... counted with a lone miss halving the count, not clearing it (:mod:`.steady`)
     bg_leak: bool = True
@@ -233,6 +242,14 @@ class RobustConfig:
     onset_suspect: bool = True  # no onset on a suspect object until it stood still (objects)
     stroke_max: int = 30  # frames of one direction in a row beyond which it is no stroke
     onset_border: bool = True  # no onset while the glove's blob touches the image border
+    # ... only a border across the stroke's axis (a left or right border for a left or
+    # right stroke): a border cuts off the blob's centre across itself, not along it. A
+    # glove raised to the top of the view, its fingertips cut off there, made its
+    # left/right strokes with its blob touching the top (fast strokes blur it upwards)
+    # and every onset was held back until the last frame (tuning seed 157000 clip 24,
+    # ``fast``: 2 strokes). Only for a track of a proven hand's remembered size. False:
+    # any border.
+    onset_border_axis: bool = True
     passers: bool = True  # never track an object that moved steadily longer than a stroke
     teach_alone: bool = True  # only a glove standing alone teaches the hand's size
     suspect_weight: float = 0.1  # acquisition score factor of a suspect object (objects.py)
@@ -449,9 +466,19 @@ def _box(stats: Image) -> Box:
     return (int(x0.min()), int(y0.min()), int(x1.max()), int(y1.max()))
 
 
-def _at_border(stats: Image, width: int, height: int) -> bool:
-    """Whether any of these components (cv2 stats rows) touches the image border."""
-    return bool(_inward(stats, width, height))
+def _window_inward(box: Box, width: int, height: int) -> set[Gesture]:
+    """:func:`_inward` of a box (x0, y0, x1, y1) clipped to the image."""
+    x0, y0, x1, y1 = box
+    out: set[Gesture] = set()
+    if x0 <= 0:
+        out.add("right")
+    if y0 <= 0:
+        out.add("down")
+    if x1 >= width:
+        out.add("left")
+    if y1 >= height:
+        out.add("up")
+    return out
 
 
 @dataclass(frozen=True)
@@ -846,7 +873,8 @@ class RobustDetector:
             # found by its template inside a merged blob, the glove's surroundings are
             # the object it merged with, and its image fits where its centre moved to
             looked = self.looked
-            if (not looked and not self._isolated(mask, t, apart=True)) or not self._may_start(t):
+            blocked = not self._may_start(t, raw)
+            if (not looked and not self._isolated(mask, t, apart=True)) or blocked:
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
@@ -991,12 +1019,13 @@ class RobustDetector:
             # place, drift.py; a track held inside a merged mass stands still too)
             self.drift.settle_at(list(t.recent), t.size)
 
-    def _may_start(self, t: Track) -> bool:
-        """A stroke starts from a glove wholly in view (the centre of a blob the border
-        cuts off moves as it enters or leaves, whatever the object does) that is not a
+    def _may_start(self, t: Track, raw: Gesture) -> bool:
+        """A stroke (``raw``) starts from a glove wholly in view (the centre of a blob the
+        border cuts off moves as it enters or leaves, whatever the object does; with
+        ``onset_border_axis`` only across a border on the stroke's axis) that is not a
         suspect object (:mod:`.objects`: in through the border or off a walker, and not
         stood still since: a hand rests between strokes, a walker never does)."""
-        if self.cfg.onset_border and t.at_border:
+        if self.cfg.onset_border and t.at_border and self._border_across(t, raw):
             return False
         if self.drift.blocked(self.cfg.onset_drift, self.cfg.onset_after_blind and not t.proven):
             return False  # crept along steadily, never at rest: not a stroke's start
@@ -1004,6 +1033,22 @@ class RobustDetector:
         if not self.looked and age is not None and age < self.cfg.onset_identity:
             return False  # its blob is another object every frame or two: fragments
         return not (self.cfg.onset_suspect and t.suspect)
+
+    def _border_across(self, t: Track, raw: Gesture) -> bool:
+        """Whether a border the track's blob touches lies across the axis of ``raw``
+        (any border without ``onset_border_axis``, or for a track that is not the size
+        of a proven hand remembered: a car cut off by the top border, followed with no
+        hand known, made two wrong "left" commands, tuning seed 151000 clip 26)."""
+        if not self.cfg.onset_border_axis or self.hand_area is None:
+            return True
+        if (
+            not self.cfg.size_floor * self.hand_area
+            <= t.area
+            <= self.cfg.teach_band[1] * self.hand_area
+        ):
+            return True
+        axis: set[Gesture] = {"left", "right"} if raw in ("left", "right") else {"up", "down"}
+        return bool(t.border_dirs & axis)
 
     def _isolated(self, mask: Image, t: Track, apart: bool = False) -> bool:
         """True when little glove-coloured foreground lies around the track: in a ring
@@ -1131,9 +1176,10 @@ class RobustDetector:
         ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
-        t.at_border = _at_border(comps.stats[ids], mask.shape[1], mask.shape[0])
+        t.border_dirs = _inward(comps.stats[ids], mask.shape[1], mask.shape[0])
+        t.at_border = bool(t.border_dirs)
         if t.at_border:
-            self.entry_dirs |= _inward(comps.stats[ids], mask.shape[1], mask.shape[0])
+            self.entry_dirs |= t.border_dirs
         grown = area > self.cfg.grow * t.area
         prev_ids, t.ids = t.ids, {int(i) for i in ids}
         if grown and not t.merged:
@@ -1254,7 +1300,8 @@ class RobustDetector:
         x0, y0 = max(int(m.x - half), 0), max(int(m.y - half), 0)
         x1, y1 = min(int(m.x + half) + 1, ww), min(int(m.y + half) + 1, hh)
         # the merged blob's border is the object's: the glove's own is its window's
-        t.at_border = x0 <= 0 or y0 <= 0 or x1 >= ww or y1 >= hh
+        t.border_dirs = _window_inward((x0, y0, x1, y1), ww, hh)
+        t.at_border = bool(t.border_dirs)
         return _Window(m.x, m.y, t.area, x0, y0, x1, y1)
 
     def _entering(self, t: Track, area: float) -> bool:

@@ -69,6 +69,8 @@ class Track:
         self.proof_area: float | None = None  # its area (px^2) when it made its first stroke
         self.suspect = False  # on an object that came in through the border, never still
         self.at_border = False  # its blob touches the image border (cut off: centre unsure)
+        # ... the directions pointing inward from the borders it touches (detector._inward)
+        self.border_dirs: set[Gesture] = set()
         self.via_border = False  # its object came in through the border (objects.py)
         self.deferred: tuple[Gesture, int] | None = None  # (inward stroke held back, frame)
         self.replay = 0  # frames the deferred stroke is still reported

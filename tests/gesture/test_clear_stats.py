@@ -1,0 +1,116 @@
+"""The background comparison's gain and noise from the pixels that are not
+glove-coloured (background.clear_gain / clear_noise, ``RobustConfig.bg_clear_stats``)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.background import clear_gain, clear_noise
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+
+CAR = (230, 40, 10)  # BGR, a saturated blue car
+
+
+def _wall(seed: int = 6) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.clip(rng.normal((150, 140, 130), 20, (240, 320, 3)), 0, 255).astype(np.uint8)
+
+
+def _blue(img: np.ndarray) -> np.ndarray:
+    """0/255: the car's pixels (what the glove's colour model would call glove-coloured)."""
+    out: np.ndarray = cv2.inRange(img, (200, 0, 0), (255, 80, 40))
+    return out
+
+
+def test_the_gain_is_the_clear_pixels_scale_however_much_a_blue_car_covers() -> None:
+    bg = _wall()
+    frame = np.clip(bg.astype(np.float32) * 1.1, 0, 255).astype(np.uint8)  # 10 % brighter
+    frame[:, :192] = CAR  # and a blue car over 60 % of the view
+    gain = clear_gain(frame, bg, cv2.bitwise_not(_blue(frame)))
+    assert gain is not None and all(abs(g - 1.1) < 0.02 for g in gain)
+    # the whole frame's means: the car lifts blue and drops red far off that
+    mf, mb = cv2.mean(frame), cv2.mean(bg)
+    assert (mf[0] + 1) / (mb[0] + 1) > 1.2 and (mf[2] + 1) / (mb[2] + 1) < 0.7
+    # with hardly anything clear, no estimate (the caller takes the whole frame's)
+    assert clear_gain(frame, bg, np.zeros(frame.shape[:2], np.uint8)) is None
+
+
+def test_the_noise_is_the_median_difference_of_the_clear_pixels() -> None:
+    rng = np.random.default_rng(5)
+    d1 = np.clip(np.abs(rng.normal(0, 3, (60, 80))), 0, 255).astype(np.uint8)
+    d1[:, :48] = 80  # 60 % of the sample: a blue car 80 levels off its background
+    clear = np.full(d1.shape, 255, np.uint8)
+    clear[:, :48] = 0
+    quiet = clear_noise(d1, clear)
+    assert quiet is not None and quiet < 6.0
+    assert float(np.median(d1)) == 80.0
+    assert clear_noise(d1, np.zeros_like(clear)) is None
+
+
+def _car_foreground(cfg: RobustConfig) -> tuple[float, float]:
+    """Fractions (car, still wall beside it) the background calls foreground once a blue
+    car driving in from the left covers 60 % of the view, the colour mask handed over."""
+    det = RobustDetector(cfg=cfg)
+    scene = _wall()
+    for _ in range(30):  # the background is learned (known after ``bg_static`` frames)
+        det.background.foreground(scene.copy(), 0, colour=_blue(scene))
+    fg = None
+    for x in range(16, 193, 16):  # 16 px further in each frame
+        car = scene.copy()
+        car[:, :x] = CAR
+        fg = det.background.foreground(car, 0, colour=_blue(car))
+    assert fg is not None
+    on_car = float(np.count_nonzero(fg[:, :192])) / fg[:, :192].size
+    beside = float(np.count_nonzero(fg[:, 200:])) / fg[:, 200:].size
+    return on_car, beside
+
+
+def test_a_big_blue_car_stays_foreground_with_the_clear_statistics() -> None:
+    on_car, beside = _car_foreground(RobustConfig())
+    assert on_car > 0.95 and beside < 0.02
+    # from the whole frame (gain from its means, noise from its median) the car lifts
+    # the threshold over its own difference: the car, and a glove on it, are gone
+    on_car, _ = _car_foreground(dataclasses.replace(RobustConfig(), bg_clear_stats=False))
+    assert on_car < 0.05
+
+
+def _speckle(cfg: RobustConfig) -> float:
+    """Fraction of a dark, noisy wall (its noise clipped at black) the background calls
+    foreground beside a noisy blue object over 40 % of the view."""
+    rng = np.random.default_rng(3)
+    base = np.full((240, 320, 3), 0.0)
+    base[:, :128] = CAR
+    det = RobustDetector(cfg=cfg)
+    fg = None
+    for i in range(40):
+        noisy = np.clip(base + rng.normal(0, 9, base.shape), 0, 255).astype(np.uint8)
+        fg = det.background.foreground(noisy, i, colour=_blue(noisy))
+    assert fg is not None
+    return float(np.count_nonzero(fg[:, 140:])) / fg[:, 140:].size
+
+
+def test_in_a_dim_noisy_scene_the_noise_stays_the_whole_frames() -> None:
+    # the dark wall's noise, clipped at black, reads lower than the blue object's, but
+    # not several times lower: the whole frame's figure stays, and the speckle with it
+    # (taken from the clear pixels it let more speckle through: seed 600 clip 12)
+    plain = _speckle(dataclasses.replace(RobustConfig(), bg_clear_stats=False))
+    assert _speckle(RobustConfig()) <= 1.2 * plain
+
+
+def test_a_small_blue_object_leaves_the_whole_frames_statistics() -> None:
+    # under a tenth of the view glove-coloured (a shirt, the hand): nothing is redone
+    fgs = []
+    for cfg in (RobustConfig(), dataclasses.replace(RobustConfig(), bg_clear_stats=False)):
+        rng = np.random.default_rng(4)  # the same frames for both
+        det = RobustDetector(cfg=cfg)
+        fg = None
+        for i in range(30):
+            noisy = np.clip(rng.normal(60, 9, (240, 320, 3)), 0, 255).astype(np.uint8)
+            noisy[100:150, 100:150] = CAR  # 3 % of the view
+            fg = det.background.foreground(noisy, i, colour=_blue(noisy))
+        fgs.append(fg)
+    assert fgs[0] is not None and fgs[1] is not None
+    assert np.array_equal(fgs[0], fgs[1])
