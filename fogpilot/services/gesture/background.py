@@ -27,6 +27,7 @@ import numpy as np
 
 from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.segment import median_u8, sample4
+from fogpilot.services.gesture.shade import shade_field, shaded
 from fogpilot.services.gesture.steady import matched_for
 from fogpilot.services.gesture.types import Image
 
@@ -83,6 +84,7 @@ class Background:
         # the freeze boxes (the tracked glove) of the last ``bg_ghost_recent`` frames
         self.covered: deque[Box | None] = deque(maxlen=max(cfg.bg_ghost_recent, 1))
         self.first: Image | None = None  # 0/255: background still from the first frame
+        self.unshaded = -1  # frames since an estimate found no shade (-1: it found one)
 
     def foreground(
         self,
@@ -135,6 +137,8 @@ class Background:
                 mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
         gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
+        if cfg.bg_shade and seen is not None and seen.shape == bgr.shape[:2]:
+            ref = self._shaded(bgr, ref, seen, motion, colour)
         diff = cv2.absdiff(bgr, ref)
         # the largest of the B, G, R differences (``d1``) is needed whole only through
         # its threshold: its noise from the 1/16 sample alone, and a pixel matches when
@@ -193,6 +197,29 @@ class Background:
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
         return out
+
+    def _shaded(
+        self, bgr: Image, ref: Image, seen: Image, motion: Image | None, colour: Image | None
+    ) -> Image:
+        """``ref`` times the local gain field (:mod:`.shade`: cloud shadows), estimated
+        from the pixels that matched last frame (``seen``), do not move now and are not
+        glove-coloured (``colour``: what is being decided on; a blue car or shirt learned
+        into the background is no shade of it)."""
+        cfg = self.cfg.bg_shade_cfg
+        self.unshaded += 1
+        if 0 < self.unshaded < cfg.every:
+            return ref  # no shade at the last estimate: look again every few frames
+        usable = seen
+        if motion is not None and motion.shape == seen.shape:
+            usable = cv2.bitwise_and(usable, cv2.bitwise_not(motion))
+        if colour is not None and colour.shape == seen.shape:
+            usable = cv2.bitwise_and(usable, cv2.bitwise_not(colour))
+        field = shade_field(bgr, ref, usable, cfg)
+        if field is None:
+            self.unshaded = 0
+            return ref
+        self.unshaded = -1  # shaded: estimated again next frame
+        return shaded(ref, field)
 
     def _ghosts(
         self,

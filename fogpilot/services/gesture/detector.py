@@ -127,6 +127,7 @@ from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
+from fogpilot.services.gesture.shade import ShadeConfig
 from fogpilot.services.gesture.speck import outgrown
 from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -185,6 +186,17 @@ class RobustConfig:
     # with both on 369/423 and 1 wrong, both off 373/423 and 0 wrong.
     bg_noise_q: float = 0.5  # ... estimated from this quantile (0.5: the plain median)
     bg_gain_matched: bool = False  # brightness gain from last frame's matching pixels only
+    # Cloud shadows (:mod:`.shade`): the background is compared after a smooth local
+    # gain field estimated from last frame's matching, still, not glove-coloured pixels,
+    # not only after the frame's one gain per channel, so a still blue object under a
+    # drifting shadow is learned and drops out of the mask like any other. OFF: it fixes
+    # that cause (seed 151000 clip 12: a blue book under a 0.58-deep cloud field, 5 -> 6
+    # of 8 strokes) but pooled it is neutral (seeds 980/981 mixed 37 -> 35 of 98, clouds
+    # 92 -> 92 of 99, 151000 + 157000 401 -> 402 of 437, 600 198 -> 198 of 213; 0 wrong
+    # commands everywhere): the other causes of those clips dominate and move strokes
+    # either way.
+    bg_shade: bool = False
+    bg_shade_cfg: ShadeConfig = field(default_factory=ShadeConfig)
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     # ... counted with a lone miss halving the count, not clearing it (:mod:`.steady`)
     bg_leak: bool = True
@@ -244,6 +256,12 @@ class RobustConfig:
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
+    # ... and only a track that could start a stroke now (``_may_start``: wholly in view,
+    # not suspect, not creeping, one object for a few frames) teaches that seen size: a
+    # walker coming in through the border (or joined to a still blue object never
+    # learned, whose identity it took) taught 5000-8000 px^2 and then kept the real
+    # hand, a tenth of it, from any direction (tuning seeds 151000 clip 26, 980 clip 1)
+    seen_may: bool = False
     # An onset needs the glove's blob to have moved as a whole (both edges across the
     # stroke by this fraction of its centre's shift; 0: off): a blob that only grows or
     # shrinks moves its centre too (a resting glove fading into the background and
@@ -810,6 +828,7 @@ class RobustDetector:
         # ones; it taught a size a tenth of the hand's, and the size gate then kept the
         # real hand from being acquired for 3 s.
         clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
+        clean = clean and t is not None and (not self.cfg.seen_may or self._may_start(t))
         self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:
