@@ -61,8 +61,11 @@ def test_fingertips_joining_at_the_border_are_not_a_merge_with_a_distractor() ->
     """Taken for a merge, the track was held where the first fingertip appeared (no
     direction while merged) and the hand was lost: no up stroke at all. (The fingertips
     moving under the window the track is acquired with are its own from the start,
-    ``acquire_fragments``: off as well here, so that the joining is a merge.)"""
-    raws, back, _ = _leave_and_return(RobustConfig(enter_grow=False, acquire_fragments=False))
+    ``acquire_fragments``: off as well here, so that the joining is a merge. So is
+    ``challenge_speck_suspect``: the held fingertip, a fraction of the hand, would then
+    give way to the rest of the hand, suspect as it is, and the stroke come back.)"""
+    cfg = RobustConfig(enter_grow=False, acquire_fragments=False, challenge_speck_suspect=False)
+    raws, back, _ = _leave_and_return(cfg)
     assert "up" not in raws[back:]
 
 

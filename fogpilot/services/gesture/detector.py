@@ -253,6 +253,14 @@ class RobustConfig:
     # A track off the remembered hand's size (a fragment of a passing car, left behind as
     # the hand stroked away) gives way to a moving blob of the hand's size, judged by it.
     challenge_unsized: bool = True
+    # ... even a suspect track by a suspect blob ("one walker does not give way to
+    # another" protects a track that could make a stroke, not one on a speck a twentieth
+    # of the hand, which gives no direction anyway: a glove raised back into view, suspect
+    # as anything in through the border, was kept from the one track by a flickering
+    # speck of a still blue object for seconds; tuning seed 151000 clip 26). Measured:
+    # 151000 + 157000 401 -> 402 of 437, 600 198 -> 199 of 213, seeds 980/981 mixed
+    # 37 -> 37 of 98 and clouds 92 -> 92 of 99, 0 wrong commands (only mixed clips moved)
+    challenge_speck_suspect: bool = True
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -260,7 +268,11 @@ class RobustConfig:
     # not suspect, not creeping, one object for a few frames) teaches that seen size: a
     # walker coming in through the border (or joined to a still blue object never
     # learned, whose identity it took) taught 5000-8000 px^2 and then kept the real
-    # hand, a tenth of it, from any direction (tuning seeds 151000 clip 26, 980 clip 1)
+    # hand, a tenth of it, from any direction (tuning seeds 151000 clip 26, 980 clip 1).
+    # OFF: it gives that clip 26 stroke back (down 69-81), but pooled seeds 980/981 mixed
+    # 37 -> 36 of 98, clouds 92 -> 92, 151000 + 157000 401 -> 401 of 437, and on seed 600
+    # clip 12 (mixed) it made a wrong command (with no seen size known a track of any
+    # size gives directions)
     seen_may: bool = False
     # An onset needs the glove's blob to have moved as a whole (both edges across the
     # stroke by this fraction of its centre's shift; 0: off): a blob that only grows or
@@ -660,7 +672,8 @@ class RobustDetector:
                 continue
             if not plain or not 0.3 < b.area / ref < 3.0:
                 continue
-            if t.suspect and not t.is_still() and other is not None and other.suspect:
+            walker = t.suspect and not t.is_still() and other is not None and other.suspect
+            if walker and not (self.cfg.challenge_speck_suspect and unsized):
                 continue  # one walker does not give way to another
             roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
