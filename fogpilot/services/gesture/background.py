@@ -27,6 +27,7 @@ import numpy as np
 
 from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.segment import median_u8, sample4
+from fogpilot.services.gesture.shade import shade_field, shaded
 from fogpilot.services.gesture.steady import matched_for
 from fogpilot.services.gesture.types import Image
 
@@ -153,6 +154,7 @@ class Background:
         # the freeze boxes (the tracked glove) of the last ``bg_ghost_recent`` frames
         self.covered: deque[Box | None] = deque(maxlen=max(cfg.bg_ghost_recent, 1))
         self.first: Image | None = None  # 0/255: background still from the first frame
+        self.unshaded = -1  # frames since an estimate found no shade (-1: it found one)
 
     def foreground(
         self,
@@ -196,6 +198,9 @@ class Background:
         # (on a 1/64 sample: a masked mean of the whole image costs ~0.3 ms)
         gain = self._gain(bgr, self.bg8)
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
+        seen = self.matched
+        if cfg.bg_shade and seen is not None and seen.shape == bgr.shape[:2]:
+            ref = self._shaded(bgr, ref, seen, motion, colour)
         diff = cv2.absdiff(bgr, ref)
         # the largest of the B, G, R differences (``d1``) is needed whole only through
         # its threshold: its noise from the 1/16 sample alone, and a pixel matches when
@@ -303,6 +308,29 @@ class Background:
         if quiet is not None and noise > _CLEAR_GAP * quiet:
             noise = quiet
         return diff, noise
+
+    def _shaded(
+        self, bgr: Image, ref: Image, seen: Image, motion: Image | None, colour: Image | None
+    ) -> Image:
+        """``ref`` times the local gain field (:mod:`.shade`: cloud shadows), estimated
+        from the pixels that matched last frame (``seen``), do not move now and are not
+        glove-coloured (``colour``: what is being decided on; a blue car or shirt learned
+        into the background is no shade of it)."""
+        cfg = self.cfg.bg_shade_cfg
+        self.unshaded += 1
+        if 0 < self.unshaded < cfg.every:
+            return ref  # no shade at the last estimate: look again every few frames
+        usable = seen
+        if motion is not None and motion.shape == seen.shape:
+            usable = cv2.bitwise_and(usable, cv2.bitwise_not(motion))
+        if colour is not None and colour.shape == seen.shape:
+            usable = cv2.bitwise_and(usable, cv2.bitwise_not(colour))
+        field = shade_field(bgr, ref, usable, cfg)
+        if field is None:
+            self.unshaded = 0
+            return ref
+        self.unshaded = -1  # shaded: estimated again next frame
+        return shaded(ref, field)
 
     def _ghosts(
         self,

@@ -127,6 +127,7 @@ from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
+from fogpilot.services.gesture.shade import ShadeConfig
 from fogpilot.services.gesture.speck import outgrown
 from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -194,6 +195,17 @@ class RobustConfig:
     # (tuning seed 157000 clip 2, moving_distractors: 3 strokes lost). The noise only
     # where the whole frame's is twice theirs (``background._CLEAR_GAP``).
     bg_clear_stats: bool = True
+    # Cloud shadows (:mod:`.shade`): the background is compared after a smooth local
+    # gain field estimated from last frame's matching, still, not glove-coloured pixels,
+    # not only after the frame's one gain per channel, so a still blue object under a
+    # drifting shadow is learned and drops out of the mask like any other. OFF: it fixes
+    # that cause (seed 151000 clip 12: a blue book under a 0.58-deep cloud field, 5 -> 6
+    # of 8 strokes) but pooled it is neutral (seeds 980/981 mixed 37 -> 35 of 98, clouds
+    # 92 -> 92 of 99, 151000 + 157000 401 -> 402 of 437, 600 198 -> 198 of 213; 0 wrong
+    # commands everywhere): the other causes of those clips dominate and move strokes
+    # either way.
+    bg_shade: bool = False
+    bg_shade_cfg: ShadeConfig = field(default_factory=ShadeConfig)
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     # ... counted with a lone miss halving the count, not clearing it (:mod:`.steady`)
     bg_leak: bool = True
@@ -258,9 +270,27 @@ class RobustConfig:
     # A track off the remembered hand's size (a fragment of a passing car, left behind as
     # the hand stroked away) gives way to a moving blob of the hand's size, judged by it.
     challenge_unsized: bool = True
+    # ... even a suspect track by a suspect blob ("one walker does not give way to
+    # another" protects a track that could make a stroke, not one on a speck a twentieth
+    # of the hand, which gives no direction anyway: a glove raised back into view, suspect
+    # as anything in through the border, was kept from the one track by a flickering
+    # speck of a still blue object for seconds; tuning seed 151000 clip 26). Measured:
+    # 151000 + 157000 401 -> 402 of 437, 600 198 -> 199 of 213, seeds 980/981 mixed
+    # 37 -> 37 of 98 and clouds 92 -> 92 of 99, 0 wrong commands (only mixed clips moved)
+    challenge_speck_suspect: bool = True
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
+    # ... and only a track that could start a stroke now (``_may_start``: wholly in view,
+    # not suspect, not creeping, one object for a few frames) teaches that seen size: a
+    # walker coming in through the border (or joined to a still blue object never
+    # learned, whose identity it took) taught 5000-8000 px^2 and then kept the real
+    # hand, a tenth of it, from any direction (tuning seeds 151000 clip 26, 980 clip 1).
+    # OFF: it gives that clip 26 stroke back (down 69-81), but pooled seeds 980/981 mixed
+    # 37 -> 36 of 98, clouds 92 -> 92, 151000 + 157000 401 -> 401 of 437, and on seed 600
+    # clip 12 (mixed) it made a wrong command (with no seen size known a track of any
+    # size gives directions)
+    seen_may: bool = False
     # An onset needs the glove's blob to have moved as a whole (both edges across the
     # stroke by this fraction of its centre's shift; 0: off): a blob that only grows or
     # shrinks moves its centre too (a resting glove fading into the background and
@@ -669,7 +699,8 @@ class RobustDetector:
                 continue
             if not plain or not 0.3 < b.area / ref < 3.0:
                 continue
-            if t.suspect and not t.is_still() and other is not None and other.suspect:
+            walker = t.suspect and not t.is_still() and other is not None and other.suspect
+            if walker and not (self.cfg.challenge_speck_suspect and unsized):
                 continue  # one walker does not give way to another
             roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
@@ -837,6 +868,7 @@ class RobustDetector:
         # ones; it taught a size a tenth of the hand's, and the size gate then kept the
         # real hand from being acquired for 3 s.
         clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
+        clean = clean and t is not None and (not self.cfg.seen_may or self._may_start(t))
         self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:
@@ -1019,8 +1051,8 @@ class RobustDetector:
             # place, drift.py; a track held inside a merged mass stands still too)
             self.drift.settle_at(list(t.recent), t.size)
 
-    def _may_start(self, t: Track, raw: Gesture) -> bool:
-        """A stroke (``raw``) starts from a glove wholly in view (the centre of a blob the
+    def _may_start(self, t: Track, raw: Gesture | None = None) -> bool:
+        """A stroke (``raw``; None: in any direction) starts from a glove wholly in view (the centre of a blob the
         border cuts off moves as it enters or leaves, whatever the object does; with
         ``onset_border_axis`` only across a border on the stroke's axis) that is not a
         suspect object (:mod:`.objects`: in through the border or off a walker, and not
@@ -1034,12 +1066,12 @@ class RobustDetector:
             return False  # its blob is another object every frame or two: fragments
         return not (self.cfg.onset_suspect and t.suspect)
 
-    def _border_across(self, t: Track, raw: Gesture) -> bool:
+    def _border_across(self, t: Track, raw: Gesture | None) -> bool:
         """Whether a border the track's blob touches lies across the axis of ``raw``
         (any border without ``onset_border_axis``, or for a track that is not the size
         of a proven hand remembered: a car cut off by the top border, followed with no
         hand known, made two wrong "left" commands, tuning seed 151000 clip 26)."""
-        if not self.cfg.onset_border_axis or self.hand_area is None:
+        if not self.cfg.onset_border_axis or self.hand_area is None or raw is None:
             return True
         if (
             not self.cfg.size_floor * self.hand_area
