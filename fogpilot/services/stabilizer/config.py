@@ -69,6 +69,7 @@ class FlightConfig:
     # Cancel the firmware's attitude yaw integral (mirrored from the setpoints sent) by
     # moving its setpoint against it (see ``FlightLogic.track_setpoint``); False: off.
     yaw_integral_cancel: bool = True
+    yaw_lead_return_dps: float = 5.0  # out of flight the yaw lead (``yawdrag``) returns
     velocity_kp_deg: float = 6.0  # deg of tilt per m/s of horizontal speed (damping)
     velocity_tilt_max_deg: float = 8.0
     min_flying_thrust: float = 15000.0
@@ -193,18 +194,19 @@ class TrimConfig:
     # load, onto the busiest motor in one half-plane of directions and off it in the other
     # (statics: 1-5 % of a motor per m/s), so the drone is steered out of the loading
     # direction and left free in the relieving one. deg of tilt per m/s (0: off), clamped
-    # per axis. Measured at 6 over 100 runs of seeds 1/7/43/23: 59/59, 62/63, 62/63, 65/65
-    # altitude steps (off: 58/59, 62/63, 62/63, 65/65; seed 1 run 32 2.58 -> 1.94 s, seed 7
-    # run 97 4.60 -> 2.19 s, seed 43 run 97 3.55 -> 2.28 s), every heading step, no flip,
-    # heavy-end flight peak tilt reduction 0.420 / 0.463 / 0.503 / 0.488 (off 0.425 / 0.473
-    # / 0.510 / ~0.50). Damping the whole air velocity (loading-only False) lost seed 7 run
-    # 84 (1.82 -> 3.35 s: its drift toward the load relieved the motor) and 7 points of
-    # the seed 1 tilt reduction. Off by default all the same: at 6, seed 1 run 32 turns its
-    # heading step 2.1 deg short 1.5 s after the stroke (before 0.8; mean over seed 1's
-    # eight windy 10 g runs 0.55 -> 0.71 deg), which fails the guard of the heading fix
-    # (``test_heavy_drones_turn_the_step_from_where_they_point``); the heading target (10 %
-    # in 2 s) stays met. Blocking the tilt during the turn did not change it (-2.09 deg).
-    air_tilt_kp_deg: float = 0.0
+    # per axis. Measured at 6 with the yaw lead below over 100 runs of seeds 1/7/23/43:
+    # 59/59, 62/63, 65/65, 62/63 altitude steps (off: 58/59, 62/63, 65/65, 62/63; seed 1
+    # run 32 2.58 -> 1.95 s met, seed 7 run 97 4.60 -> 2.25 s, seed 43 run 97 3.55 -> 2.41
+    # s), every heading step, no flip, heavy-end flight peak tilt reduction 0.418 / 0.462 /
+    # 0.485 / 0.503 (off 0.425 / 0.473 / ~0.50 / 0.510). Damping the whole air velocity
+    # (loading-only False) lost seed 7 run 84 (1.82 -> 3.35 s: its drift toward the load
+    # relieved the motor) and 7 points of the seed 1 tilt reduction. Without the yaw lead
+    # seed 1 run 32 ended its heading step 1.9-2.1 deg short 1.5 s after the stroke
+    # (``test_heavy_drones_turn_the_step_from_where_they_point``): the damping held its air
+    # velocity ~0.5 m/s lower along the pre-turn loading direction, which after the turn
+    # lay across the load -- a different rotor-drag yaw torque (see ``yawdrag``), not a
+    # starved mixer (no clipping in the turn; the firmware's mixer keeps the yaw split).
+    air_tilt_kp_deg: float = 6.0
     air_tilt_max_deg: float = 8.0
     # ... weighted by the estimated wind speed: 0 up to ``air_tilt_wind_from_ms``, 1 from
     # ``air_tilt_wind_full_ms``. In still air the air velocity is the ground velocity, and
@@ -215,6 +217,14 @@ class TrimConfig:
     air_tilt_wind_from_ms: float = 0.3
     air_tilt_wind_full_ms: float = 0.8
     air_tilt_loading_only: bool = True  # damp only the part that loads the busiest motor
+    # Yaw lead (``yawdrag``): flying, the firmware's yaw setpoint leads the heading target by
+    # the change of the yaw command the rotor drag on the load needs (air estimate and the
+    # centre of mass the onboard's trim implies) that its rate integral has not yet taken
+    # over, at most this (deg; 0: off). Seed 1 run 32 (10 g in 1.2 m/s turbulent wind):
+    # the fog's drag yaw need follows the physics' within 206 units rms (its own spread
+    # 1,280); the turn 1.5 s after the stroke 28.15 -> 30.00 deg with the damping, 29.14 ->
+    # 30.52 without; run 6 29.70 -> 30.44. Step counts: see ``air_tilt_kp_deg``.
+    yaw_drag_lead_max_deg: float = 4.0
 
 
 @dataclass(frozen=True)

@@ -38,11 +38,14 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   (6) keeps the floor from winding the onboard integrators past the airborne need while
   it spools (``floor_attitude``, ``floor_yaw_offset``): at 98 % of its motors a heavy
   drone's whole lift margin is ~1,500 units on the busiest motor.
-  (7) can (``air_tilt_kp_deg``, off by default, see config) give the tilt the thrust
-  priority takes from the station keeping to damping the air-relative velocity the
-  accelerometer measures (``airspeed``), in wind, and only its part whose rotor drag
-  loads the busiest motor (``air_tilt_loading_only``): the drone is steered out of the
-  air velocities that cost it thrust and left free in those that relieve it.
+  (7) gives (``air_tilt_kp_deg``, see config) the tilt the thrust priority takes from the
+  station keeping to damping the air-relative velocity the accelerometer measures
+  (``airspeed``), in wind, and only its part whose rotor drag loads the busiest motor
+  (``air_tilt_loading_only``): the drone is steered out of the air velocities that cost
+  it thrust and left free in those that relieve it.
+  (8) leads the firmware's yaw setpoint by the change of the yaw command that rotor drag
+  on the load needs (``yaw_drag_lead``, ``yawdrag``), which its yaw loop would otherwise
+  meet with heading error for seconds.
 """
 
 from __future__ import annotations
@@ -65,6 +68,7 @@ from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
 from fogpilot.services.stabilizer.priority import ThrustPriority, motor_yaw
 from fogpilot.services.stabilizer.takeoff import SpoolOutput, SpoolUp
+from fogpilot.services.stabilizer.yawdrag import YawDragLead
 
 __all__ = ["Attitude", "Correction", "ParamRequest", "make_correction", "paper_delta"]
 
@@ -104,6 +108,10 @@ class Correction:
 
     def floor_yaw_offset(self, est: Estimate) -> float:
         """deg the yaw target sits behind the heading while the floor holds it (take-off)."""
+        return 0.0
+
+    def yaw_drag_lead(self, est: Estimate, t: float) -> float:
+        """deg the firmware's yaw setpoint leads the heading target in flight."""
         return 0.0
 
     def on_takeoff(self, t: float) -> None:
@@ -192,6 +200,7 @@ class TrimCorrection(Correction):
         # A load arrived in this flight (caught by the hover observer): only then may the
         # gain relax (a heavy take-off clips too, and its lean is what the tilt judges).
         self._load_caught = False
+        self.yaw_lead = YawDragLead(config.trim.yaw_drag_lead_max_deg)
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -263,6 +272,14 @@ class TrimCorrection(Correction):
                 vx, vy = along * gx, along * gy
         roll, pitch = tilt_against(vx, vy, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg)
         return weight * roll, weight * pitch
+
+    def yaw_drag_lead(self, est: Estimate, t: float) -> float:
+        """The yaw lead against the rotor drag on the load (``yawdrag``), 0 when off."""
+        if self.config.trim.yaw_drag_lead_max_deg <= 0.0:
+            return 0.0
+        r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
+        p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
+        return self.yaw_lead.lead_deg(est, t, r, p)
 
     def floor_yaw_offset(self, est: Estimate) -> float:
         """On the floor any yaw the firmware still pushes (read off the motors) is its rate
@@ -353,6 +370,7 @@ class TrimCorrection(Correction):
 
     def on_takeoff(self, t: float) -> None:
         cfg = self.config.trim
+        self.yaw_lead.reset()
         for axis in self.axes.values():
             axis.integral_deg = axis.feedforward_deg = 0.0
             # Fed forward only once off the floor: standing, the frame cannot follow the

@@ -153,6 +153,13 @@ class FlightLogic:
         self._sent_yawrate = 0.0  # deg/s (cflib sign), of the last setpoint sent
         self._att_yaw_i = 0.0  # deg s, mirror of the firmware's attitude yaw integral
         self._yaw_cancel_rate = 0.0  # deg/s (firmware sign), see _cancel_att_yaw_integral
+        # Flying, the firmware's yaw setpoint leads the target by this (deg, mode trim,
+        # ``yawdrag``): the yaw command the rotor drag on the load needs, fed forward.
+        self.yaw_lead: Callable[[Estimate, float], float] | None = None
+        self._lead_deg = 0.0  # deg, the lead the setpoints sent so far carry
+        self._lead_rate = 0.0  # deg/s (firmware sign) moving the setpoint to the lead
+        self._sent_lead_rate = 0.0  # deg/s, the lead's part of the last setpoint's rate
+        self._wanted_yawrate: float | None = None  # cflib sign, this tick's, before the envelope
 
     @property
     def airborne(self) -> bool:
@@ -231,7 +238,7 @@ class FlightLogic:
         if self._target_yaw_rate != 0.0 or self.yaw_goal != self.yaw_target:
             return
         base = self.setpoint_yaw if self.setpoint_yaw is not None else self._heading_yaw
-        self.yaw_target, self.yaw_goal = base, self._heading_yaw
+        self.yaw_target, self.yaw_goal = base - self._lead_deg, self._heading_yaw
 
     def track_setpoint(self, sent: Command, dt: float, est: Estimate | None) -> None:
         """Mirror the firmware's yaw setpoint (``setpoint_yaw``, deg unwrapped) from the
@@ -241,10 +248,25 @@ class FlightLogic:
         if sent.kind == "stop" or sent.thrust <= 0.0 or est is None:
             self.setpoint_yaw = est.yaw if est is not None else None
             self._att_yaw_i = self._yaw_cancel_rate = 0.0
+            self._lead_deg = self._lead_rate = 0.0
         elif self.setpoint_yaw is not None:
             self.setpoint_yaw += YAWRATE_SIGN * self._sent_yawrate * dt
+            self._lead_deg += self._sent_lead_rate * dt
             self._cancel_att_yaw_integral(est, dt)
         self._sent_yawrate = sent.yawrate if sent.kind == "attitude" else 0.0
+        self._sent_lead_rate = self._delivered_lead_rate(sent)
+        self._wanted_yawrate = None
+
+    def _delivered_lead_rate(self, sent: Command) -> float:
+        """The lead's part (deg/s, firmware sign) of the yaw rate ``sent``: all of it
+        unless the envelope clipped the rate (then the clipped part is the lead's, which
+        the next tick asks for again) or the setpoint was not the flight logic's."""
+        if sent.kind != "attitude" or self._wanted_yawrate is None:
+            return 0.0
+        lost = YAWRATE_SIGN * (self._wanted_yawrate - sent.yawrate)
+        part = self._lead_rate - lost
+        low, high = min(0.0, self._lead_rate), max(0.0, self._lead_rate)
+        return max(low, min(high, part))
 
     def _cancel_att_yaw_integral(self, est: Estimate, dt: float) -> None:
         """Mirror the firmware's attitude yaw integral (its setpoint minus its heading,
@@ -503,7 +525,25 @@ class FlightLogic:
         if not self.airborne:  # just landed
             return Command("attitude")
         roll, pitch = self._velocity_damping(est) if not self._on_floor(est) else (0.0, 0.0)
+        self._update_lead(est, t, dt)
         return Command("attitude", roll, pitch, self._yawrate(est), self._thrust(est, dt))
+
+    def _update_lead(self, est: Estimate, t: float, dt: float) -> None:
+        """The rate (``_lead_rate``) that moves the firmware's setpoint to the yaw lead:
+        flying only (not on the floor, whose yaw is ``_follow_floor_heading``'s); out of
+        flight the lead returns to zero at ``yaw_lead_return_dps``."""
+        want = 0.0
+        if self.state == "flying" and self.yaw_lead is not None:
+            want = self.yaw_lead(est, t)
+        if dt <= 0.0:
+            self._lead_rate = 0.0
+            return
+        limit = self.config.yaw_lead_return_dps * dt
+        # the last setpoint's lead rate acts until this one (not yet in ``_lead_deg``)
+        change = want - (self._lead_deg + self._sent_lead_rate * dt)
+        if self.state != "flying":
+            change = max(-limit, min(limit, change))
+        self._lead_rate = change / dt
 
     def _on_floor(self, est: Estimate) -> bool:
         """Taking off, not yet off the floor: a tilt command cannot move the pinned frame,
@@ -581,7 +621,8 @@ class FlightLogic:
         error = target - est.yaw
         if rate == 0.0 and abs(error) > cfg.yaw_deadband_deg:
             rate += cfg.yaw_kp * (error - math.copysign(cfg.yaw_deadband_deg, error))
-        return YAWRATE_SIGN * (rate + self._yaw_cancel_rate)
+        self._wanted_yawrate = YAWRATE_SIGN * (rate + self._yaw_cancel_rate + self._lead_rate)
+        return self._wanted_yawrate
 
     def _velocity_damping(self, est: Estimate) -> tuple[float, float]:
         """Tilt against horizontal speed (flow deck); level without it."""

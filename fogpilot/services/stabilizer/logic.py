@@ -63,6 +63,7 @@ class Stabilizer:
         self.flight = FlightLogic(self.config.flight)
         self.correction = make_correction(self.config)
         self.flight.floor_yaw_offset = self.correction.floor_yaw_offset
+        self.flight.yaw_lead = self.correction.yaw_drag_lead
         self.envelope = Envelope(self.config.envelope)
         self.gesture: Gesture = "none"
         self.gesture_t: float | None = None  # s, arrival of the last gesture message
