@@ -6,6 +6,7 @@ behind the heading by the yaw the firmware still pushes (units: deg, command uni
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import pytest
 
@@ -19,8 +20,9 @@ from fogpilot.services.stabilizer.correction import Attitude, TrimCorrection, fl
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import UP_AT_S, draw, metrics, scenario
 from fogpilot.services.stabilizer.flight import FlightLogic
+from fogpilot.services.stabilizer.logic import Stabilizer
 from fogpilot.services.stabilizer.priority import motor_yaw
-from fogpilot.services.stabilizer.simloop import Run, simulate
+from fogpilot.services.stabilizer.simloop import Event, Run, Scenario, simulate
 from fogpilot.sim.firmware import mix
 
 
@@ -72,8 +74,10 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
     for k in range(1, 30):
         plain.command(est(0.02 * k, yaw=10.0, motors=wound), 0.02 * k)
     assert plain.yaw_target == pytest.approx(10.0, abs=1e-6)
+    # Each reading held 2 s: the unload is low-passed over ``floor_yaw_unload_lpf_s``.
+    ticks = int(round((2.0 + 6.0 * cfg.floor_yaw_unload_lpf_s) / 0.02))
     flight = taking_off()
-    for k in range(1, 30):
+    for k in range(1, ticks):
         flight.command(est(0.02 * k, yaw=10.0, motors=wound), 0.02 * k)
     assert flight.yaw_target == pytest.approx(10.0 - cfg.floor_yaw_unload_deg, abs=0.3)
     # The floor owns the goal too, but the goal is the heading: the unload is the
@@ -81,22 +85,57 @@ def test_floor_yaw_target_sits_behind_the_heading_by_the_wound_yaw() -> None:
     assert flight.yaw_goal == pytest.approx(10.0, abs=1e-6)
     # Far more yaw than that: the offset stays within its bound.
     hard = tuple(float(m) for m in mix(45000.0, 0.0, 0.0, 5000.0))
-    for k in range(30, 60):
+    for k in range(ticks, 2 * ticks):
         flight.command(est(0.02 * k, yaw=10.0, motors=hard), 0.02 * k)
     assert flight.yaw_target == pytest.approx(10.0 - cfg.floor_yaw_unload_max_deg, abs=0.3)
     # Negative yaw: the target leads the heading instead.
     back = tuple(float(m) for m in mix(50000.0, 0.0, 0.0, -500.0))
-    for k in range(60, 90):
+    for k in range(2 * ticks, 3 * ticks):
         flight.command(est(0.02 * k, yaw=10.0, motors=back), 0.02 * k)
     assert flight.yaw_target == pytest.approx(10.0 + 0.5 * cfg.floor_yaw_unload_deg, abs=0.3)
     # Off the floor (3 cm): no more offset; the target goes back to the heading through
     # the profile (no jump), from the drone's own yaw rate.
-    before = flight.yaw_target
-    flight.command(est(1.8, z=0.2, yaw=10.0, motors=wound), 1.8)  # the next 20 ms tick
+    before, t = flight.yaw_target, 0.02 * 3 * ticks
+    flight.command(est(t, z=0.2, yaw=10.0, motors=wound), t)  # the next 20 ms tick
     assert abs(flight.yaw_target - before) < 1.0
     for k in range(1, 100):
-        flight.command(est(1.8 + 0.02 * k, z=0.2, yaw=10.0, motors=wound), 1.8 + 0.02 * k)
+        flight.command(est(t + 0.02 * k, z=0.2, yaw=10.0, motors=wound), t + 0.02 * k)
     assert flight.yaw_target == pytest.approx(10.0, abs=0.2)
+
+
+def floor_yaw_terms(lpf_s: float, seed: int) -> list[float]:
+    """The motors' yaw term (units) at every telemetry while a bare drone in still air
+    stands on its feet spooling up, with the floor unload low-passed over ``lpf_s``."""
+    samples: list[float] = []
+
+    def watch(t: float, stab: Stabilizer) -> None:
+        e = stab.estimate
+        yaw = motor_yaw(e) if e is not None else None
+        if stab.flight.state == "takeoff" and e is not None and yaw is not None:
+            if (e.z or 0.0) < 0.02 and t > 0.3:
+                samples.append(yaw)
+
+    config = StabilizerConfig(trim=dataclasses.replace(UNLOAD, floor_yaw_unload_lpf_s=lpf_s))
+    takeoff = (Event(0.0, action="arm"), Event(0.2, action="takeoff", height=0.5))
+    simulate(Scenario(config, takeoff, 2.0, seed=seed), observer=watch)
+    assert len(samples) >= 20
+    return samples
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_a_low_passed_floor_yaw_unload_does_not_ring(seed: int) -> None:
+    """The unload reads the firmware's yaw term off the motors and moves the target,
+    which the firmware's yaw kp turns back into 720 units per deg: a loop of gain ~5.8
+    through ~40 ms of link, telemetry and tick. Taken at once (``floor_yaw_unload_lpf_s``
+    0, the default) it rings at the floor target's rate limit: the yaw term swings
+    +-1,750 units with an 80 ms period (steps of up to 970 units between 10 ms samples);
+    low-passed over 0.3 s it stays within a few hundred."""
+    ringing = floor_yaw_terms(0.0, seed)
+    assert max(abs(y) for y in ringing) > 1200.0
+    assert max(abs(b - a) for a, b in itertools.pairwise(ringing)) > 600.0
+    damped = floor_yaw_terms(0.3, seed)
+    assert max(abs(y) for y in damped) < 400.0
+    assert max(abs(b - a) for a, b in itertools.pairwise(damped)) < 250.0
 
 
 def test_no_floor_yaw_offset_in_a_relift_after_a_touchdown() -> None:

@@ -183,6 +183,16 @@ class TrimConfig:
     # now hovers before the step and climbs it from rest in 3.9 s), every heading step.
     floor_yaw_unload_deg: float = 8.0
     floor_yaw_unload_max_deg: float = 10.0
+    # ... low-passed over this (s; 0: at once). With the firmware's yaw kp the unload is a
+    # loop of gain ~5.8 with ~40 ms of delay: at once it rings at the floor target's rate
+    # limit (+-1,750 units of yaw on the motors, 80 ms period, every take-off; a low-pass
+    # of tau puts the crossover near 5.7 / tau rad/s, 45 deg of phase margin from ~0.25 s).
+    # Off: at 0.3 (0.05-0.1 alike) the ringing is gone (bare drone: +-60 units) and seed 1
+    # met the same steps (59/59, 61/61, no flip; runs 32 / 97 1.95 -> 1.80 / 1.58 -> 1.28
+    # s), but its seven 9 g arm-axis take-offs (not holdable by the firmware) then peak at
+    # 16.8-18.1 deg instead of 8.7-11.1: the ringing, clipping the two full motors, had
+    # held them on the floor ~3.5 s longer; heavy-end flight reduction 0.418 -> 0.405.
+    floor_yaw_unload_lpf_s: float = 0.0
     # Thrust priority (see ``priority``): the commanded tilt (velocity damping) fades out
     # as the busiest motor's margin before the mixer clips falls below this (0: off).
     priority_full_margin: float = 6500.0  # units, ~10 % of a motor

@@ -182,6 +182,26 @@ class AxisTrim:
         return self.integral_deg + self.feedforward_deg
 
 
+class LowPass:
+    """First-order low-pass of a value sampled at times ``t`` (s), starting from 0; a gap
+    over ``GAP_S`` between samples (not called: off the floor) starts it from 0 again."""
+
+    GAP_S = 0.1
+
+    def __init__(self) -> None:
+        self.value = 0.0
+        self._t: float | None = None
+
+    def update(self, target: float, t: float, tau_s: float) -> float:
+        if self._t is not None and t - self._t > self.GAP_S:
+            self.value = 0.0
+        dt = 0.0 if self._t is None else max(0.0, t - self._t)
+        self._t = t
+        k = 1.0 - math.exp(-dt / tau_s) if tau_s > 0.0 else 1.0
+        self.value += (target - self.value) * k
+        return self.value
+
+
 class TrimCorrection(Correction):
     """Outer trim with anti-windup, gain adaptation and take-off feed-forward."""
 
@@ -201,6 +221,7 @@ class TrimCorrection(Correction):
         # gain relax (a heavy take-off clips too, and its lean is what the tilt judges).
         self._load_caught = False
         self.yaw_lead = YawDragLead(config.trim.yaw_drag_lead_max_deg)
+        self._floor_unload = LowPass()
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -295,9 +316,15 @@ class TrimCorrection(Correction):
         cfg = self.config.trim
         yaw = motor_yaw(est)
         if cfg.floor_yaw_unload_deg <= 0.0 or yaw is None:
-            return 0.0
+            return self._floor_unload.value if cfg.floor_yaw_unload_lpf_s > 0.0 else 0.0
         limit = cfg.floor_yaw_unload_max_deg
-        return max(-limit, min(limit, cfg.floor_yaw_unload_deg * yaw / 1000.0))
+        want = max(-limit, min(limit, cfg.floor_yaw_unload_deg * yaw / 1000.0))
+        # Low-passed (``floor_yaw_unload_lpf_s``, off by default: see config): the firmware's
+        # yaw kp turns the offset back into 720 units of yaw per deg, so the unload is a
+        # loop of gain ~5.8 through the link, the telemetry and the tick (~40 ms); taken at
+        # once it rings at the floor target's rate limit (2.4 deg a tick), the motors' yaw
+        # term swinging +-1,750 units with an 80 ms period on every take-off (no load).
+        return self._floor_unload.update(want, est.t, cfg.floor_yaw_unload_lpf_s)
 
     def _collective_clipped(self, t: float, taking_off: bool) -> bool:
         """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
@@ -371,6 +398,7 @@ class TrimCorrection(Correction):
     def on_takeoff(self, t: float) -> None:
         cfg = self.config.trim
         self.yaw_lead.reset()
+        self._floor_unload = LowPass()
         for axis in self.axes.values():
             axis.integral_deg = axis.feedforward_deg = 0.0
             # Fed forward only once off the floor: standing, the frame cannot follow the
