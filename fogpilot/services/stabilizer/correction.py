@@ -38,11 +38,14 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   (6) keeps the floor from winding the onboard integrators past the airborne need while
   it spools (``floor_attitude``, ``floor_yaw_offset``): at 98 % of its motors a heavy
   drone's whole lift margin is ~1,500 units on the busiest motor.
-  (7) can (``air_tilt_kp_deg``, off by default, see config) give the tilt the thrust
-  priority takes from the station keeping to damping the air-relative velocity the
-  accelerometer measures (``airspeed``), in wind, and only its part whose rotor drag
-  loads the busiest motor (``air_tilt_loading_only``): the drone is steered out of the
-  air velocities that cost it thrust and left free in those that relieve it.
+  (7) gives (``air_tilt_kp_deg``, see config) the tilt the thrust priority takes from the
+  station keeping to damping the air-relative velocity the accelerometer measures
+  (``airspeed``), in wind, and only its part whose rotor drag loads the busiest motor
+  (``air_tilt_loading_only``): the drone is steered out of the air velocities that cost
+  it thrust and left free in those that relieve it.
+  (8) leads the firmware's yaw setpoint by the change of the yaw command that rotor drag
+  on the load needs (``yaw_drag_lead``, ``yawdrag``), which its yaw loop would otherwise
+  meet with heading error for seconds.
 """
 
 from __future__ import annotations
@@ -65,6 +68,7 @@ from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
 from fogpilot.services.stabilizer.priority import ThrustPriority, motor_yaw
 from fogpilot.services.stabilizer.takeoff import SpoolOutput, SpoolUp
+from fogpilot.services.stabilizer.yawdrag import YawDragLead
 
 __all__ = ["Attitude", "Correction", "ParamRequest", "make_correction", "paper_delta"]
 
@@ -104,6 +108,10 @@ class Correction:
 
     def floor_yaw_offset(self, est: Estimate) -> float:
         """deg the yaw target sits behind the heading while the floor holds it (take-off)."""
+        return 0.0
+
+    def yaw_drag_lead(self, est: Estimate, t: float) -> float:
+        """deg the firmware's yaw setpoint leads the heading target in flight."""
         return 0.0
 
     def on_takeoff(self, t: float) -> None:
@@ -174,6 +182,26 @@ class AxisTrim:
         return self.integral_deg + self.feedforward_deg
 
 
+class LowPass:
+    """First-order low-pass of a value sampled at times ``t`` (s), starting from 0; a gap
+    over ``GAP_S`` between samples (not called: off the floor) starts it from 0 again."""
+
+    GAP_S = 0.1
+
+    def __init__(self) -> None:
+        self.value = 0.0
+        self._t: float | None = None
+
+    def update(self, target: float, t: float, tau_s: float) -> float:
+        if self._t is not None and t - self._t > self.GAP_S:
+            self.value = 0.0
+        dt = 0.0 if self._t is None else max(0.0, t - self._t)
+        self._t = t
+        k = 1.0 - math.exp(-dt / tau_s) if tau_s > 0.0 else 1.0
+        self.value += (target - self.value) * k
+        return self.value
+
+
 class TrimCorrection(Correction):
     """Outer trim with anti-windup, gain adaptation and take-off feed-forward."""
 
@@ -192,6 +220,8 @@ class TrimCorrection(Correction):
         # A load arrived in this flight (caught by the hover observer): only then may the
         # gain relax (a heavy take-off clips too, and its lean is what the tilt judges).
         self._load_caught = False
+        self.yaw_lead = YawDragLead(config.trim.yaw_drag_lead_max_deg)
+        self._floor_unload = LowPass()
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -264,6 +294,14 @@ class TrimCorrection(Correction):
         roll, pitch = tilt_against(vx, vy, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg)
         return weight * roll, weight * pitch
 
+    def yaw_drag_lead(self, est: Estimate, t: float) -> float:
+        """The yaw lead against the rotor drag on the load (``yawdrag``), 0 when off."""
+        if self.config.trim.yaw_drag_lead_max_deg <= 0.0:
+            return 0.0
+        r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
+        p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
+        return self.yaw_lead.lead_deg(est, t, r, p)
+
     def floor_yaw_offset(self, est: Estimate) -> float:
         """On the floor any yaw the firmware still pushes (read off the motors) is its rate
         integral, wound up resisting the floor spin -- the floor holds the heading -- and
@@ -278,9 +316,15 @@ class TrimCorrection(Correction):
         cfg = self.config.trim
         yaw = motor_yaw(est)
         if cfg.floor_yaw_unload_deg <= 0.0 or yaw is None:
-            return 0.0
+            return self._floor_unload.value if cfg.floor_yaw_unload_lpf_s > 0.0 else 0.0
         limit = cfg.floor_yaw_unload_max_deg
-        return max(-limit, min(limit, cfg.floor_yaw_unload_deg * yaw / 1000.0))
+        want = max(-limit, min(limit, cfg.floor_yaw_unload_deg * yaw / 1000.0))
+        # Low-passed (``floor_yaw_unload_lpf_s``, off by default: see config): the firmware's
+        # yaw kp turns the offset back into 720 units of yaw per deg, so the unload is a
+        # loop of gain ~5.8 through the link, the telemetry and the tick (~40 ms); taken at
+        # once it rings at the floor target's rate limit (2.4 deg a tick), the motors' yaw
+        # term swinging +-1,750 units with an 80 ms period on every take-off (no load).
+        return self._floor_unload.update(want, est.t, cfg.floor_yaw_unload_lpf_s)
 
     def _collective_clipped(self, t: float, taking_off: bool) -> bool:
         """The busiest motor has had no margin for ``relax_after_s`` (off the floor)."""
@@ -353,6 +397,8 @@ class TrimCorrection(Correction):
 
     def on_takeoff(self, t: float) -> None:
         cfg = self.config.trim
+        self.yaw_lead.reset()
+        self._floor_unload = LowPass()
         for axis in self.axes.values():
             axis.integral_deg = axis.feedforward_deg = 0.0
             # Fed forward only once off the floor: standing, the frame cannot follow the
