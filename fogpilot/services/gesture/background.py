@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import cv2
 import numpy as np
 
+from fogpilot.services.gesture.bg_level import at_reference
 from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.segment import median_u8, sample4
 from fogpilot.services.gesture.steady import matched_for
@@ -59,7 +60,7 @@ def within(diff: Image, thr: float) -> Image:
 
 
 def set_where(dst: Image, src: Image, where: Image) -> None:
-    """``dst`` (float32, 3 channels) takes the values of ``src`` (uint8) where ``where``
+    """``dst`` (float32, 3 channels) takes the values of ``src`` (uint8 or float32) where ``where``
     (0/255) is set, within that mask's bounding box: a masked copy of the whole image,
     with its float conversion, cost ~0.5 ms at 320x240 (what is replaced is usually a
     small region: an object put down, a ghost)."""
@@ -93,6 +94,7 @@ class Background:
         motion: Image | None = None,
         colour: Image | None = None,
         on_still_objects: Callable[[Image], Image] | None = None,
+        no_ghost: Image | None = None,
     ) -> Image | None:
         """Pixels (0/255) that may be the glove: all but the known, still background
         (None on the first frame, which only seeds it).
@@ -101,7 +103,8 @@ class Background:
         the track's own window within it; ``frames``: frames the detector has seen (ghosts
         form only in the first ``bg_ghost_until``); ``motion``/``colour``: this frame's
         motion and colour masks (ghosts); ``on_still_objects``: keeps the ghost candidates
-        that lie on objects the tracker saw stand still.
+        that lie on objects the tracker saw stand still; ``no_ghost`` (0/255): pixels that
+        are no ghost candidates this frame (their count starts again: .carved_ghosts).
         """
         cfg = self.cfg
         if (
@@ -135,6 +138,8 @@ class Background:
                 mf, mb = cv2.mean(bgr), cv2.mean(self.bg8)
         gain = [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
+        # what is learned: the frame itself, or at the first frame's level (bg_level.py)
+        learn = at_reference(bgr, gain) if cfg.bg_level else bgr
         diff = cv2.absdiff(bgr, ref)
         # the largest of the B, G, R differences (``d1``) is needed whole only through
         # its threshold: its noise from the 1/16 sample alone, and a pixel matches when
@@ -168,7 +173,7 @@ class Background:
         if 0 < cfg.bg_replace_unknown < cfg.bg_replace:
             lasting = cv2.bitwise_or(lasting, self._uncovered())
         if cv2.countNonZero(lasting):
-            set_where(self.bg, bgr, lasting)
+            set_where(self.bg, learn, lasting)
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
             if self.first is not None:
@@ -179,16 +184,16 @@ class Background:
             and motion is not None
             and motion.shape == fg.shape
         ):
-            ghosts = self._ghosts(fg, motion, free, colour, on_still_objects)
+            ghosts = self._ghosts(fg, motion, free, colour, on_still_objects, no_ghost)
             if cv2.countNonZero(ghosts):
                 # still at their new value for as long as a first-frame pixel must match
                 # to be known: known background at that value
-                set_where(self.bg, bgr, ghosts)
+                set_where(self.bg, learn, ghosts)
                 self.known = cv2.bitwise_or(self.known, ghosts)
                 self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(ghosts))
                 fg = cv2.bitwise_and(fg, cv2.bitwise_not(ghosts))
                 match = cv2.bitwise_not(fg)
-        cv2.accumulateWeighted(bgr, self.bg, cfg.bg_rate, cv2.bitwise_and(match, free))
+        cv2.accumulateWeighted(learn, self.bg, cfg.bg_rate, cv2.bitwise_and(match, free))
         self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
@@ -201,6 +206,7 @@ class Background:
         free: Image,
         colour: Image | None,
         on_still_objects: Callable[[Image], Image] | None,
+        no_ghost: Image | None = None,
     ) -> Image:
         """Pixels (0/255) that have been glove-coloured, different from their background
         and still for ``bg_ghost`` frames in a row, outside the tracked glove (``free``):
@@ -230,6 +236,8 @@ class Background:
             still = cv2.bitwise_and(still, colour)
         if cfg.bg_ghost_first and self.first is not None:
             still = cv2.bitwise_and(still, self.first)
+        if no_ghost is not None and no_ghost.shape == still.shape:
+            still = cv2.bitwise_and(still, cv2.bitwise_not(no_ghost))
         self.ghost = cv2.bitwise_and(cv2.add(self.ghost, 1), still)
         out: Image = cv2.threshold(self.ghost, cfg.bg_ghost - 1, 255, cv2.THRESH_BINARY)[1]
         if cv2.countNonZero(out):

@@ -121,8 +121,10 @@ from fogpilot.services.gesture.appearance import (
     shift_difference,
 )
 from fogpilot.services.gesture.background import Background
+from fogpilot.services.gesture.carved_ghosts import carved_reach, on_mask, taken_out
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
+from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
@@ -185,6 +187,10 @@ class RobustConfig:
     # with both on 369/423 and 1 wrong, both off 373/423 and 0 wrong.
     bg_noise_q: float = 0.5  # ... estimated from this quantile (0.5: the plain median)
     bg_gain_matched: bool = False  # brightness gain from last frame's matching pixels only
+    # The background kept at the first frame's level (:mod:`.bg_level`): learned divided
+    # by the frame's per-channel gain, so pixels learned at different moments (or frozen
+    # under the glove) of a flickering, white-balance-swinging scene stay comparable.
+    bg_level: bool = False
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     # ... counted with a lone miss halving the count, not clearing it (:mod:`.steady`)
     bg_leak: bool = True
@@ -209,6 +215,22 @@ class RobustConfig:
     # ... only where the tracked glove was (its freeze box) in the last this many frames
     # (0: anywhere; :mod:`.ghosts`): the glove moved off it
     bg_ghost_recent: int = 30
+    # ... and not on the pixels a passing object's colour was taken out of last frame
+    # (:mod:`.carved_ghosts`; their count starts again): a walker taken out of the mask
+    # lies on no followed object, and its unchanging inside was learned as a ghost, the
+    # glove resting in front of it with it. OFF. Measured (--jobs 1, one process) with
+    # ``carved_pieces`` and ``onset_even=0.25``: tuning seeds 151000 + 157000 (56 clips)
+    # 401 -> 404 of 437 strokes, 0 wrong commands; seeds 982/983 (12 mixed clips) 39 -> 39
+    # of 99, wrong commands 2 -> 0; seed 600 (28 clips) 198 -> 197 of 213, 0 wrong. Without
+    # ``onset_even`` seed 600 clip_002 made a wrong "up" (a resting glove a walker's colour
+    # had been carved out of filling out again); without ``carved_pieces`` also clip_012 (a
+    # walker piece's "right")
+    ghost_not_carved: bool = False
+    # ... and a blob new where they were last frame is a piece of that object (suspect):
+    # a walker kept out of the ghosts reappeared as a new, calm object when it was not
+    # taken out for a frame, and made a stroke (seed 600 clip_012)
+    carved_pieces: bool = False
+    carved_reach: int = 3  # px around those pixels (a walker's motion in a frame)
     # A hand-sized object in through the border whose inward stroke ends: its stroke,
     # reported as it ends (``reentry_prompt``: from the track's own deceleration, not
     # once the object stood still, which came late: on fresh seed 97000 that report fell
@@ -249,6 +271,11 @@ class RobustConfig:
     # shrinks moves its centre too (a resting glove fading into the background and
     # filling out again, a fragment of a passing car joining it).
     onset_translate: float = 0.25
+    # ... and the edge that moved less by at least this fraction of the other (0: off;
+    # :mod:`.even_edges`): a resting glove filling out at one edge passed the check above
+    # on the other edge's one-pixel jitter. OFF: built for ``ghost_not_carved``, measured
+    # with it only (see there).
+    onset_even: float = 0.0
     # An onset needs the image to agree: the glove's pixels of ``baseline`` frames ago,
     # moved by its centre's shift, must match the frame now better than left in place
     # (their mean colour difference at most this fraction of the unmoved one; 0: off).
@@ -542,6 +569,9 @@ class RobustDetector:
         self.drift = Drift(self.cfg.drift)  # the track's steady slow motion (drift.py)
         self.thing_age: int | None = None  # frames the track's blob has been one object
         self.carved: list[Box] = []  # boxes of blobs a passing object's colour left (this frame)
+        self.no_ghost: Image | None = None  # 0/255: those pixels and their reach (.carved_ghosts)
+        self.carved_last: Image | None = None  # the same, whichever switch is on
+        self.was_carved: Image | None = None  # ... the last frame's (carved_pieces)
         self.seen_before: float | None = None  # seen_area when the track was acquired
         self.replaying = False  # this frame's direction is a re-entry's held-back stroke
         self.came_in = False  # the track's object is suspect as one that came in (suspects.py)
@@ -724,7 +754,14 @@ class RobustDetector:
         """Pixels (0/255) that may be the glove: all but the known, still background
         (:mod:`.background`), learned everywhere but under the confirmed glove."""
         return self.background.foreground(
-            bgr, self.frames, self.freeze, self.freeze_core, motion, colour, self._on_still_objects
+            bgr,
+            self.frames,
+            self.freeze,
+            self.freeze_core,
+            motion,
+            colour,
+            self._on_still_objects,
+            self.no_ghost,
         )
 
     def _on_still_objects(self, cand: Image) -> Image:
@@ -852,6 +889,10 @@ class RobustDetector:
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
             elif self.cfg.onset_translate > 0 and not t.translated(raw, self.cfg.onset_translate):
                 t.direction = raw = "none"
+            elif len(t.boxes) >= len(t.history) and not moved_evenly(
+                list(t.boxes), raw, self.cfg.onset_even
+            ):
+                t.direction = raw = "none"  # one edge only: a blob filling out (.even_edges)
             elif not looked and self.cfg.onset_image > 0 and not self._image_moved(t):
                 t.direction = raw = "none"
         elif raw == "none" and self._reentered(mask, t):
@@ -1288,7 +1329,8 @@ class RobustDetector:
                     b.area,
                     b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
                     (b.x0, b.y0, b.x0 + b.w, b.y0 + b.h),
-                    self.cfg.mover_pieces and self._in_carved(b.x, b.y),
+                    self.cfg.mover_pieces
+                    and (self._in_carved(b.x, b.y) or on_mask(self.was_carved, b.x, b.y)),
                 )
                 for b in blobs
             ]
@@ -1393,7 +1435,16 @@ class RobustDetector:
                 mask = cv2.bitwise_and(mask, fg)
         self.carved = []
         if self.cfg.mover_colour:
+            before = mask
             mask = self._without_movers(mask, seg.bgr)
+            # no ghost candidates next frame (.carved_ghosts), and a blob new there then
+            # is a piece of the object (``carved_pieces``)
+            on = self.cfg.ghost_not_carved or self.cfg.carved_pieces
+            carved = taken_out(before, mask) if self.carved and on else None
+            grown = carved_reach(carved, self.cfg.carved_reach)
+            self.was_carved = self.carved_last if self.cfg.carved_pieces else None
+            self.carved_last = grown
+            self.no_ghost = grown if self.cfg.ghost_not_carved else None
         self.past.append((seg.bgr, mask))
         self.bgr, self.was_looked, self.looked = seg.bgr, self.looked, False
         win, ambiguous = self._step_track(mask, motion)
