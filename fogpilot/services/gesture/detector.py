@@ -273,8 +273,9 @@ class RobustConfig:
     onset_translate: float = 0.25
     # ... and the edge that moved less by at least this fraction of the other (0: off;
     # :mod:`.even_edges`): a resting glove filling out at one edge passed the check above
-    # on the other edge's one-pixel jitter. OFF: built for ``ghost_not_carved``, measured
-    # with it only (see there).
+    # on the other edge's one-pixel jitter. OFF: alone (0.25) identical to it off on seed
+    # 600, 151000, 157000 and 982/983 (recall and wrong commands); needed with
+    # ``ghost_not_carved`` (see there).
     onset_even: float = 0.0
     # An onset needs the image to agree: the glove's pixels of ``baseline`` frames ago,
     # moved by its centre's shift, must match the frame now better than left in place
