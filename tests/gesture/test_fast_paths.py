@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 from fogpilot.services.gesture import detector
-from fogpilot.services.gesture.background import channel_max, set_where, within
+from fogpilot.services.gesture.background import any_above, channel_max, set_where, within
+from fogpilot.services.gesture.colour import (
+    H_BINS,
+    S_BINS,
+    ColourModel,
+    GloveConfig,
+    backprojection_luts,
+    lut_backprojection,
+)
 from fogpilot.services.gesture.detector import (
     RobustConfig,
     RobustDetector,
@@ -17,7 +25,9 @@ from fogpilot.services.gesture.detector import (
     _member,
 )
 from fogpilot.services.gesture.fragments import labels_in
-from fogpilot.services.gesture.segment import sample4
+from fogpilot.services.gesture.segment import Segmenter, sample4
+from fogpilot.services.gesture.steady import ones_where
+from fogpilot.services.gesture.track import Track, TrackConfig
 
 THRESHOLDS = (-3.0, 0.0, 0.5, 17.0, 18.0, 18.7, 54.2, 254.0, 254.9, 255.0, 300.0)
 
@@ -155,3 +165,95 @@ def test_sample4_is_every_fourth_pixel(shape: tuple[int, ...]) -> None:
     img = np.random.default_rng(12).integers(0, 256, shape, dtype=np.uint8)
     out = sample4(img)
     assert out.flags["C_CONTIGUOUS"] and np.array_equal(out, img[::4, ::4])
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_lut_backprojection_is_calc_back_project(seed: int) -> None:
+    rng = np.random.default_rng(100 + seed)
+    table = np.zeros((H_BINS, S_BINS), np.float32)
+    rows = rng.choice(H_BINS, int(rng.integers(1, 16)), replace=False)
+    table[rows] = rng.uniform(-40.0, 400.0, (len(rows), S_BINS)).astype(np.float32)
+    if seed % 2:
+        table[rows] = np.round(table[rows]) + 0.5  # ties at every level
+    luts = backprojection_luts(table)
+    assert luts is not None
+    for shape in ((61, 83, 3), (1, 1, 3), (4, 1, 3), (240, 320, 3)):
+        hsv = rng.integers(0, 256, shape, dtype=np.uint8)
+        hsv[: shape[0] // 2, :, 0] %= 180  # (hue of a real HSV image; the rest beyond it)
+        hue, sat = cv2.extractChannel(hsv, 0), cv2.extractChannel(hsv, 1)
+        expected = cv2.calcBackProject([hsv], [0, 1], table, [0, 180, 0, 256], 1.0)
+        assert np.array_equal(lut_backprojection(hue, sat, luts), expected)
+
+
+def test_a_model_of_many_hue_rows_keeps_calc_back_project() -> None:
+    model = ColourModel(GloveConfig(hue_lo=0.0, hue_hi=179.0))
+    hsv = np.random.default_rng(13).integers(0, 180, (30, 40, 3), dtype=np.uint8)
+    assert model._luts is None
+    expected = cv2.calcBackProject([hsv], [0, 1], model._table, [0, 180, 0, 256], 1.0)
+    assert np.array_equal(model.likelihood(hsv), expected)
+
+
+def test_the_default_model_is_back_projected_by_lookup_tables_as_it_learns() -> None:
+    model = ColourModel(GloveConfig())
+    rng = np.random.default_rng(14)
+    hsv = rng.integers(0, 256, (48, 64, 3), dtype=np.uint8)
+    hsv[:, :, 0] %= 180
+    for _ in range(20):  # learned and trusted views: narrowing, a wider learned part
+        glove = rng.integers((100, 60, 40), (128, 256, 256), (20, 20, 3)).astype(np.uint8)
+        model.learn(glove, np.full((20, 20), 255, np.uint8), trusted=True)
+        assert model._luts is not None
+        expected = cv2.calcBackProject([hsv], [0, 1], model._table, [0, 180, 0, 256], 1.0)
+        assert np.array_equal(model.likelihood(hsv), expected)
+
+
+@pytest.mark.parametrize("level", (0, 1, 17, 128, 254))
+def test_any_above_is_the_complement_of_in_range(level: int) -> None:
+    for shape in ((61, 83, 3), (1, 1, 3), (4, 1, 3)):
+        img = np.random.default_rng(level).integers(0, 256, shape, dtype=np.uint8)
+        img[: shape[0] // 2] //= 8
+        expected = cv2.bitwise_not(cv2.inRange(img, (0, 0, 0), (level,) * 3))
+        assert np.array_equal(any_above(img, level), expected)
+
+
+def test_ones_where_added_is_a_masked_add_of_one() -> None:
+    rng = np.random.default_rng(15)
+    for shape in ((61, 83), (1, 1), (4, 1)):
+        count = rng.integers(0, 256, shape, dtype=np.uint8)
+        count[0, 0] = 255  # (saturates)
+        free = (rng.random(shape) > 0.3).astype(np.uint8) * 255
+        expected = count.copy()
+        expected[free > 0] = np.minimum(count[free > 0].astype(int) + 1, 255)
+        assert np.array_equal(cv2.add(count, ones_where(free)), expected)
+
+
+def test_the_clipped_test_is_the_three_channel_in_range() -> None:
+    seg = Segmenter(GloveConfig())
+    rng = np.random.default_rng(16)
+    for bright in (0, 200, 255):  # no pixel that bright, some, many
+        hsv = rng.integers(0, 256, (50, 70, 3), dtype=np.uint8)
+        hsv[:, :, 2] = np.minimum(hsv[:, :, 2], bright)
+        cfg = seg.cfg
+        lo = (cfg.clip_hue_lo, cfg.clip_sat, cfg.clip_val)
+        expected = cv2.inRange(hsv, lo, (int(seg.glove.hue_hi), 255, 255))
+        planes = [cv2.extractChannel(hsv, i) for i in range(3)]
+        assert np.array_equal(seg._clipped(*planes), expected)
+
+
+@pytest.mark.parametrize("gain", (1.0, 1.0 + 0.39 / 255, 1.0 - 0.39 / 255, 1.0 + 1e-7))
+def test_a_grey_gain_that_is_skipped_leaves_every_level_as_it_is(gain: float) -> None:
+    levels = np.arange(256, dtype=np.uint8).reshape(16, 16)
+    assert abs(gain - 1.0) * 255.0 < 0.4  # (the detector's test for skipping it)
+    assert np.array_equal(cv2.convertScaleAbs(levels, alpha=gain), levels)
+
+
+def test_the_kept_spread_of_a_still_track_is_the_spread_of_its_centres() -> None:
+    rng = np.random.default_rng(17)
+    t = Track(50.0, 40.0, 400.0, TrackConfig())
+    for i in range(80):
+        step = 0.3 if i < 50 else 6.0  # at rest, then moving off
+        t.update(t.x + rng.normal(0, step), t.y + rng.normal(0, step), 400.0, size_ok=True)
+        for _ in range(2):  # (asked more than once a frame)
+            pts = np.asarray(t.recent)
+            spread = float(np.max(np.abs(pts - pts.mean(axis=0))))
+            plain = len(t.recent) == t.recent.maxlen and spread < 0.25 * t.size
+            assert t.is_still() == plain

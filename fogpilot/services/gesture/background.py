@@ -27,7 +27,7 @@ import numpy as np
 
 from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.segment import median_u8, sample4
-from fogpilot.services.gesture.steady import matched_for
+from fogpilot.services.gesture.steady import matched_for, ones_where
 from fogpilot.services.gesture.types import Image
 
 if TYPE_CHECKING:
@@ -47,6 +47,18 @@ def channel_max(img: Image) -> Image:
     return out
 
 
+def any_above(img: Image, level: int) -> Image:
+    """0/255: the pixels of a 3-channel uint8 image with any channel above ``level``
+    (0..254). The channels are thresholded as one plane of bytes, and a pixel's grey
+    level (``cvtColor``, weights of at least 29/255 each) of those 0/255 flags is not 0
+    exactly when one of them is set: ~15 us cheaper than a 3-channel inRange at 320x240."""
+    h, w = img.shape[:2]
+    flags = cv2.threshold(img.reshape(h, w * 3), level, 255, cv2.THRESH_BINARY)[1]
+    grey = cv2.cvtColor(flags.reshape(h, w, 3), cv2.COLOR_BGR2GRAY)
+    out: Image = cv2.threshold(grey, 0, 255, cv2.THRESH_BINARY)[1]
+    return out
+
+
 def within(diff: Image, thr: float) -> Image:
     """0/255: the pixels of a 3-channel uint8 ``diff`` whose every channel is not above
     ``thr``: the complement of ``cv2.threshold(channel_max(diff), thr, 255,
@@ -54,8 +66,10 @@ def within(diff: Image, thr: float) -> Image:
     lim = min(math.floor(thr), 255)
     if lim < 0:  # (inRange would saturate a negative bound to 0)
         return np.zeros(diff.shape[:2], np.uint8)
-    out: Image = cv2.inRange(diff, (0, 0, 0), (lim, lim, lim))
-    return out
+    if lim >= 255 or not diff.flags.c_contiguous:
+        out: Image = cv2.inRange(diff, (0, 0, 0), (lim, lim, lim))
+        return out
+    return cv2.bitwise_not(any_above(diff, lim))
 
 
 def set_where(dst: Image, src: Image, where: Image) -> None:
@@ -159,9 +173,7 @@ class Background:
         else:
             free = np.full(bgr.shape[:2], 255, np.uint8)
         self.stable = matched_for(self.stable, match, free, cfg.bg_leak)
-        self.changed = cv2.bitwise_and(
-            cv2.add(self.changed, 1, mask=free, dst=self.changed.copy()), fg
-        )
+        self.changed = cv2.bitwise_and(cv2.add(self.changed, ones_where(free)), fg)
         newly = cv2.threshold(self.stable, cfg.bg_static - 1, 255, cv2.THRESH_BINARY)[1]
         self.known = cv2.bitwise_or(self.known, newly)
         lasting = cv2.threshold(self.changed, cfg.bg_replace - 1, 255, cv2.THRESH_BINARY)[1]

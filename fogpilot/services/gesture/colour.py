@@ -16,6 +16,7 @@ jumps (white balance, exposure), so a glove whose colour moved is found again.
 
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -83,6 +84,62 @@ class NarrowConfig:
     gain_jump: float = 0.12  # relative change of a colour-correction gain that resets it
 
 
+Luts = tuple[Image, Image]  # hue -> row, (saturation bin, row) index -> level
+
+
+def backprojection_luts(table: NDArray[np.float32]) -> Luts | None:
+    """Two 256-entry lookup tables that give ``calcBackProject`` of ``table`` (H_BINS x
+    S_BINS over hue 0..180, saturation 0..256) in two ``cv2.LUT`` passes.
+
+    Only the hue rows that are not all 0 are kept (a blue glove's model has about 10 of
+    45, a learned one up to 18) and numbered 0..R-1, the rest share one row of zeros, so
+    ``saturation bin * 16 + row`` fits in a byte (the bin is the saturation's high
+    nibble: one AND); None when 16 or more rows are set or the bins are not 16 of
+    saturation (the model then stays with ``calcBackProject``). The levels are taken
+    from ``calcBackProject`` itself, run once on one pixel of every bin, so its rounding
+    and saturation are kept exactly. A back-projection of the 320x240 analysis image
+    cost ~0.19 ms, the largest single operation of a frame after the resize; this ~0.07.
+    """
+    if table.shape != (H_BINS, S_BINS) or S_BINS != 16:
+        return None
+    # one HSV pixel at the lower edge of every bin, back-projected by OpenCV
+    hh, ss = np.meshgrid(np.arange(H_BINS), np.arange(S_BINS), indexing="ij")
+    probe = np.zeros((H_BINS, S_BINS, 3), np.uint8)
+    probe[:, :, 0] = (hh * _H_STEP).astype(np.uint8)
+    probe[:, :, 1] = (ss * _S_STEP).astype(np.uint8)
+    levels = cv2.calcBackProject([probe], [0, 1], table, [0, 180, 0, 256], 1.0)
+    rows = np.flatnonzero(levels.max(axis=1) > 0)
+    if len(rows) >= 16:
+        return None
+    zero_row = len(rows)  # every hue bin without a level (and hue >= 180) points here
+    row_of_bin = np.full(H_BINS, zero_row, np.int32)
+    row_of_bin[rows] = np.arange(len(rows))
+    hue = np.arange(256)
+    hue_bin = np.minimum(hue * H_BINS // 180, H_BINS - 1)
+    hue_lut = np.where(hue < 180, row_of_bin[hue_bin], zero_row)
+    level_lut = np.zeros((S_BINS, 16), np.uint8)  # [saturation bin, row]
+    level_lut[:, : len(rows)] = levels[rows].T
+    return hue_lut.astype(np.uint8).reshape(1, 256), level_lut.reshape(1, 256)
+
+
+@functools.lru_cache(maxsize=4)
+def _high_nibble(shape: tuple[int, ...]) -> Image:
+    out: Image = np.full(shape, 0xF0, np.uint8)
+    out.flags.writeable = False
+    return out
+
+
+def lut_backprojection(hue: Image, sat: Image, luts: Luts) -> Image:
+    """``calcBackProject`` of the table ``luts`` were made from, on the hue and saturation
+    planes (uint8) of an HSV image."""
+    hue_lut, level_lut = luts
+    # (an image of 0xF0, not the scalar: OpenCV reads a number beside a 1- or 4-px
+    # column image as a 4x1 array)
+    index = cv2.bitwise_or(cv2.bitwise_and(sat, _high_nibble(sat.shape)), cv2.LUT(hue, hue_lut))
+    out: Image = cv2.LUT(index, level_lut)
+    return out
+
+
 class ColourModel:
     """Adaptive H-S histogram; ``likelihood(hsv)`` gives a uint8 image (255 = glove-like)."""
 
@@ -99,7 +156,7 @@ class ColourModel:
         self.strength = 0.0  # 0: the full prior, 1: narrowed to ``floor`` far from the glove
         self.since_trusted = 0  # frames since the last trusted view
         self.ref_gains: NDArray[np.float32] | None = None  # colour correction when learned
-        self._table = self._compose()
+        self._set_table(self._compose())
 
     def _compose(self) -> NDArray[np.float32]:
         # The learned part may widen the model (a washed-out glove), never erase the prior:
@@ -147,7 +204,7 @@ class ColourModel:
             if self.strength == 0.0:
                 self._forget()
         if self.strength != before:
-            self._table = self._compose()
+            self._set_table(self._compose())
 
     def _forget(self) -> None:
         """Start the confirmation over: the trusted glove is no longer known to be right."""
@@ -156,8 +213,17 @@ class ColourModel:
         self.trusted[:] = 0
         self.ref_gains = None
 
-    def likelihood(self, hsv: Image) -> Image:
-        """Back-projection of the model on an HSV uint8 image (uint8, 0..255)."""
+    def _set_table(self, table: NDArray[np.float32]) -> None:
+        self._table = table
+        self._luts = backprojection_luts(table)
+
+    def likelihood(self, hsv: Image, hue: Image | None = None, sat: Image | None = None) -> Image:
+        """Back-projection of the model on an HSV uint8 image (uint8, 0..255); ``hue``,
+        ``sat``: its first two planes when the caller has them already."""
+        if self._luts is not None and hsv.ndim == 3 and hsv.dtype == np.uint8:
+            hue = cv2.extractChannel(hsv, 0) if hue is None else hue
+            sat = cv2.extractChannel(hsv, 1) if sat is None else sat
+            return lut_backprojection(hue, sat, self._luts)
         out: Image = cv2.calcBackProject([hsv], [0, 1], self._table, [0, 180, 0, 256], 1.0)
         return out
 
@@ -184,7 +250,7 @@ class ColourModel:
         self.learned = (1 - self.rate) * self.learned + self.rate * norm
         if trusted:
             self._learn_trusted(norm, gains)
-        self._table = self._compose()
+        self._set_table(self._compose())
 
     def _learn_trusted(self, norm: NDArray[np.float32], gains: NDArray[np.float32] | None) -> None:
         n = self.ncfg

@@ -120,7 +120,7 @@ from fogpilot.services.gesture.appearance import (
     moved_alone,
     shift_difference,
 )
-from fogpilot.services.gesture.background import Background
+from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
@@ -554,20 +554,15 @@ class RobustDetector:
 
     def _blobs(self, comps: _Components, shape: tuple[int, int]) -> list[_Blob]:
         lo = self.cfg.min_area_frac * shape[0] * shape[1]
-        st, ce = comps.stats, comps.centroids
+        keep = (np.flatnonzero(comps.stats[1:, cv2.CC_STAT_AREA] >= lo) + 1).tolist()
+        if not keep:
+            return []
+        # (Python numbers of the kept rows in one conversion: indexing numpy scalars one
+        # by one cost ~1 us each, a mixed scene has dozens of blobs)
+        st, ce = comps.stats[keep].tolist(), comps.centroids[keep].tolist()
         return [
-            _Blob(
-                i,
-                float(ce[i, 0]),
-                float(ce[i, 1]),
-                float(st[i, 4]),
-                int(st[i, 0]),
-                int(st[i, 1]),
-                int(st[i, 2]),
-                int(st[i, 3]),
-            )
-            for i in range(1, len(st))
-            if st[i, 4] >= lo
+            _Blob(i, float(c[0]), float(c[1]), float(r[4]), r[0], r[1], r[2], r[3])
+            for i, r, c in zip(keep, st, ce, strict=True)
         ]
 
     def _acquire_score(
@@ -665,7 +660,10 @@ class RobustDetector:
             before = _mean_again(prev, grey, self.grey_mean)
             self.grey_mean = (grey, cv2.mean(grey))
             gain = (float(self.grey_mean[1][0]) + 1.0) / (float(before[0]) + 1.0)
-            prev = cv2.convertScaleAbs(prev, alpha=gain)
+            # (a gain within 0.4/255 of one moves no level 0..255 by half a level: the
+            # rounded result is the image itself, ~15 us saved in steady light)
+            if abs(gain - 1.0) * 255.0 >= 0.4:
+                prev = cv2.convertScaleAbs(prev, alpha=gain)
         diff = cv2.absdiff(grey, prev)
         thr = self._motion_threshold(diff)
         _, moving = cv2.threshold(diff, thr, 255, cv2.THRESH_BINARY)
@@ -696,8 +694,7 @@ class RobustDetector:
         lo = _weighted_above(self.cfg.motion_colour_weight, math.floor(thr))
         if lo == 0 or lo > 255:  # every pixel, none (inRange cannot take a bound of -1)
             return np.full(small.shape[:2], 255 if lo == 0 else 0, np.uint8)
-        still: Image = cv2.inRange(cv2.absdiff(small, prev), (0, 0, 0), (lo - 1,) * 3)
-        return cv2.bitwise_not(still)
+        return any_above(cv2.absdiff(small, prev), lo - 1)
 
     def _motion_threshold(self, diff: Image) -> float:
         """Grey levels of frame difference that count as motion.
@@ -1361,6 +1358,8 @@ class RobustDetector:
             return mask  # a remembered "hand" of a few dozen px is a fragment's size
         if not look.usable(self.frames):
             return mask
+        if cv2.countNonZero(mask) < self.cfg.mover_colour_cfg.big * ref:
+            return mask  # no blob that big (take_out's own first test, before the gathering)
         glove = look.patch[look.mask[:, :, 0] > 0]
         return take_out(mask, bgr, ref, glove, self.cfg.mover_colour_cfg, self.carved)
 

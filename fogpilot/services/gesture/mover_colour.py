@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from fogpilot.services.gesture.background import within
 from fogpilot.services.gesture.types import Image
 
 _KERNEL3 = cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3))
@@ -64,12 +65,11 @@ def dominant_colour(pixels: Image) -> np.ndarray:
 
 
 def _within(bgr: Image, colour: np.ndarray, tol: float) -> Image:
-    """0/255: pixels of ``bgr`` whose largest channel difference to ``colour`` is <= tol."""
+    """0/255: pixels of ``bgr`` whose largest channel difference to ``colour`` is <= tol
+    (:func:`.background.within`: every channel at most ``floor(tol)``)."""
     ref = np.empty_like(bgr)
     ref[:] = np.clip(np.round(colour), 0, 255).astype(np.uint8)
-    diff = cv2.absdiff(bgr, ref)
-    worst = cv2.max(cv2.max(diff[:, :, 0], diff[:, :, 1]), diff[:, :, 2])
-    return (worst <= tol).astype(np.uint8) * 255
+    return within(cv2.absdiff(bgr, ref), tol)
 
 
 def take_out(
@@ -101,10 +101,9 @@ def take_out(
             n, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
                 sub, 8, cv2.CV_32S, cv2.CCL_BBDT
             )
-            for i in range(1, n):
-                x, y, w, h, area = (int(v) for v in stats[i, :5])
-                if area < least:
-                    continue
+            # (the big ones picked at once: a mixed scene's mask has dozens of specks)
+            for i in (np.flatnonzero(stats[1:n, cv2.CC_STAT_AREA] >= least) + 1).tolist():
+                x, y, w, h, area = stats[i, :5].tolist()
                 x0, y0 = rx0 + x, ry0 + y
                 blob = (labels[y : y + h, x : x + w] == i).view(np.uint8) * np.uint8(255)
                 box_bgr = bgr[y0 : y0 + h, x0 : x0 + w]

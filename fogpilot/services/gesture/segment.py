@@ -148,23 +148,32 @@ class Segmenter:
         self.frames += 1
         return cv2.transform(small, np.diag(self.gains).astype(np.float32))
 
+    def _clipped(self, hue: Image, sat: Image, val: Image) -> Image:
+        """0/255: the pale cyan-blue pixels near the clipping level (``clip_*``): the
+        3-channel ``inRange`` of the HSV image as the AND of its three planes' ranges,
+        the hue and saturation ones only when a pixel is that bright (~0.03 ms less)."""
+        cfg = self.cfg
+        out: Image = cv2.inRange(val, cfg.clip_val, 255)
+        if cv2.countNonZero(out):
+            out = cv2.bitwise_and(out, cv2.inRange(sat, cfg.clip_sat, 255))
+            out = cv2.bitwise_and(out, cv2.inRange(hue, cfg.clip_hue_lo, int(self.glove.hue_hi)))
+        return out
+
     def segment(self, small: Image) -> Segmented:
         smooth = cv2.blur(self._correct(small), (3, 3))  # sensor noise scrambles hue
         self.colour.tick(self.gains)  # a jump of the correction relaxes a narrowed model
         hsv = cv2.cvtColor(smooth, cv2.COLOR_BGR2HSV)
-        like = self.colour.likelihood(hsv)
+        # (the H, S and V planes taken out once: a channel view passed to OpenCV is copied
+        # at each call; the back-projection and the clipping test share them)
+        hue, sat, val = (cv2.extractChannel(hsv, i) for i in range(3))
+        like = self.colour.likelihood(hsv, hue, sat)
         _, mask = cv2.threshold(like, self.cfg.like_thr, 255, cv2.THRESH_BINARY)
         # Strong light clips the blue channel first while green keeps rising: a washed-out
         # glove turns pale cyan. Near the clipping level such pixels count as blue (the
         # chroma floor below still keeps white and grey out).
-        lo = (self.cfg.clip_hue_lo, self.cfg.clip_sat, self.cfg.clip_val)
-        clipped = cv2.inRange(hsv, lo, (int(self.glove.hue_hi), 255, 255))
-        mask = cv2.bitwise_or(mask, clipped)
+        mask = cv2.bitwise_or(mask, self._clipped(hue, sat, val))
         # Chroma (max - min of B, G, R = S * V / 255) must stand out of the noise floor:
         # in a dim, noisy scene grey pixels get a random hue and a high saturation.
-        # (the S and V planes taken out once: a channel view passed to OpenCV is copied
-        # at each call, V was copied twice)
-        sat, val = cv2.extractChannel(hsv, 1), cv2.extractChannel(hsv, 2)
         chroma = cv2.multiply(sat, val, scale=1.0 / 255.0)
         floor = median_u8(chroma[::4, ::4])  # a histogram: np.median sorts (~30 us)
         c_min = float(np.clip(1.5 * floor, self.cfg.chroma_min, 3 * self.cfg.chroma_min))

@@ -53,6 +53,8 @@ class Track:
         self.peak = 0.0  # fastest speed along the current direction (px/frame)
         self.armed = True  # an onset may start (False from a release until the hand slowed)
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # ~1 s of centres
+        self._spread = 0.0  # is_still's spread of ``recent`` (px) and the deque's ends then
+        self._spread_of: tuple[tuple[float, float], tuple[float, float]] | None = None
         self.challenger = 0  # frames another blob has looked more like the hand
         self.held = 0  # consecutive frames without a trustworthy (unambiguous) measurement
         self.was_ambiguous = False  # it has been ambiguous at least once (the detector's)
@@ -115,9 +117,15 @@ class Track:
         """True when the last ~1 s of centres stayed within a quarter of the hand size."""
         if len(self.recent) < self.recent.maxlen:  # type: ignore[operator]
             return False
-        pts = np.asarray(self.recent)
-        spread = float(np.max(np.abs(pts - pts.mean(axis=0))))
-        return spread < 0.25 * self.size
+        # (asked two or three times a frame: the spread is kept until a centre comes in,
+        # which replaces the deque's first and last entries)
+        first, last = self.recent[0], self.recent[-1]
+        kept = self._spread_of
+        if kept is None or kept[0] is not first or kept[1] is not last:
+            pts = np.asarray(self.recent)
+            self._spread = float(np.max(np.abs(pts - pts.mean(axis=0))))
+            self._spread_of = (first, last)
+        return self._spread < 0.25 * self.size
 
     def coast(self) -> None:
         self.x, self.y = self.predict()
