@@ -25,6 +25,7 @@ from fogpilot.services.gesture.detector import (
     _member,
 )
 from fogpilot.services.gesture.fragments import labels_in
+from fogpilot.services.gesture.mover_colour import dominant_colour
 from fogpilot.services.gesture.segment import Segmenter, sample4
 from fogpilot.services.gesture.steady import ones_where
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -257,3 +258,29 @@ def test_the_kept_spread_of_a_still_track_is_the_spread_of_its_centres() -> None
             spread = float(np.max(np.abs(pts - pts.mean(axis=0))))
             plain = len(t.recent) == t.recent.maxlen and spread < 0.25 * t.size
             assert t.is_still() == plain
+
+
+def _plain_dominant_colour(pixels: np.ndarray) -> np.ndarray:
+    """The dominant colour as it was computed before: numpy float32 means."""
+    q = (pixels >> 3).astype(np.int32)
+    idx = (q[:, 0] << 10) | (q[:, 1] << 5) | q[:, 2]
+    top = int(np.bincount(idx).argmax())
+    values = pixels.astype(np.float32)
+    c = values[idx == top].mean(axis=0)
+    near = np.abs(values - c).max(axis=1) <= 8.0
+    return np.asarray(values[near].mean(axis=0))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_dominant_colour_is_the_float32_means(seed: int) -> None:
+    rng = np.random.default_rng(200 + seed)
+    for k in range(60):
+        n = int(rng.integers(1, 5000))
+        base = rng.integers(0, 256, 3)
+        spread = rng.uniform(0.5, 40.0)
+        pixels = np.clip(base + rng.normal(0, spread, (n, 3)), 0, 255).astype(np.uint8)
+        if k % 4 == 0:  # two flat colours 8 and 9 levels apart: pixels at the limit
+            pixels[: n // 2] = base
+            pixels[n // 2 :] = np.clip(base + 8 + k % 8 // 4, 0, 255)
+        got, plain = dominant_colour(pixels), _plain_dominant_colour(pixels)
+        assert got.dtype == plain.dtype == np.float32 and np.array_equal(got, plain)

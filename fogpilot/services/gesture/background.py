@@ -167,9 +167,16 @@ class Background:
                 # a pixel whose background is not known yet is shielded only by the
                 # glove's own window: a ghost touching the glove is no part of the hand
                 cx0, cy0, cx1, cy1 = freeze_core
-                core = np.full(bgr.shape[:2], 255, np.uint8)
-                core[cy0:cy1, cx0:cx1] = 0
-                free = cv2.bitwise_or(free, cv2.bitwise_and(core, cv2.bitwise_not(self.known)))
+                if 0 <= x0 <= cx0 and 0 <= y0 <= cy0 and cx1 <= x1 and cy1 <= y1:
+                    # (the window inside the box, as the detector makes them: the same
+                    # image written within the box, not four full-frame passes)
+                    np.bitwise_not(self.known[y0:y1, x0:x1], out=free[y0:y1, x0:x1])
+                    free[cy0:cy1, cx0:cx1] = 0
+                else:
+                    core = np.full(bgr.shape[:2], 255, np.uint8)
+                    core[cy0:cy1, cx0:cx1] = 0
+                    unknown = cv2.bitwise_and(core, cv2.bitwise_not(self.known))
+                    free = cv2.bitwise_or(free, unknown)
         else:
             free = np.full(bgr.shape[:2], 255, np.uint8)
         self.stable = matched_for(self.stable, match, free, cfg.bg_leak)

@@ -28,6 +28,7 @@ Units: analysis px; colours are the corrected BGR image's levels.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -52,12 +53,48 @@ class MoverColourConfig:
     sample: int = 2  # every this many px (each axis) estimate the colour (cost)
 
 
+_HALF_ULP_8 = 2.0**-21  # half a float32 step above 8: a difference below it rounds to 8.0
+
+
+def _mean_f32(pix: Image, mask: Image) -> np.ndarray | None:
+    """The float32 mean B, G, R of the ``mask`` pixels of ``pix`` (N x 1 x 3 uint8) as
+    numpy's float32 ``mean(axis=0)`` gives it (a sum of integers below 2**24 is exact
+    in float32, and its quotient is the correctly rounded one either way), from
+    ``cv2.mean`` (its sum recovered exactly: a mean times the count, rounded)."""
+    n = cv2.countNonZero(mask)
+    if n == 0:
+        return None
+    sums = np.round(np.asarray(cv2.mean(pix, mask)[:3], np.float64) * n)
+    out: np.ndarray = (sums / n).astype(np.float32)
+    return out
+
+
 def dominant_colour(pixels: Image) -> np.ndarray:
     """The colour (float B, G, R) most of these pixels (N x 3 uint8) share: the mean of
     the fullest 8-level bin, refined once over the pixels within 8 levels of it."""
     q = (pixels >> 3).astype(np.int32)
     idx = (q[:, 0] << 10) | (q[:, 1] << 5) | q[:, 2]
     top = int(np.bincount(idx).argmax())
+    if len(pixels) * 255 < 2**24:
+        # The same two float32 means from two inRange passes and cv2.mean (~0.12 ->
+        # ~0.05 ms a call): the bin's pixels, then those whose float32 difference to
+        # its mean rounds to at most 8 (an integer range per channel: the exact
+        # difference, a double, at most 8 plus half a float32 step there).
+        pix = pixels.reshape(-1, 1, 3)
+        lo = ((top >> 10) * 8, ((top >> 5) & 31) * 8, (top & 31) * 8)
+        c = _mean_f32(pix, cv2.inRange(pix, lo, (lo[0] + 7, lo[1] + 7, lo[2] + 7)))
+        if c is not None:
+            near = [
+                (
+                    max(math.ceil(v - 8.0 - _HALF_ULP_8), 0),
+                    min(math.floor(v + 8.0 + _HALF_ULP_8), 255),
+                )
+                for v in c.astype(np.float64).tolist()
+            ]
+            lo2, hi2 = tuple(a for a, _ in near), tuple(b for _, b in near)
+            refined = _mean_f32(pix, cv2.inRange(pix, lo2, hi2))
+            if refined is not None:
+                return refined
     values = pixels.astype(np.float32)
     c = values[idx == top].mean(axis=0)
     near = np.abs(values - c).max(axis=1) <= 8.0
