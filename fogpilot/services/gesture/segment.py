@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from fogpilot.services.gesture.cast_drift import CastDrift, CastDriftConfig, channel_medians
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.types import Image
 
@@ -66,6 +67,14 @@ class SegmentConfig:
     # clips, but merged with the mixed-condition rules it made a wrong command on tuning
     # seed 600 clip_012 (a "right" 4 frames before a left stroke); 1 turns it on.
     chroma_grow: int = 0
+    # White balance checked against the scene's own cast change (:mod:`.cast_drift`): a
+    # neutral estimate that moves the correction against the change of the whole frame's
+    # channel medians is a coloured surface the cast brought near grey (a red retina
+    # photo under a cold cast lifted blue, and a warm sleeve merged with the glove on
+    # tuning seed 986 clip_002); the balance then follows the scene's change instead.
+    # False: the neutral estimate alone.
+    cast_drift: bool = True
+    cast_drift_cfg: CastDriftConfig = CastDriftConfig()
 
 
 @dataclass(frozen=True)
@@ -117,6 +126,7 @@ class Segmenter:
         self.balance = np.ones(3, np.float32)  # white balance, B, G, R (mean about 1)
         self.exposure = 1.0  # exposure gain (>= 1)
         self.frames = 0
+        self.drift = CastDrift(self.cfg.cast_drift_cfg)
 
     def _correct(self, small: Image) -> Image:
         """Apply the exposure gain and the white balance (one 3x3 transform).
@@ -137,9 +147,13 @@ class Segmenter:
             cv2.compare(spread, lim, cv2.CMP_LT), cv2.threshold(hi, 10, 255, cv2.THRESH_BINARY)[1]
         )
         balance = self.balance
+        measured = None
         if cv2.countNonZero(neutral) >= 50:
             mean = np.asarray(cv2.mean(sub, neutral)[:3], np.float32) + 1.0
-            balance = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
+            measured = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
+            balance = measured
+        if self.cfg.cast_drift:
+            balance = self.drift.balance(channel_medians(sub), measured, self.balance)
         # A dark scene is lifted, but never so far that its brightest pixels (a lit
         # glove in front of a night sky) clip: clipped blue loses its saturation.
         cdf = np.cumsum(cv2.calcHist([hi], [0], None, [256], [0, 256]).ravel())
