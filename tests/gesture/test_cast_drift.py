@@ -72,7 +72,7 @@ def test_a_grey_scene_under_a_changing_cast_keeps_its_neutral_estimate() -> None
     for i in range(41):
         cast = _cast_at(i / 40)
         measured = _estimate(cast)
-        current = drift.balance(channel_medians(_grey_under(cast)), measured, current)
+        current = drift.balance(_grey_under(cast), measured, current)
         assert np.allclose(current, measured)
     assert drift.rejected == 0
 
@@ -84,24 +84,24 @@ def test_an_estimate_against_the_scenes_change_is_replaced_by_that_change() -> N
     balance."""
     drift = CastDrift(CastDriftConfig())
     one = np.ones(3, np.float32)
-    drift.balance(channel_medians(_grey_under((1.0, 1.0, 1.0))), one, one)
+    drift.balance(_grey_under((1.0, 1.0, 1.0)), one, one)
     warm_estimate = np.asarray((1.11, 1.11, 0.84), np.float32)
-    cold_medians = channel_medians(_grey_under(COLD))
-    out = drift.balance(cold_medians, warm_estimate, warm_estimate)
+    cold = _grey_under(COLD)
+    out = drift.balance(cold, warm_estimate, warm_estimate)
     assert drift.rejected == 1
     assert out[0] < 0.8 and out[2] > 1.25
-    again = drift.balance(cold_medians, None, out)
+    again = drift.balance(cold, None, out)
     assert np.allclose(again, out)
-    back = drift.balance(channel_medians(_grey_under((1.0, 1.0, 1.0))), None, out)
+    back = drift.balance(_grey_under((1.0, 1.0, 1.0)), None, out)
     assert np.allclose(back, one, atol=0.03)
 
 
 def test_without_a_rejection_a_frame_without_estimate_keeps_the_balance() -> None:
     drift = CastDrift(CastDriftConfig())
     one = np.ones(3, np.float32)
-    drift.balance(channel_medians(_grey_under((1.0, 1.0, 1.0))), one, one)
+    drift.balance(_grey_under((1.0, 1.0, 1.0)), one, one)
     held = np.asarray((1.1, 1.0, 0.9), np.float32)
-    assert np.allclose(drift.balance(channel_medians(_grey_under(COLD)), None, held), held)
+    assert np.allclose(drift.balance(_grey_under(COLD), None, held), held)
 
 
 def test_an_estimate_that_hardly_moves_is_not_overturned() -> None:
@@ -109,8 +109,17 @@ def test_an_estimate_that_hardly_moves_is_not_overturned() -> None:
     estimate moves 1 % the other way: below ``min_against``, it is used."""
     drift = CastDrift(CastDriftConfig())
     one = np.ones(3, np.float32)
-    drift.balance(channel_medians(_grey_under((1.0, 1.0, 1.0))), one, one)
+    drift.balance(_grey_under((1.0, 1.0, 1.0)), one, one)
     nudged = np.asarray((1.01, 1.0, 0.99), np.float32)
-    out = drift.balance(channel_medians(_grey_under(COLD)), nudged, one)
+    out = drift.balance(_grey_under(COLD), nudged, one)
     assert np.allclose(out, nudged)
     assert drift.rejected == 0
+
+
+def test_channel_medians_are_each_channels_middle_value() -> None:
+    """Each channel's median (plus 1), whatever the other channels hold: the part of a
+    frame a cast scales as a whole."""
+    img = np.zeros((60, 80, 3), np.uint8)
+    img[:, :50] = (10, 200, 90)
+    img[:, 50:] = (250, 20, 30)
+    assert np.allclose(channel_medians(img), (11.0, 201.0, 91.0))

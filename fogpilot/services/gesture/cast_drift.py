@@ -22,6 +22,7 @@ step past the check one small change at a time.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -49,18 +50,20 @@ class CastDriftConfig:
 
 def channel_medians(sub: Image) -> Vec3:
     """Per-channel medians (B, G, R) of a small BGR image, from histograms, plus 1."""
-    out = np.empty(3, np.float32)
-    for c in range(3):
-        hist = cv2.calcHist([sub], [c], None, [256], [0, 256]).ravel()
-        cdf = np.cumsum(hist)
-        out[c] = float(np.searchsorted(cdf, 0.5 * cdf[-1])) + 1.0
+    hists = np.stack([cv2.calcHist([sub], [c], None, [256], [0, 256]).ravel() for c in range(3)])
+    cdf = np.cumsum(hists, axis=1)
+    out: Vec3 = (np.count_nonzero(cdf < 0.5 * cdf[:, -1:], axis=1) + 1.0).astype(np.float32)
     return out
 
 
-def _centred_log(v: Vec3) -> Vec3:
-    lv = np.log(v).astype(np.float32)
-    out: Vec3 = (lv - lv.mean()).astype(np.float32)
-    return out
+def _centred_log(v: Vec3) -> tuple[float, float, float]:
+    b, g, r = (math.log(float(x)) for x in v)
+    m = (b + g + r) / 3.0
+    return (b - m, g - m, r - m)
+
+
+def _dot(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 class CastDrift:
@@ -73,36 +76,46 @@ class CastDrift:
         self.rejected = 0  # frames whose neutral estimate went against the scene (diagnosis)
         self.following = False  # the last estimate was rejected: follow the scene's change
 
-    def balance(self, medians: Vec3, measured: Vec3 | None, current: Vec3) -> Vec3:
-        """The balance to follow this frame: ``measured`` (the neutral estimate, None when
-        too few neutrals), or the anchor's balance moved by the scene's cast change when
-        ``measured`` goes against that change. Without an estimate: ``current``, or the
-        anchor's balance moved by the scene's change while the last one was rejected
-        (the surface that was taken for grey has left the near-neutral range, the cast
-        still changes: a held correction would stay on the cast's far side)."""
+    def balance(self, sub: Image, measured: Vec3 | None, current: Vec3) -> Vec3:
+        """The balance to follow this frame, ``sub`` a small sample of the camera's frame:
+        ``measured`` (the neutral estimate, None when too few neutrals), or the anchor's
+        balance moved by the scene's cast change when ``measured`` goes against that
+        change. Without an estimate: ``current``, or the anchor's balance moved by the
+        scene's change while the last one was rejected (the surface that was taken for
+        grey has left the near-neutral range, the cast still changes: a held correction
+        would stay on the cast's far side). The medians are taken only when needed: an
+        estimate that hardly moved from the anchor's cannot go against anything."""
         if self.anchor is None:
             # (the first estimate is the first anchor: the balance before it is no
             # measurement, only the default, so nothing can contradict it)
             if measured is None:
                 return current
-            self.anchor, self.age = (medians, measured), 0
+            self.anchor, self.age = (channel_medians(sub), measured), 0
         self.age += 1
         med_a, bal_a = self.anchor
-        drift = _centred_log(med_a / medians)  # how the correction should have moved
         if measured is None:
-            return self._follow(bal_a, drift) if self.following else current
-        change = _centred_log(measured / bal_a)  # how the estimate moves it
-        size = float(np.linalg.norm(drift))
-        if size >= self.cfg.min_drift and -float(drift @ change) / size >= self.cfg.min_against:
-            self.rejected += 1
-            self.following = True
-            return self._follow(bal_a, drift)
+            if not self.following:
+                return current
+            return self._follow(bal_a, _centred_log(med_a / channel_medians(sub)))
+        change = _centred_log(measured / bal_a)  # how the estimate moves the correction
+        medians: Vec3 | None = None
+        if math.sqrt(_dot(change, change)) >= self.cfg.min_against:
+            medians = channel_medians(sub)
+            drift = _centred_log(med_a / medians)  # how the correction should have moved
+            size = math.sqrt(_dot(drift, drift))
+            if size >= self.cfg.min_drift and -_dot(drift, change) / size >= self.cfg.min_against:
+                self.rejected += 1
+                self.following = True
+                return self._follow(bal_a, drift)
         self.following = False
         if self.age >= self.cfg.anchor_frames:
-            self.anchor, self.age = (medians, measured), 0
+            self.anchor, self.age = (
+                (channel_medians(sub) if medians is None else medians, measured),
+                0,
+            )
         return measured
 
-    def _follow(self, bal_a: Vec3, drift: Vec3) -> Vec3:
-        follow = bal_a * np.exp(drift)
+    def _follow(self, bal_a: Vec3, drift: tuple[float, float, float]) -> Vec3:
+        follow = bal_a * np.exp(np.asarray(drift, np.float32))
         out: Vec3 = np.clip(follow / follow.mean(), self.cfg.lo, self.cfg.hi).astype(np.float32)
         return out

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from fogpilot.services.gesture.cast_drift import CastDrift, CastDriftConfig, channel_medians
+from fogpilot.services.gesture.cast_drift import CastDrift, CastDriftConfig
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.types import Image
 
@@ -153,7 +153,7 @@ class Segmenter:
             measured = np.clip(float(mean.mean()) / mean, 0.75, 1.33).astype(np.float32)
             balance = measured
         if self.cfg.cast_drift:
-            balance = self.drift.balance(channel_medians(sub), measured, self.balance)
+            balance = self.drift.balance(sub, measured, self.balance)
         # A dark scene is lifted, but never so far that its brightest pixels (a lit
         # glove in front of a night sky) clip: clipped blue loses its saturation.
         cdf = np.cumsum(cv2.calcHist([hi], [0], None, [256], [0, 256]).ravel())
