@@ -72,7 +72,9 @@ class SegmentConfig:
     # channel medians is a coloured surface the cast brought near grey (a red retina
     # photo under a cold cast lifted blue, and a warm sleeve merged with the glove on
     # tuning seed 986 clip_002); the balance then follows the scene's change instead.
-    # False: the neutral estimate alone.
+    # Measured: seed 986 (white_balance + mixed) 47 -> 50 of 82 strokes, seed 987 62 of
+    # 82 either way, seed 600 198 of 213 either way, seeds 151000 + 157000 409 -> 410 of
+    # 437; no wrong command added. False: the neutral estimate alone.
     cast_drift: bool = True
     cast_drift_cfg: CastDriftConfig = CastDriftConfig()
 
