@@ -12,6 +12,7 @@ from fogpilot.services.stabilizer.config import StabilizerConfig
 from fogpilot.services.stabilizer.evalsuite import (
     END_S,
     NO_CLIMB_S,
+    air_step_bounds,
     attitude_command_fraction,
     draw,
     hover_motors_n,
@@ -56,10 +57,14 @@ def test_arm_axis_load_is_beyond_the_firmware_attitude_output() -> None:
     assert axis.feasible and not axis.firmware_holdable
 
 
-def _metrics(lifted: bool, alt: float | None, yaw: float | None) -> Metrics:
+def _metrics(
+    lifted: bool, alt: float | None, yaw: float | None, bounds: tuple[float, float] = (1.0, 0.5)
+) -> Metrics:
+    """A run's metrics; ``bounds``: its altitude and heading bounds in the air it met."""
     return {"lifted": lifted, "flipped": False, "alt_step_s": alt, "yaw_step_s": yaw,
             "peak_tilt_deg": 1.0, "flight_peak_tilt_deg": 1.0, "takeoff_peak_tilt_deg": 1.0,
-            "flying_at_up": lifted, "flying_at_left": lifted}  # fmt: skip
+            "flying_at_up": lifted, "flying_at_left": lifted,
+            "alt_step_air_min_s": bounds[0], "yaw_step_air_min_s": bounds[1]}  # fmt: skip
 
 
 def test_a_holdable_run_trim_never_flew_fails_the_steps_and_bounds_excuse_only_beyond_2s() -> None:
@@ -70,7 +75,8 @@ def test_a_holdable_run_trim_never_flew_fails_the_steps_and_bounds_excuse_only_b
         (bare, {"off": _metrics(True, 0.9, 0.9), "trim": _metrics(True, 0.9, 0.9)}),
         (dataclasses.replace(bare, index=1), {"off": _metrics(True, 0.9, 0.9),
                                               "trim": _metrics(False, None, None)}),
-        (slow, {"off": _metrics(True, None, None), "trim": _metrics(True, None, None)}),
+        (slow, {"off": _metrics(True, None, None, (2.4, 2.5)),
+                "trim": _metrics(True, None, None, (2.4, 2.5))}),
         (axis, {"off": _metrics(False, None, None), "trim": _metrics(False, None, None)}),
     ]  # fmt: skip
     result = targets(rows)
@@ -93,7 +99,7 @@ def test_the_altitude_step_lists_the_air_it_was_climbed_in() -> None:
     windy = simulate(
         Scenario(StabilizerConfig(), script(), END_S, wind=WindConfig(mean_ms=1.0), seed=2)
     )
-    m = metrics(windy)
+    m = {**metrics(windy), **air_step_bounds(windy.samples, None)}
     assert m["step_air_max_ms"] is not None and 0.0 < m["step_air_max_ms"] <= 1.5
     failed = dataclasses.replace(draw(0, 1), index=5)
     rows = [(failed, {"off": m, "trim": {**m, "alt_step_s": None}})]

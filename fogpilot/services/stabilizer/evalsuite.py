@@ -23,6 +23,7 @@ from fogpilot.services.stabilizer.config import (
     CorrectionMode,
     StabilizerConfig,
 )
+from fogpilot.services.stabilizer.evalreach import Rotors, air_of, climb_s, turn_s
 from fogpilot.services.stabilizer.simloop import Event, Run, Sample, Scenario, simulate
 from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload, mass_properties
 from fogpilot.sim.wind import WindConfig
@@ -348,14 +349,64 @@ def metrics(run: Run, attached: bool = False) -> dict[str, float | bool | None]:
     }
 
 
+def step_payload(d: Draw) -> Payload | None:
+    """The payload of ``d`` during the steps (None: the bare drone)."""
+    return Payload.from_grams_mm(d.grams, d.x_mm, d.y_mm) if d.grams > 0 else None
+
+
+def run_metrics(d: Draw, run: Run) -> dict[str, float | bool | None]:
+    """:func:`metrics` of ``d``'s ``run`` and its steps' bounds in the air it met."""
+    return {**metrics(run, d.attach), **air_step_bounds(run.samples, step_payload(d))}
+
+
+def air_step_bounds(samples: list[Sample], payload: Payload | None) -> dict[str, float]:
+    """Lower bounds (s) of the altitude and heading steps (to within 10 %, to rest) in the
+    true air of ``samples`` (:mod:`evalreach`), from each step's command to the landing
+    command (``NO_CLIMB_S``: not even by then). No controller makes a step faster in that
+    air, so the step verdicts judge a run only where its bound is under 2 s.
+
+    The climb starts at rest at the hover height, or -- whichever is sooner -- from the
+    drone's true height and vertical speed at the command (a step that came during the
+    take-off's climb has a head start; one the drone met low or on the floor is not given
+    a longer bound for it). In still air the altitude bound is the ``Draw``'s still-air
+    bound plus the climb's own vertical rotor drag; the heading one lets the collective go
+    (a turn need not hold the altitude), so it is at most the ``Draw``'s, which holds the
+    weight."""
+    rotors = Rotors(payload)
+    first = next((k for k, s in enumerate(samples) if s.t >= UP_AT_S), len(samples))
+    up = [s for s in samples[first:] if s.t < LAND_AT_S]
+    left = [s for s in samples if LEFT_AT_S <= s.t < LAND_AT_S]
+    climb: float | None = None
+    if up:
+        air = air_of(up)
+        lower_edge = HOVER_M + 0.9 * ALT_STEP_M
+        nominal = climb_s(rotors, air, lower_edge - HOVER_M, CLIMB_DECEL_MS2)
+        climb = nominal
+        if first > 0:
+            before = samples[first - 1]
+            speed = (up[0].z - before.z) / (up[0].t - before.t)
+            actual = climb_s(rotors, air, lower_edge - up[0].z, CLIMB_DECEL_MS2, speed)
+            if actual is not None and (nominal is None or actual < nominal):
+                climb = actual
+    turn = turn_s(rotors, air_of(left), math.radians(0.9 * YAW_STEP_DEG)) if left else None
+    return {
+        "alt_step_air_min_s": NO_CLIMB_S
+        if climb is None
+        else min(NO_CLIMB_S, up[0].t - UP_AT_S + climb),
+        "yaw_step_air_min_s": NO_CLIMB_S
+        if turn is None
+        else min(NO_CLIMB_S, left[0].t - LEFT_AT_S + turn),
+    }
+
+
 def _step_air(samples: list[Sample]) -> dict[str, float | None]:
     """The air the altitude step was climbed in (ground truth, for the failure listing,
     not for judging): the largest horizontal air speed (m/s) over the step's 2 s -- its
     rotor drag puts pitch, roll and yaw torque on an off-centre load, paid for with
     collective once the busiest motor is full -- and the mean vertical wind (m/s, up +):
     a downdraft's drag on the rotors takes lift (~1.3 % of a 37 g drone's weight per
-    0.5 m/s, half the margin of a drone at 97.5 % of its motors). The bang-bang bounds
-    are for still air."""
+    0.5 m/s, half the margin of a drone at 97.5 % of its motors). The ``Draw``'s
+    bang-bang bounds are for still air; :func:`air_step_bounds` has them in this air."""
     window = [s for s in samples if UP_AT_S <= s.t < UP_AT_S + STEP_BUDGET_S]
     if not window:
         return {"step_air_max_ms": None, "step_wind_z_ms": None}
@@ -398,4 +449,5 @@ def _rms(values: list[float]) -> float:
 
 
 def fly(d: Draw, mode: CorrectionMode) -> Run:
+    """Run ``d`` once with correction ``mode``."""
     return simulate(scenario(d, mode))

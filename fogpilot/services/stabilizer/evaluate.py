@@ -25,15 +25,26 @@ tilt stays under 2 deg for 0.5 s.
 The step targets (altitude +0.2 m, heading +30 deg, within 10 % in under 2 s) are judged
 in every run whose payload the motors can hold and the stock firmware can hold level
 (the rate loop's int16 output clamp: 9 g at 45 mm on an arm axis needs 1.02 x it), a run
-where trim never flew counting as a miss, unless the model's own bang-bang bound is
-already >= 2 s: the altitude bound climbs with the best zero-torque acceleration the
-motors leave and brakes with the motors off; the heading bound turns with the largest
-yaw torque the motors can add at hover with roll and pitch torque held (the idle side
-stops it). Every failure and every holdable run not judged is listed with its bound,
-and for the altitude step with the air trim climbed it in (ground truth, not judged on:
-the largest horizontal air speed and the mean vertical wind over the step's 2 s; the
-bounds are for still air, and near full motors a gust's rotor drag or a downdraft can
-take the whole margin).
+where trim never flew counting as a miss, unless physics already rules the step out: a
+step no controller can make in the air the run met is not a controller miss, exactly as
+the flip rule only counts payloads the motors can hold. The verdict uses the true-air
+bound: every 10 ms of the step, from the sim's ground truth (the evaluator's; the
+stabilizer never reads it), the largest collective the motors give while holding the
+roll, pitch and yaw torque of the rotor drag of the actual air through the rotors (gusts
+on an off-centre load), less the vertical rotor drag of the climb against the vertical
+wind (a downdraft takes lift), climbed at that and braked with the motors off; the heading
+bound turns with the largest yaw torque the motors can add in that air with roll and pitch
+torque held at any collective (a turn need not hold the altitude: near full motors a
+little sag frees the busiest motor, and measured turns beat the weight-holding still-air
+bound) and brakes with the window's strongest clockwise torque. Both are optimistic
+(level, no motor lag or delay, the torques held with nothing to spare): a step they rule
+out is out of any controller's reach, while a judged step may still be harder than its
+bound. The still-air
+bounds (best zero-torque acceleration in still air; heading: the largest yaw torque at a
+still-air hover, the idle side stops it) are reported alongside, with the counts they
+would judge ("judged (still-air bound)"). Every failure and every holdable run not judged
+is listed with both bounds, and for the altitude step with the air trim climbed it in
+(the largest horizontal air speed and the mean vertical wind over the step's 2 s).
 
 writes to DIR: results.json (every run, per-condition summary, target checks),
 peak_tilt.png, traces_indoor_outdoor.png (the paper's Fig. 5/6: left gesture,
@@ -67,7 +78,7 @@ from fogpilot.services.stabilizer.evalsuite import (
     Draw,
     draw,
     fly,
-    metrics,
+    run_metrics,
 )
 
 Metrics = dict[str, float | bool | None]
@@ -96,7 +107,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _one(job: tuple[int, int, tuple[CorrectionMode, ...]]) -> tuple[Draw, dict[str, Metrics]]:
     index, seed, modes = job
     d = draw(index, seed)
-    return d, {mode: metrics(fly(d, mode), d.attach) for mode in modes}
+    return d, {mode: run_metrics(d, fly(d, mode)) for mode in modes}
 
 
 def _mean(values: list[Any]) -> float | None:
@@ -185,8 +196,8 @@ def _paired_reduction(
 
 def _steps_judged(d: Draw, bound_s: float) -> bool:
     """A step is judged in every run whose payload the motors can hold (statics) and the
-    stock firmware can hold level (its int16 rate output), unless the model's bang-bang
-    bound (``bound_s``) already exceeds the 2 s budget: then no controller could."""
+    stock firmware can hold level (its int16 rate output), unless the bound ``bound_s``
+    already reaches the 2 s budget: then no controller could make it."""
     return d.feasible and d.firmware_holdable and bound_s < STEP_BUDGET_S
 
 
@@ -195,49 +206,69 @@ def _step_met(m: Metrics, key: str) -> bool:
     return bool(m["lifted"]) and value is not None and float(value) < STEP_BUDGET_S
 
 
-def _not_judged_reason(d: Draw, bound_s: float) -> str:
+def _not_judged_reason(d: Draw, air_s: float, still_s: float) -> str:
     if not d.feasible:
         return "motors cannot hold it"
     if not d.firmware_holdable:
         return f"needs {d.attitude_command_fraction:.3f} x the firmware's int16 rate output"
-    return f"bound {bound_s:.2f} s >= {STEP_BUDGET_S:.0f} s"
+    return f"true-air bound {air_s:.2f} s >= {STEP_BUDGET_S:.0f} s (still air {still_s:.2f} s)"
 
 
-def _step_report(
-    rows: list[tuple[Draw, dict[str, Metrics]]], key: str, bound: str
-) -> dict[str, Any]:
-    """The step target ``key`` (``alt_step_s`` | ``yaw_step_s``) judged on trim, with the
-    per-run model bound named ``bound`` (a Draw field): judged runs, failures and the
-    holdable runs not judged, each with its bound and what every mode measured."""
+# Per step (the metric): its still-air bound (a Draw field) and true-air bound (a metric).
+_STEP_BOUNDS = {
+    "alt_step_s": ("alt_step_min_s", "alt_step_air_min_s"),
+    "yaw_step_s": ("yaw_step_min_s", "yaw_step_air_min_s"),
+}
+
+
+def _step_report(rows: list[tuple[Draw, dict[str, Metrics]]], key: str) -> dict[str, Any]:
+    """The step target ``key`` (``alt_step_s`` | ``yaw_step_s``) judged on trim with its
+    true-air bound (in the air trim's run met): judged runs, failures and the holdable
+    runs not judged, each with both bounds and what every mode measured; and the counts
+    the still-air bound would judge, for comparison."""
+    still_name, air_name = _STEP_BOUNDS[key]
+
+    def still(d: Draw) -> float:
+        return float(getattr(d, still_name))
+
+    def air(m: dict[str, Metrics]) -> float:
+        return float(m["trim"][air_name] or 0.0)
 
     def entry(d: Draw, m: dict[str, Metrics]) -> dict[str, Any]:
         return {
             "index": d.index,
             "condition": d.condition,
             "climb_accel_ms2": round(d.climb_accel_ms2, 3),
-            "bound_s": round(float(getattr(d, bound)), 2),
+            "bound_s": round(still(d), 2),  # still air
+            "true_air_bound_s": round(air(m), 2),  # the air trim's run met
             "measured_s": {mode: m[mode][key] for mode in m},
             "trim_lifted": bool(m["trim"]["lifted"]),
             "trim_flying_at_step": m["trim"].get("flying_at_up" if key == "alt_step_s" else
                                                   "flying_at_left"),
-            # the air trim climbed the altitude step in (truth; the bounds are still-air)
+            # the air trim climbed the altitude step in (truth)
             "trim_step_air_max_ms": m["trim"].get("step_air_max_ms"),
             "trim_step_wind_z_ms": m["trim"].get("step_wind_z_ms"),
         }  # fmt: skip
 
-    judged = [(d, m) for d, m in rows if _steps_judged(d, float(getattr(d, bound)))]
+    judged = [(d, m) for d, m in rows if _steps_judged(d, air(m))]
     failed = [entry(d, m) for d, m in judged if not _step_met(m["trim"], key)]
     skipped = [
-        {**entry(d, m), "reason": _not_judged_reason(d, float(getattr(d, bound)))}
+        {**entry(d, m), "reason": _not_judged_reason(d, air(m), still(d))}
         for d, m in rows
-        if d.feasible and not _steps_judged(d, float(getattr(d, bound)))
+        if d.feasible and not _steps_judged(d, air(m))
     ]
+    still_judged = [(d, m) for d, m in rows if _steps_judged(d, still(d))]
+    still_failed = [d.index for d, m in still_judged if not _step_met(m["trim"], key)]
     return {
         "met": not failed if judged else None,
+        "judged_by": "true-air bound",
         "judged_runs": len(judged),
         "met_runs": len(judged) - len(failed),
         "failed": failed,
         "not_judged": skipped,
+        "still_air_judged_runs": len(still_judged),
+        "still_air_met_runs": len(still_judged) - len(still_failed),
+        "still_air_failed": still_failed,
     }
 
 
@@ -287,8 +318,8 @@ def targets(rows: list[tuple[Draw, dict[str, Metrics]]]) -> dict[str, Any]:
         )
     if not has_trim:
         return out
-    alt = _step_report(rows, "alt_step_s", "alt_step_min_s")
-    yaw = _step_report(rows, "yaw_step_s", "yaw_step_min_s")
+    alt = _step_report(rows, "alt_step_s")
+    yaw = _step_report(rows, "yaw_step_s")
     out["alt_step_within_10pct_under_2s"] = alt.pop("met")
     out["yaw_step_within_10pct_under_2s"] = yaw.pop("met")
     out["alt_step"], out["yaw_step"] = alt, yaw
@@ -391,8 +422,10 @@ def format_table(report: dict[str, Any]) -> str:
         if not step:
             continue
         lines.append(
-            f"{title} step (10 % in < 2 s, judged where holdable and the model's bang-bang "
-            f"bound < 2 s): met in {step['met_runs']}/{step['judged_runs']} judged runs"
+            f"{title} step (10 % in < 2 s, judged where holdable and the bound < 2 s): met in "
+            f"{step['met_runs']}/{step['judged_runs']} judged (true-air bound), "
+            f"{step['still_air_met_runs']}/{step['still_air_judged_runs']} judged "
+            f"(still-air bound)"
         )
         for label, listed in (("failed", step["failed"]), ("not judged", step["not_judged"])):
             for run_ in listed:
@@ -406,7 +439,7 @@ def format_table(report: dict[str, Any]) -> str:
                     why += f" [step air <= {air:.1f} m/s, wind z {wind_z:+.2f} m/s]"
                 lines.append(
                     f"  {label:10} run {run_['index']:3} {run_['condition'][:30]:30} climb "
-                    f"{run_['climb_accel_ms2']:5.2f} m/s^2 bound {run_['bound_s']:5.2f} s "
-                    f"{measured}{why}"
+                    f"{run_['climb_accel_ms2']:5.2f} m/s^2 bound still {run_['bound_s']:5.2f} s "
+                    f"air {run_['true_air_bound_s']:5.2f} s {measured}{why}"
                 )
     return "\n".join(lines) + "\n"
