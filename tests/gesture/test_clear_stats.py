@@ -13,6 +13,9 @@ from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 
 CAR = (230, 40, 10)  # BGR, a saturated blue car
 
+# the rule is off by default (it lost strokes on unseen mixed clips): tested switched on
+ON = dataclasses.replace(RobustConfig(), bg_clear_stats=True)
+
 
 def _wall(seed: int = 6) -> np.ndarray:
     rng = np.random.default_rng(seed)
@@ -69,7 +72,7 @@ def _car_foreground(cfg: RobustConfig) -> tuple[float, float]:
 
 
 def test_a_big_blue_car_stays_foreground_with_the_clear_statistics() -> None:
-    on_car, beside = _car_foreground(RobustConfig())
+    on_car, beside = _car_foreground(ON)
     assert on_car > 0.95 and beside < 0.02
     # from the whole frame (gain from its means, noise from its median) the car lifts
     # the threshold over its own difference: the car, and a glove on it, are gone
@@ -97,13 +100,13 @@ def test_in_a_dim_noisy_scene_the_noise_stays_the_whole_frames() -> None:
     # not several times lower: the whole frame's figure stays, and the speckle with it
     # (taken from the clear pixels it let more speckle through: seed 600 clip 12)
     plain = _speckle(dataclasses.replace(RobustConfig(), bg_clear_stats=False))
-    assert _speckle(RobustConfig()) <= 1.2 * plain
+    assert _speckle(ON) <= 1.2 * plain
 
 
 def test_a_small_blue_object_leaves_the_whole_frames_statistics() -> None:
     # under a tenth of the view glove-coloured (a shirt, the hand): nothing is redone
     fgs = []
-    for cfg in (RobustConfig(), dataclasses.replace(RobustConfig(), bg_clear_stats=False)):
+    for cfg in (ON, dataclasses.replace(RobustConfig(), bg_clear_stats=False)):
         rng = np.random.default_rng(4)  # the same frames for both
         det = RobustDetector(cfg=cfg)
         fg = None

@@ -195,8 +195,13 @@ class RobustConfig:
     # still pixel differed by ~30 levels, the noise threshold (3 x the median
     # difference) rose to ~90 and the glove on the car matched the car
     # (tuning seed 157000 clip 2, moving_distractors: 3 strokes lost). The noise only
-    # where the whole frame's is twice theirs (``background._CLEAR_GAP``).
-    bg_clear_stats: bool = True
+    # where the whole frame's is twice theirs (``background._CLEAR_GAP``). OFF: on the
+    # tuning sets it gained 5 strokes (151000 + 157000 + 600 + 24 mixed clips of seeds
+    # 980-983), but on the lead's unseen seeds 163000 + 167000 it lost 6 (moving
+    # distractors +3, mixed -9: its gain part, from the not-glove-coloured pixels of
+    # a mixed scene's lighting, emptied two clips' mask of the glove; 0 -> 0 wrong
+    # commands only because one of them then made no command at all).
+    bg_clear_stats: bool = False
     # Cloud shadows (:mod:`.shade`): the background is compared after a smooth local
     # gain field estimated from last frame's matching, still, not glove-coloured pixels,
     # not only after the frame's one gain per channel, so a still blue object under a
