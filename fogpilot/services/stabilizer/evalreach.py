@@ -44,6 +44,7 @@ from fogpilot.sim.params import (
     GRAVITY_MS2,
     MOTOR_CMD_MAX,
     CrazyflieParams,
+    MassProperties,
     Payload,
     mass_properties,
 )
@@ -73,6 +74,20 @@ def air_of(samples: Sequence[Sample]) -> list[Air]:
     return out
 
 
+def thrust_mix(p: CrazyflieParams, mp: MassProperties) -> np.ndarray:
+    """Rows: the collective (N) and the roll, pitch and yaw torques (N m) of the motor
+    thrusts M1..M4 (N) of a drone whose centre of mass is at ``mp`` (the sim's layout)."""
+    a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
+    return np.array(
+        [
+            [1.0, 1.0, 1.0, 1.0],
+            [-a - cy, -a - cy, a - cy, a - cy],
+            [-a + cx, a + cx, a + cx, -a + cx],
+            [c, -c, c, -c],
+        ]
+    )
+
+
 class Rotors:
     """The four motors of one loaded drone: which thrust splits hold a given torque, and
     the drag forces and torques of the air through them (the sim's physics model)."""
@@ -80,16 +95,7 @@ class Rotors:
     def __init__(self, payload: Payload | None, params: CrazyflieParams | None = None) -> None:
         p = params or CrazyflieParams()
         mp = mass_properties(p, payload)
-        a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
-        # Rows: collective, roll, pitch and yaw torque of motor thrusts M1..M4 (N).
-        mix = np.array(
-            [
-                [1.0, 1.0, 1.0, 1.0],
-                [-a - cy, -a - cy, a - cy, a - cy],
-                [-a + cx, a + cx, a + cx, -a + cx],
-                [c, -c, c, -c],
-            ]
-        )
+        mix = thrust_mix(p, mp)
         unmix = np.linalg.inv(mix)
         # f = per_collective * T + per_torque @ (torque the thrusts must give)
         self._per_collective = [float(x) for x in unmix[:, 0]]
@@ -102,9 +108,9 @@ class Rotors:
         self.drag_z = p.rotor_drag_z
         self._inv_kf = 1.0 / p.thrust_coeff_n_per_rad2s2
         # From the centre of mass to the rotor plane's centre, where the drag acts.
-        self._lever = (-cx, -cy, p.rotor_plane_height_m - mp.com_z_m)
+        self._lever = (-mp.com_x_m, -mp.com_y_m, p.rotor_plane_height_m - mp.com_z_m)
         # (+1, -1, +1, -1) N on M1..M4 changes only the yaw torque; its yaw acceleration:
-        self.yaw_accel_per_n = 4.0 * c * mp.inverse[8]
+        self.yaw_accel_per_n = 4.0 * p.torque_per_thrust_m * mp.inverse[8]
 
     def omega_sum(self, thrusts: Sequence[float]) -> float:
         """Sum of the rotor speeds (rad/s) giving ``thrusts`` (N): the drag scales with it."""

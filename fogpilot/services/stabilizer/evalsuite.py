@@ -23,7 +23,7 @@ from fogpilot.services.stabilizer.config import (
     CorrectionMode,
     StabilizerConfig,
 )
-from fogpilot.services.stabilizer.evalreach import Rotors, air_of, climb_s, turn_s
+from fogpilot.services.stabilizer.evalreach import Rotors, air_of, climb_s, thrust_mix, turn_s
 from fogpilot.services.stabilizer.simloop import Event, Run, Sample, Scenario, simulate
 from fogpilot.sim.params import GRAVITY_MS2, CrazyflieParams, Payload, mass_properties
 from fogpilot.sim.wind import WindConfig
@@ -110,16 +110,10 @@ def motor_fraction(payload: Payload, params: CrazyflieParams | None = None) -> f
     torque-free hover (inf when even the best split cannot)."""
     p = params or CrazyflieParams()
     mp = mass_properties(p, payload)
-    a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
     weight = mp.mass_kg * GRAVITY_MS2
     # Variables f1..f4 (N) and s (the busiest motor); minimise s. Same torque model as
     # the sim's physics (motors at (+-a, +-a) about the frame centre).
-    a_eq = [
-        [1.0, 1.0, 1.0, 1.0, 0.0],
-        [-a - cy, -a - cy, a - cy, a - cy, 0.0],
-        [-a + cx, a + cx, a + cx, -a + cx, 0.0],
-        [c, -c, c, -c, 0.0],
-    ]
+    a_eq = np.hstack([thrust_mix(p, mp), np.zeros((4, 1))])
     a_ub = [[1.0 if j == i else 0.0 for j in range(4)] + [-1.0] for i in range(4)]
     result = linprog(
         [0, 0, 0, 0, 1.0],
@@ -140,16 +134,11 @@ def climb_accel(payload: Payload | None, params: CrazyflieParams | None = None) 
     most the firmware's 60000 thrust cap (negative: it cannot even hover)."""
     p = params or CrazyflieParams()
     mp = mass_properties(p, payload)
-    a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
     result = linprog(
         [-1.0, -1.0, -1.0, -1.0],
         A_ub=[[1.0, 1.0, 1.0, 1.0]],
         b_ub=[4.0 * p.max_thrust_n * THRUST_CAP / 65535.0],
-        A_eq=[
-            [-a - cy, -a - cy, a - cy, a - cy],
-            [-a + cx, a + cx, a + cx, -a + cx],
-            [c, -c, c, -c],
-        ],
+        A_eq=thrust_mix(p, mp)[1:],  # the roll, pitch and yaw torques held at zero
         b_eq=[0.0, 0.0, 0.0],
         bounds=[(0.0, p.max_thrust_n)] * 4,
     )
@@ -161,15 +150,7 @@ def hover_motors_n(payload: Payload | None, params: CrazyflieParams | None = Non
     roll, pitch and yaw torque) in four unknowns, so the split is unique."""
     p = params or CrazyflieParams()
     mp = mass_properties(p, payload)
-    a, cx, cy, c = p.arm_m, mp.com_x_m, mp.com_y_m, p.torque_per_thrust_m
-    system = np.array(
-        [
-            [1.0, 1.0, 1.0, 1.0],
-            [-a - cy, -a - cy, a - cy, a - cy],
-            [-a + cx, a + cx, a + cx, -a + cx],
-            [c, -c, c, -c],
-        ]
-    )
+    system = thrust_mix(p, mp)
     weight = mp.mass_kg * GRAVITY_MS2
     return np.asarray(np.linalg.solve(system, [weight, 0.0, 0.0, 0.0]), dtype=float)
 
