@@ -84,14 +84,16 @@ def test_trim_relaxes_only_while_the_collective_is_clipped() -> None:
     assert pitch_gain_after(ROOMY, 2.0) == 2000.0  # room on the busiest motor: kept
 
 
-def test_by_default_the_relax_waits_for_a_load_caught_in_this_flight() -> None:
+def test_the_relax_waits_for_a_load_caught_in_this_flight() -> None:
     """A heavy take-off clips the collective too, and its lean is what the heavy-end tilt
     target judges: without a load caught in the air the preset stays; after one the gain
-    slews back to stock; landing forgets the catch (the next flight starts without)."""
-    default = TrimConfig()
-    assert default.ki_relax_per_s > 0.0 and default.relax_needs_catch
+    slews back to stock; landing forgets the catch (the next flight starts without). (Off
+    by default since the drag-relief lean, ``test_relief``: the relax at its former
+    6000/s, gated as by default.)"""
+    assert TrimConfig().ki_relax_per_s == 0.0 and TrimConfig().relax_needs_catch
+    default = TrimConfig(ki_relax_per_s=6000.0)
     assert pitch_gain_after(CLIPPED, 2.0, default) == 2000.0  # heavy take-off: kept
-    correction = TrimCorrection(StabilizerConfig())
+    correction = TrimCorrection(dataclasses.replace(StabilizerConfig(), trim=default))
     assert pitch_gain_after(CLIPPED, 2.0, caught=True, correction=correction) == RATE_KI_DEFAULT
     assert pitch_gain_after(ROOMY, 2.0, default, caught=True) == 2000.0  # room: kept
     correction.on_ground(3.0)  # landed: stock gains back, the catch forgotten
@@ -120,15 +122,15 @@ def test_the_stabilizer_passes_the_hover_observers_catch_to_the_correction() -> 
 @pytest.mark.slow
 def test_load_attached_in_hover_climbs_the_step_in_under_two_seconds() -> None:
     """Seed 1, run 99: 8 g at 40 mm attached at 3 s, busiest motor at 99.1 %, zero-torque
-    climb bound 1.98 s. With ki held at the preset (relax off) the drone hangs level at
-    full motors (the busiest one clipped, 12,000 units taken off the collective) and the
-    step takes 3.3 s; by default the hover observer catches the load, so the gain goes
-    back to stock while the collective is clipped, the drone leans and drifts toward the
-    load, the rotor drag of that drift carries part of the load's torque, and it climbs
-    in < 2 s."""
+    climb bound 1.98 s. With ki held at the preset and no drag-relief lean the drone hangs
+    level at full motors (the busiest one clipped, 12,000 units taken off the collective)
+    and the step takes > 2.5 s; by default the hover observer catches the load, the drone
+    leans into the air whose rotor drag carries part of the load's torque (``relief``),
+    and it climbs in < 2 s."""
     d = draw(99, 1)
     assert d.attach and d.feasible and d.busiest_motor_fraction > 0.99
-    held_cfg = dataclasses.replace(StabilizerConfig(), trim=TrimConfig(ki_relax_per_s=0.0))
+    level = TrimConfig(ki_relax_per_s=0.0, relief_speed_ms=0.0)
+    held_cfg = dataclasses.replace(StabilizerConfig(), trim=level)
     held = metrics(simulate(dataclasses.replace(scenario(d, "trim"), config=held_cfg)), True)
     assert held["alt_step_s"] is not None and held["alt_step_s"] > 2.5
     m = metrics(fly(d, "trim"), attached=True)  # the default

@@ -48,6 +48,9 @@ class FlightConfig:
     z_accel_ms2: float = 1.0  # altitude target acceleration limit (flying), m/s^2
     z_accel_min_ms2: float = 0.1  # ... never below this, whatever the motor headroom
     z_headroom_use: float = 0.5  # fraction of the busiest motor's headroom a step may use
+    # ... the headroom taken off the logged motors (the busiest one's offset above their
+    # mean), not from the onboard integrals (False; also without motor telemetry)
+    z_headroom_measured: bool = True
     z_brake_ms2: float = 1.5  # slowing a climb (thrust off) / speeding a descent, m/s^2
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
@@ -122,7 +125,11 @@ class TrimConfig:
     # 1.94 s / 7.9 deg (stock ~10); over 100 runs 6000/s met one more altitude step on
     # seeds 1 and 23 and lowered the heavy-end flight peak tilt reduction 0.51 -> 0.43,
     # 0.56 -> 0.50 (target >= 0.30).
-    ki_relax_per_s: float = 6000.0
+    # Off by default since the drag-relief lean (``relief_speed_ms``): the relax's lean and
+    # drift toward the load were what freed the motor, and the lean now comes commanded,
+    # held by the raised gain, without the relax's tilt transient (attach runs of seeds
+    # 1/7/23: flight peak 7.4-7.9 -> 5.9-6.6 deg; the relax on top of the lean: 9.9 deg).
+    ki_relax_per_s: float = 0.0
     relax_needs_catch: bool = True  # False: relax whenever clipped (also heavy take-offs)
     relax_margin_units: float = 2000.0  # ... i.e. the busiest motor's margin is below this
     relax_after_s: float = 0.0  # ... for this long
@@ -235,6 +242,16 @@ class TrimConfig:
     # 1,280); the turn 1.5 s after the stroke 28.15 -> 30.00 deg with the damping, 29.14 ->
     # 30.52 without; run 6 29.70 -> 30.44. Step counts: see ``air_tilt_kp_deg``.
     yaw_drag_lead_max_deg: float = 4.0
+    # Drag-relief lean (``relief``): in a flight where a load was caught arriving, the tilt
+    # the thrust priority takes from the station keeping holds an air velocity of this
+    # (m/s; 0: off) along the direction whose rotor drag relieves the busiest motor ...
+    # Measured on the 29 attach runs of seeds 7/23 (with ``ki_relax_per_s`` 0 and the
+    # measured climb headroom, ``FlightConfig.z_headroom_measured``): 1.0 m/s (kp 2, max 4)
+    # met 20/24 judged steps, 1.25 (kp 4, max 6) 23/24, flight peak tilt mean 6.1 deg,
+    # drift 4.7 m; 1.5 m/s also 23/24, 6.8 deg, 5.6 m (the brake from it tilts more).
+    relief_speed_ms: float = 1.25
+    relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
+    relief_max_deg: float = 6.0  # ... at most this tilt
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,8 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   flight, and integrates the remaining attitude error into a setpoint trim only when the
   onboard has no authority left, clamped (anti-windup), leaking back when it has room;
   (4) can feed the learnt trim forward after take-off (off by default: measured worse).
-  (5) slews ki back to stock while the busiest motor has no margin off the floor (the
+  (5) can slew (off by default since (9)) ki back to stock while the busiest motor has
+  no margin off the floor (the
   mixer then pays for the held torque with collective thrust; leaning and drifting
   toward the load lets rotor drag carry part of it, see ``gains``), in a flight where
   the hover observer caught a load arriving (``on_load_caught``; not after a heavy
@@ -46,6 +47,10 @@ the command to send (deg, firmware frame), plus firmware parameter requests.
   (8) leads the firmware's yaw setpoint by the change of the yaw command that rotor drag
   on the load needs (``yaw_drag_lead``, ``yawdrag``), which its yaw loop would otherwise
   meet with heading error for seconds.
+  (9) in a flight where a load was caught arriving, gives the tilt the thrust priority
+  takes from the station keeping to a lean that holds an air velocity whose rotor drag
+  relieves the busiest motor (``relief``): the drift that (5) let happen by accident,
+  commanded and held by the raised gain, without (5)'s tilt transient.
 """
 
 from __future__ import annotations
@@ -67,6 +72,7 @@ from fogpilot.services.stabilizer.config import (
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
 from fogpilot.services.stabilizer.priority import ThrustPriority, motor_yaw
+from fogpilot.services.stabilizer.relief import relief_tilt
 from fogpilot.services.stabilizer.takeoff import SpoolOutput, SpoolUp
 from fogpilot.services.stabilizer.yawdrag import YawDragLead
 
@@ -256,6 +262,8 @@ class TrimCorrection(Correction):
         # and (``air_tilt_kp_deg``) to moving with the air.
         share = self.priority.factor(est, t) if airborne else 1.0
         air_roll, air_pitch = self._air_tilt(est, airborne)
+        lean_roll, lean_pitch = self._relief_tilt(est, airborne, taking_off)
+        air_roll, air_pitch = air_roll + lean_roll, air_pitch + lean_pitch
         # Spooling on the floor: no tilt to ask for (the floor holds the frame); the
         # setpoint cancels the onboard attitude integrals instead (``floor_attitude``).
         if airborne and self.spool.active and self.config.trim.floor_att_cancel:
@@ -293,6 +301,18 @@ class TrimCorrection(Correction):
                 vx, vy = along * gx, along * gy
         roll, pitch = tilt_against(vx, vy, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg)
         return weight * roll, weight * pitch
+
+    def _relief_tilt(self, est: Estimate, airborne: bool, taking_off: bool) -> tuple[float, float]:
+        """The drag-relief lean (``relief``, deg): flying, in a flight where a load was
+        caught arriving; none otherwise."""
+        cfg = self.config.trim
+        if not airborne or taking_off or self._lifting or self.spool.active:
+            return 0.0, 0.0
+        if cfg.relief_speed_ms <= 0.0 or not self._load_caught:
+            return 0.0, 0.0
+        r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
+        p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
+        return relief_tilt(est, r, p, cfg.relief_speed_ms, cfg.relief_kp_deg, cfg.relief_max_deg)
 
     def yaw_drag_lead(self, est: Estimate, t: float) -> float:
         """The yaw lead against the rotor drag on the load (``yawdrag``), 0 when off."""

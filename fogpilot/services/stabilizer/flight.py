@@ -102,6 +102,16 @@ def mixer_excess(est: Estimate) -> float | None:
     return est.thrust - sum(est.motors) / 4.0
 
 
+def busiest_offset(est: Estimate) -> float | None:
+    """Units the mixer puts on the busiest motor above the mean of the four: the torque
+    (roll, pitch and yaw) the firmware holds, as it loads that motor. The mixer's clipping
+    takes its excess off all four alike, so the offset survives it. None without motor
+    telemetry or with the motors stopped."""
+    if est.motors is None or est.thrust <= 0.0:
+        return None
+    return max(est.motors) - sum(est.motors) / 4.0
+
+
 def collective_limited(est: Estimate) -> bool:
     """The collective cannot rise: the thrust is at the firmware's cap or the mixer is
     clipping the busiest motor (the mean of the motors is below the thrust)."""
@@ -504,11 +514,23 @@ class FlightLogic:
         still leaves: hover thrust plus half of each trim torque the onboard holds (rate
         integral plus the attitude integral through the rate kp; the mixer's r/2, p/2),
         against the motor's full command. A step profiled faster than the motors can
-        climb saturates them, and the lagging climb then overshoots."""
+        climb saturates them, and the lagging climb then overshoots.
+
+        With motor telemetry (``z_headroom_measured``) the torque's load on the busiest
+        motor is read off the motors (``busiest_offset``) instead: the integrals' sum
+        of both axes overstates it (and misses the rate loop's P on a clamped integral).
+        Measured after an 8 g attachment (seed 1 run 47, drifting into relieving air):
+        the integrals put the headroom below zero, so the profile crept at its 0.1 m/s^2
+        floor (0.2 m in 2.0 s) while the drone climbed 0.3 m/s^2 and caught it up, and
+        every such step took 1.85-1.9 s; the motors said 2,000-2,600 units (~0.2-0.27
+        m/s^2 at half)."""
         cfg = self.config
-        roll = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
-        pitch = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
-        headroom = MOTOR_FULL - (self.hover_thrust + 0.5 * (abs(roll) + abs(pitch)))
+        offset = busiest_offset(est) if cfg.z_headroom_measured else None
+        if offset is None:
+            roll = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
+            pitch = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
+            offset = 0.5 * (abs(roll) + abs(pitch))
+        headroom = MOTOR_FULL - (self.hover_thrust + offset)
         accel = cfg.z_headroom_use * GRAVITY_MS2 * headroom / max(self.hover_thrust, 1.0)
         return max(cfg.z_accel_min_ms2, accel)
 

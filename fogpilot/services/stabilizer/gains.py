@@ -15,7 +15,9 @@ The target is the gain at which the torque the onboard integrators hold (rate in
 plus the attitude integral through the rate kp) would sit at ``ki_target_fraction`` of
 the rate integral range. Stock gains come back on the ground.
 
-Lowered in flight only while the mixer clips the collective (``relax``, driven by the
+Optionally (``ki_relax_per_s``, off by default since the drag-relief lean of
+``relief`` commands the lean this bought, without its tilt transient) lowered in flight
+only while the mixer clips the collective (``relax``, driven by the
 correction; no raise meanwhile): the torque the raised gain holds is then paid for with
 collective thrust on the busiest motor. Measured (8 g at 40 mm attached in hover, busiest
 motor at 99 %): at ki 2000 the drone hangs level, 12,000 units taken off the collective,
