@@ -134,6 +134,8 @@ def test_trim_leans_only_after_a_load_caught_and_while_the_busiest_motor_is_full
     no_relief = TrimCorrection(off)
     no_relief.on_load_caught(0.0)
     assert lean_of(no_relief, CLIPPED) == 0.0
+    ungated = dataclasses.replace(StabilizerConfig(), trim=TrimConfig(relief_needs_catch=False))
+    assert lean_of(TrimCorrection(ungated), CLIPPED) > 2.0  # no catch needed
 
 
 def test_climb_headroom_reads_the_busiest_motors_offset_off_the_logged_motors() -> None:

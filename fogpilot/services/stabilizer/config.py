@@ -252,6 +252,11 @@ class TrimConfig:
     relief_speed_ms: float = 1.25
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
+    # False: in any flight (heavy take-offs too, in wind). Measured on the heavy carried
+    # conditions (8 g still air, 10 g @ 20-30 mm in wind) of seeds 1/7/23: 42/43 judged
+    # steps met either way (seed 7 run 97 2.29 -> 2.00 s), flight peak tilt mean 3.4 ->
+    # 4.6 deg, max 10.6 -> 16.0 deg, drift 2.9 -> 4.0 m: the heavy-end tilt is worth more.
+    relief_needs_catch: bool = True
 
 
 @dataclass(frozen=True)

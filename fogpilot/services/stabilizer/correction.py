@@ -308,7 +308,7 @@ class TrimCorrection(Correction):
         cfg = self.config.trim
         if not airborne or taking_off or self._lifting or self.spool.active:
             return 0.0, 0.0
-        if cfg.relief_speed_ms <= 0.0 or not self._load_caught:
+        if cfg.relief_speed_ms <= 0.0 or (cfg.relief_needs_catch and not self._load_caught):
             return 0.0, 0.0
         r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
         p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
