@@ -249,6 +249,11 @@ class TrimConfig:
     # measured climb headroom, ``FlightConfig.z_headroom_measured``): 1.0 m/s (kp 2, max 4)
     # met 20/24 judged steps, 1.25 (kp 4, max 6) 23/24, flight peak tilt mean 6.1 deg,
     # drift 4.7 m; 1.5 m/s also 23/24, 6.8 deg, 5.6 m (the brake from it tilts more).
+    # Over 100 runs (true-air judging; before: relax on, headroom from the integrals):
+    # altitude steps met seed 1 60/61 -> 63/63, 7 63/66 -> 66/67, 23 65/66 -> 66/67, fresh
+    # 11 63/68 -> 67/68, 14 60/62 -> 62/62; every heading step before and after; no flip;
+    # heavy-end flight peak tilt reduction 0.42/0.46/0.49/0.46/0.51 -> 0.49/0.52/0.54/
+    # 0.52/0.56. The cost: drift in the attach conditions 1.3-3.8 -> 3.1-7.7 m.
     relief_speed_ms: float = 1.25
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
