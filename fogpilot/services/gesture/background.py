@@ -30,6 +30,7 @@ from fogpilot.services.gesture.ghosts import covered_by
 from fogpilot.services.gesture.segment import median_u8, sample4
 from fogpilot.services.gesture.shade import shade_field, shaded
 from fogpilot.services.gesture.steady import matched_for, ones_where
+from fogpilot.services.gesture.tone import tone_lut, toned
 from fogpilot.services.gesture.types import Image
 
 if TYPE_CHECKING:
@@ -227,6 +228,9 @@ class Background:
         # taking the maxima cost ~0.15 ms more at 320x240; same masks)
         d1 = channel_max(sample4(diff))
         noise = self.noise(d1)
+        if cfg.bg_tone and not cfg.bg_shade and cfg.bg_noise * noise > cfg.bg_thr:
+            # (only when the noise lifts the threshold: a tone curve, .tone)
+            diff, d1, noise = self._toned(bgr, gain, colour, diff, d1, noise)
         if (
             cfg.bg_clear_stats
             and cfg.bg_noise * noise > cfg.bg_thr  # (only then does the noise matter)
@@ -307,6 +311,30 @@ class Background:
         else:
             mf, mb = cv2.mean(bgr), cv2.mean(bg8)
         return [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
+
+    def _toned(
+        self,
+        bgr: Image,
+        gain: list[float],
+        colour: Image | None,
+        diff: Image,
+        d1: Image,
+        noise: float,
+    ) -> tuple[Image, Image, float]:
+        """The difference image, its sample and the noise again after a per-channel tone
+        curve (:mod:`.tone`) instead of the plain ``gain``, when that leaves less noise;
+        glove-coloured pixels (``colour``) do not set the curve."""
+        assert self.bg8 is not None
+        keep = None
+        if colour is not None and colour.shape == bgr.shape[:2]:
+            keep = cv2.bitwise_not(colour)
+        ref = toned(self.bg8, tone_lut(bgr, self.bg8, keep, gain))
+        diff2 = cv2.absdiff(bgr, ref)
+        d2 = channel_max(sample4(diff2))
+        noise2 = self.noise(d2)
+        if noise2 < noise:
+            return diff2, d2, noise2
+        return diff, d1, noise
 
     def _clear_stats(
         self, bgr: Image, clear: Image, gain: list[float], diff: Image, d1: Image, noise: float

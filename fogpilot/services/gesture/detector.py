@@ -126,6 +126,7 @@ from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
+from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -159,6 +160,16 @@ class RobustConfig:
     teach_band: tuple[float, float] = (0.4, 2.0)  # track / hand area that updates the hand
     prove_frames: int = 3  # frames of one direction in a row that prove a track a hand
     freeze_reach: float = 1.5  # glove-coloured px this many track sizes out are not learned
+    # Freeze box (idle tracks, :mod:`.idle`): an unproven track whose centre stayed
+    # within this many track sizes of one spot for the last second is not frozen, as a
+    # still one is not (0: off): a speckled flag's track jitters but goes nowhere, and its
+    # freeze kept the flag from ever being learned (seed 1201 clip 9: the track on it
+    # from frame 6 to the end). Measured (--jobs 1) 0 -> 0.6: mixed tuning sets 1200,
+    # 1201, 1220, 1221 (36 clips) 96 -> 102 of 295 strokes, wrong commands 5 -> 2 (1200
+    # clips 5 and 10, 1221 clip 3 lost theirs; none new); seed 600, 151000, 157000 (84
+    # clips, all conditions) identical pooled (199/213, 209/218, 206/219, 0 wrong); only
+    # the stretch case moved: 157000 clip 27 (sky) 7 -> 6 of 8.
+    freeze_idle: float = 0.6
     extent_every: int = 4  # frames between two labellings of those surroundings
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
     forget_size: int = 90  # frames without a confirmed track before the hand size is forgotten
@@ -202,6 +213,11 @@ class RobustConfig:
     # a mixed scene's lighting, emptied two clips' mask of the glove; 0 -> 0 wrong
     # commands only because one of them then made no command at all).
     bg_clear_stats: bool = False
+    # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
+    # the median frame level of each band of background levels, not one gain, when the
+    # plain gain's noise lifts the threshold (strong sun clipping the channels of a
+    # wandering white balance: one gain fits only the bright or the dark pixels).
+    bg_tone: bool = False
     # Cloud shadows (:mod:`.shade`): the background is compared after a smooth local
     # gain field estimated from last frame's matching, still, not glove-coloured pixels,
     # not only after the frame's one gain per channel, so a still blue object under a
@@ -867,9 +883,9 @@ class RobustDetector:
         if win is None or t is None or ambiguous or t.age < self.cfg.track.warmup:
             self.freeze = self.extent = self.freeze_core = None
             return
-        if t.is_still() and not t.proven:
+        if not t.proven and (t.is_still() or self._idle(t)):
             # a still track that never made a stroke may be a blue object acquired by
-            # mistake: let the background learn it
+            # mistake: let the background learn it (a speckled one jitters: .idle)
             self.freeze = self.extent = self.freeze_core = None
             return
         m = int(0.6 * t.size) + 2
@@ -882,6 +898,11 @@ class RobustDetector:
             # protects it as well
             self.extent = _touching_extent(colour, win, int(self.cfg.freeze_reach * t.size))
         self.freeze = _union(box, self.extent)
+
+    def _idle(self, t: Track) -> bool:
+        """The unproven track went nowhere for the last second (:mod:`.idle`)."""
+        maxlen = t.recent.maxlen or 0
+        return went_nowhere(t.recent, maxlen, t.size, self.cfg.freeze_idle)
 
     def _remember_size(self, t: Track | None, ambiguous: bool, alone: bool = True) -> None:
         """Keep the hand's area from settled tracks; forget it after ~3 s without one.
