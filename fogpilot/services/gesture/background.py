@@ -27,6 +27,7 @@ import numpy as np
 
 from fogpilot.services.gesture.bg_level import at_reference
 from fogpilot.services.gesture.ghosts import covered_by
+from fogpilot.services.gesture.lifted import learnable
 from fogpilot.services.gesture.segment import median_u8, sample4
 from fogpilot.services.gesture.shade import shade_field, shaded
 from fogpilot.services.gesture.steady import matched_for, ones_where
@@ -293,7 +294,11 @@ class Background:
                 self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(ghosts))
                 fg = cv2.bitwise_and(fg, cv2.bitwise_not(ghosts))
                 match = cv2.bitwise_not(fg)
-        cv2.accumulateWeighted(learn, self.bg, cfg.bg_rate, cv2.bitwise_and(match, free))
+        follow = cv2.bitwise_and(match, free)
+        if cfg.bg_lifted and thr > cfg.bg_thr and colour is not None:
+            if colour.shape == follow.shape:  # (.lifted: no glove colour taught by it)
+                follow = learnable(follow, diff, colour, cfg.bg_thr)
+        cv2.accumulateWeighted(learn, self.bg, cfg.bg_rate, follow)
         self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)

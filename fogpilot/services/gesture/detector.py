@@ -216,8 +216,19 @@ class RobustConfig:
     # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
     # the median frame level of each band of background levels, not one gain, when the
     # plain gain's noise lifts the threshold (strong sun clipping the channels of a
-    # wandering white balance: one gain fits only the bright or the dark pixels).
+    # wandering white balance: one gain fits only the bright or the dark pixels; seed
+    # 1200 clip 8, threshold 66 -> 114 and the glove gone from the mask). OFF: with
+    # ``freeze_idle`` on, mixed seeds 1200/1201/1220/1221 (36 clips) 102 -> 101 of 295
+    # strokes and wrong commands 2 -> 5 (new: 1201 clip 4 three, 1220 clip 4 one, 1221
+    # clip 3 one; 1220 clip 2 lost its two): the lower threshold lets speckle and half-
+    # learned distractors back into the mask, which the lifted one had kept out. It also
+    # costs ~10 % of a mixed frame's time while active.
     bg_tone: bool = False
+    # No glove colour learned through a lifted threshold (:mod:`.lifted`): glove-coloured
+    # pixels that match the background only because the noise lifted the threshold
+    # above ``bg_thr`` are not followed by it (a walker over a wall taught the wall its
+    # blue, and the glove passing there later matched it).
+    bg_lifted: bool = False
     # Cloud shadows (:mod:`.shade`): the background is compared after a smooth local
     # gain field estimated from last frame's matching, still, not glove-coloured pixels,
     # not only after the frame's one gain per channel, so a still blue object under a

@@ -13,10 +13,11 @@ the mask for a whole stroke, threshold 66 -> 114).
 
 The curve: for each channel, the median frame level of the sampled pixels in each band
 of background levels (16 bands of 16), placed at the band's median background level
-and interpolated between the bands, kept monotone; a band with too few pixels takes the plain gain's value. Glove-coloured pixels
-do not vote (a blue car or the glove itself is no lighting). Used only when the plain
-gain's noise lifts the threshold; the whole frame's median difference after it is the
-noise, as before (a car covering most of the view still lifts it).
+and interpolated between the bands, kept monotone; a band with too few pixels takes the
+plain gain's value. Glove-coloured pixels do not vote (a blue car or the glove itself is
+no lighting). Used only when the plain gain's noise lifts the threshold; the whole
+frame's median difference after it is the noise, as before (a car covering most of the
+view still lifts it). OFF (see ``RobustConfig.bg_tone``): it made wrong commands.
 """
 
 from __future__ import annotations
@@ -53,12 +54,12 @@ def tone_lut(bgr: Image, bg8: Image, keep: Image | None, gain: Sequence[float]) 
         counts = hist.sum(axis=1)
         half = 0.5 * counts
         cdf = np.cumsum(hist, axis=1)
-        med = np.array([np.searchsorted(cdf[k], half[k]) for k in range(_BANDS)], np.float64)
+        med = np.count_nonzero(cdf < half[:, None], axis=1).astype(np.float64)
         # each band's point at its pixels' median background level (a band's pixels
         # may all sit at one side of it: a flat wall)
         own = cv2.calcHist([back], [c], mask, [256], [0, 256]).reshape(_BANDS, width)
         at = np.cumsum(own, axis=1)
-        x = np.array([np.searchsorted(at[k], half[k]) for k in range(_BANDS)], np.float64)
+        x = np.count_nonzero(at < half[:, None], axis=1).astype(np.float64)
         full = counts >= _MIN_BAND
         xs = np.where(full, np.arange(_BANDS) * width + x, centres)
         ys = np.where(full, med, np.clip(centres * gain[c], 0.0, 255.0))
