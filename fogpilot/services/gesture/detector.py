@@ -227,7 +227,12 @@ class RobustConfig:
     # No glove colour learned through a lifted threshold (:mod:`.lifted`): glove-coloured
     # pixels that match the background only because the noise lifted the threshold
     # above ``bg_thr`` are not followed by it (a walker over a wall taught the wall its
-    # blue, and the glove passing there later matched it).
+    # blue, and the glove passing there later matched it). OFF: with ``freeze_idle`` on,
+    # mixed seeds 1200/1201/1220/1221 (36 clips) 102 -> 95 of 295 strokes, wrong
+    # commands 2 -> 3 (1200 and 1201 lost strokes and gained a wrong command; 1220/1221
+    # gained 2 + 0 strokes): following glove-coloured pixels also keeps speckled still
+    # distractors learned, which the census's 2 "mover taught the colour" strokes do not
+    # repay.
     bg_lifted: bool = False
     # Cloud shadows (:mod:`.shade`): the background is compared after a smooth local
     # gain field estimated from last frame's matching, still, not glove-coloured pixels,

@@ -12,7 +12,7 @@ Glove-coloured pixels that match only through the lifted threshold (some channel
 the floor) are not learned: a still blue object already learned differs from its
 background by its noise alone and keeps being followed, a walker over a wall does not
 teach the wall its colour. Whether a pixel is known background (its count of matching
-frames) is decided as before.
+frames) is decided as before. OFF (see ``RobustConfig.bg_lifted``): it cost strokes.
 """
 
 from __future__ import annotations
