@@ -168,7 +168,10 @@ class RobustConfig:
     # 1201, 1220, 1221 (36 clips) 96 -> 102 of 295 strokes, wrong commands 5 -> 2 (1200
     # clips 5 and 10, 1221 clip 3 lost theirs; none new); seed 600, 151000, 157000 (84
     # clips, all conditions) identical pooled (199/213, 209/218, 206/219, 0 wrong); only
-    # the stretch case moved: 157000 clip 27 (sky) 7 -> 6 of 8.
+    # the stretch case moved: 157000 clip 27 (sky) 7 -> 6 of 8. Seeds 1222/1223
+    # (still_distractors, dim, leave; 18 clips) 135 -> 138 of 147, 0 wrong. Reach 0.45:
+    # mixed 97 of 295 and 4 wrong (none new); 0.8: 103 and 3 wrong, one new (1201
+    # clip 11, a track on a fragment while the re-entering glove stroked up).
     freeze_idle: float = 0.6
     extent_every: int = 4  # frames between two labellings of those surroundings
     size_floor: float = 0.4  # ... nor from one < this x the hand (a fragment, a ghost)
