@@ -122,6 +122,7 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.carved_ghosts import carved_reach, on_mask, taken_out
+from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.even_edges import moved_evenly
@@ -305,6 +306,13 @@ class RobustConfig:
     # 151000 + 157000 401 -> 402 of 437, 600 198 -> 199 of 213, seeds 980/981 mixed
     # 37 -> 37 of 98 and clouds 92 -> 92 of 99, 0 wrong commands (only mixed clips moved)
     challenge_speck_suspect: bool = True
+    # Who may take the track from a still glove (:mod:`.challenge`): the frames of a
+    # challenge count only while one followed object challenges (the pieces of a car
+    # whose colour was taken out are a new object every frame), and a challenged track
+    # whose own blob the acquisition then picks again goes on (not a fresh track that
+    # forgot it was proven).
+    challenge_same: bool = False
+    challenge_keep: bool = False
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -639,6 +647,7 @@ class RobustDetector:
         self.replaying = False  # this frame's direction is a re-entry's held-back stroke
         self.came_in = False  # the track's object is suspect as one that came in (suspects.py)
         self.prev_stats: Image | None = None  # their cv2 stats (apart.py)
+        self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
 
     @property
     def colour(self) -> ColourModel:
@@ -709,6 +718,7 @@ class RobustDetector:
             t.challenger = 0
             return False
         best = 0.0
+        best_of: Thing | None = None  # the followed object of the best challenger
         by_speck = False
         # of a similar size to the hand, when one is remembered: a still fragment (of a
         # walker, of noise) would otherwise keep the one track from a hand 20x its size
@@ -726,7 +736,8 @@ class RobustDetector:
                 if outgrown(t.area, b.area, cv2.countNonZero(roi), suspect, self.cfg.speck_ratio):
                     score = self._acquire_score(b, shape, motion, before=True)
                     by_speck = by_speck or score > 0
-                    best = max(best, score)
+                    if score > best:
+                        best, best_of = score, other
                 continue
             if not plain or not 0.3 < b.area / ref < 3.0:
                 continue
@@ -735,8 +746,12 @@ class RobustDetector:
                 continue  # one walker does not give way to another
             roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
-                best = max(best, self._acquire_score(b, shape, motion))
-        t.challenger = t.challenger + 1 if best > 0 else 0
+                score = self._acquire_score(b, shape, motion)
+                if score > best:
+                    best, best_of = score, other
+        t.challenger, self.challenger_of = challenged_for(
+            t.challenger, self.challenger_of, best_of, best > 0, self.cfg.challenge_same
+        )
         if t.challenger >= 3 and by_speck:
             # the speck's size was no hand's: the memory from before it comes back
             self.seen_area, self.unseen = self.seen_before, 0
@@ -1441,10 +1456,14 @@ class RobustDetector:
             lost = lost or big or self._on_passer(comps, t)
             if self.looked:
                 t.challenger = 0  # found by its own image: no other blob is more the hand
-            if lost or (not self.looked and self._challenged(blobs, t, shape, motion)):
-                self.track = None
-            else:
+            challenged = not lost and not self.looked and self._challenged(blobs, t, shape, motion)
+            if not (lost or challenged):
                 return win, ambiguous
+            self.track = None
+            kept = t if challenged and self.cfg.challenge_keep else None
+            self.challenger_of = None
+        else:
+            kept, win, ambiguous = None, None, False
         if self.cfg.background and self.frames < self.cfg.bg_wait:
             return None, False  # nothing is acquired before the background is known
         scored = [(self._acquire_score(b, shape, motion), b) for b in blobs]
@@ -1452,6 +1471,10 @@ class RobustDetector:
         if not scored:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
+        if kept is not None and keeps_track(kept.ids, best.label, kept.merged, win is not None):
+            kept.challenger = 0  # the challenged track's own blob: it goes on (.challenge)
+            self.track = kept
+            return win, ambiguous
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
         self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)
