@@ -127,6 +127,7 @@ from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
+from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -313,6 +314,10 @@ class RobustConfig:
     # forgot it was proven).
     challenge_same: bool = False
     challenge_keep: bool = False
+    # The glove coming out of a merge it was followed through by its template
+    # (:mod:`.heir`): the new blob the track is measured on takes over the standing of
+    # the object the track stood on before (not a new object off a mover: suspect).
+    look_heir: bool = False
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -648,6 +653,7 @@ class RobustDetector:
         self.came_in = False  # the track's object is suspect as one that came in (suspects.py)
         self.prev_stats: Image | None = None  # their cv2 stats (apart.py)
         self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
+        self.track_thing: Thing | None = None  # the object the track last stood on alone (.heir)
 
     @property
     def colour(self) -> ColourModel:
@@ -749,13 +755,21 @@ class RobustDetector:
                 score = self._acquire_score(b, shape, motion)
                 if score > best:
                     best, best_of = score, other
+        same = self.cfg.challenge_same and self._resting_hand(t)
         t.challenger, self.challenger_of = challenged_for(
-            t.challenger, self.challenger_of, best_of, best > 0, self.cfg.challenge_same
+            t.challenger, self.challenger_of, best_of, best > 0, same
         )
         if t.challenger >= 3 and by_speck:
             # the speck's size was no hand's: the memory from before it comes back
             self.seen_area, self.unseen = self.seen_before, 0
         return t.challenger >= 3
+
+    def _resting_hand(self, t: Track) -> bool:
+        """Whether a challenged track is a glove at rest between strokes (:mod:`.challenge`):
+        it made a stroke, is the remembered hand's size and not on a suspect object. A
+        track on another object (a flag after a re-entry, a walker) is challenged as
+        before: the glove coming back is a new object often, as its pieces join."""
+        return t.proven and not t.suspect and not t.alien and self._hand_sized(t)
 
     def _motion(self, small: Image) -> Image | None:
         grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
@@ -1084,6 +1098,10 @@ class RobustDetector:
         thing = self.things.get(label)
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
+        prior = self.track_thing
+        if self.cfg.look_heir and self.was_looked and prior is not None and is_heir(thing, prior):
+            inherit(thing, prior)  # the glove out of the merge it was followed through (.heir)
+        self.track_thing = thing
         self.thing_age = thing.age
         t.suspect = thing.suspect
         self.came_in = thing.suspect and (thing.entered or thing.passer)
@@ -1460,7 +1478,7 @@ class RobustDetector:
             if not (lost or challenged):
                 return win, ambiguous
             self.track = None
-            kept = t if challenged and self.cfg.challenge_keep else None
+            kept = t if challenged and self.cfg.challenge_keep and self._resting_hand(t) else None
             self.challenger_of = None
         else:
             kept, win, ambiguous = None, None, False
@@ -1476,6 +1494,7 @@ class RobustDetector:
             self.track = kept
             return win, ambiguous
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
+        self.track_thing = None  # (.heir: a new track inherits from no object before it)
         self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)
         self.track.ref = self.hand_area
