@@ -17,6 +17,13 @@ beside a passing object (moving-distractor tuning seeds 1240-1243, 151000):
   lost what the old one knew (proven: its onset after the bag passed across it was then
   held back as a blind track's, seed 1240 clip 6). ``challenge_keep``: when the
   acquisition picks the blob the challenged track was measured on, that track goes on.
+
+Both only for a glove at rest (``RobustDetector._resting_hand``: a track that made a
+stroke, of the remembered hand's size, not on a suspect object). For every track they
+lost 6 strokes of 97 on the mixed clips of seed 1201 and made a wrong command there (not
+diagnosed clip by clip; the likely reading: a track left on another object after the
+glove left was kept from the glove raised back into view, a new object every frame or
+two as its fingertips join).
 """
 
 from __future__ import annotations

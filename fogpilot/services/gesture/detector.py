@@ -311,13 +311,22 @@ class RobustConfig:
     # challenge count only while one followed object challenges (the pieces of a car
     # whose colour was taken out are a new object every frame), and a challenged track
     # whose own blob the acquisition then picks again goes on (not a fresh track that
-    # forgot it was proven).
-    challenge_same: bool = False
-    challenge_keep: bool = False
+    # forgot it was proven). Only for a glove at rest (``_resting_hand``). Measured
+    # (--jobs 1): tuning seeds 1240-1243 (36 moving/still/dim clips) 273 -> 276 of 294,
+    # 151000 + 157000 415 -> 416 of 437, 600 199 -> 199 of 213, mixed seeds 1200/1201
+    # 38 -> 38 of 99 and 22 -> 22 of 97; wrong commands unchanged clip by clip (1 on seed
+    # 1240 clip 0, 2 on 1200, none elsewhere); only three moving-distractor clips moved,
+    # all up. For every track (not only a resting hand) mix1201 lost 6 strokes and made
+    # a wrong command.
+    challenge_same: bool = True
+    challenge_keep: bool = True
     # The glove coming out of a merge it was followed through by its template
     # (:mod:`.heir`): the new blob the track is measured on takes over the standing of
     # the object the track stood on before (not a new object off a mover: suspect).
     look_heir: bool = False
+    # ... also after up to this many ambiguous frames since the template's last fit (the
+    # glove's fit not distinct for a frame or two as it leaves the object)
+    look_heir_blind: int = 0
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -654,6 +663,7 @@ class RobustDetector:
         self.prev_stats: Image | None = None  # their cv2 stats (apart.py)
         self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
         self.track_thing: Thing | None = None  # the object the track last stood on alone (.heir)
+        self.after_look: int | None = None  # ambiguous frames since the last template fit
 
     @property
     def colour(self) -> ColourModel:
@@ -1099,7 +1109,9 @@ class RobustDetector:
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
         prior = self.track_thing
-        if self.cfg.look_heir and self.was_looked and prior is not None and is_heir(thing, prior):
+        blind = self.after_look is not None and self.after_look <= self.cfg.look_heir_blind
+        heir = self.cfg.look_heir and (self.was_looked or blind)
+        if heir and prior is not None and is_heir(thing, prior):
             inherit(thing, prior)  # the glove out of the merge it was followed through (.heir)
         self.track_thing = thing
         self.thing_age = thing.age
@@ -1575,6 +1587,12 @@ class RobustDetector:
         self.past.append((seg.bgr, mask))
         self.bgr, self.was_looked, self.looked = seg.bgr, self.looked, False
         win, ambiguous = self._step_track(mask, motion)
+        if self.looked:
+            self.after_look = 0
+        elif ambiguous and self.after_look is not None:
+            self.after_look += 1
+        else:
+            self.after_look = None
         self._freeze_window(win, ambiguous, seg.mask)
         self.background.covered.append(self.freeze)
         self.frames += 1
