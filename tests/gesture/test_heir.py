@@ -45,17 +45,21 @@ def test_inherit_takes_over_the_standing() -> None:
     assert heir.suspect and heir.passer  # a passer's heir is a passer
 
 
-def _out_of_merge(cfg: RobustConfig) -> bool:
-    """A proven track followed by its template last frame (``was_looked``) is measured on
-    a new, suspect object; the object it stood on before was the glove at rest.
+def _out_of_merge(cfg: RobustConfig, blind: int = 0) -> bool:
+    """A proven track followed by its template last frame (``was_looked``; with
+    ``blind``: that many ambiguous frames ago, the new object as old as that) is measured
+    on a new, suspect object; the object it stood on before was the glove at rest.
     Whether the track is suspect after the frame's judgement."""
     det = RobustDetector(cfg=cfg)
     det.objects = Objects()
     t = Track(60.0, 50.0, 600.0, TrackConfig())
     t.ids = {2}
     det.track_thing = _glove_at_rest()
-    det.was_looked = True
-    det.things = {2: _spawned()}
+    det.was_looked = blind == 0
+    det.after_look = blind
+    new = _spawned()
+    new.age = blind
+    det.things = {2: new}
     stats = np.zeros((3, 5), np.int32)
     stats[2] = (48, 38, 24, 24, 600)  # the track's blob, label 2 (cv2 stats row)
     comps = _Components(np.zeros((100, 100), np.int32), stats, np.zeros((3, 2)))
@@ -69,3 +73,8 @@ def test_with_the_rule_the_glove_out_of_the_merge_is_not_suspect() -> None:
 
 def test_without_it_the_glove_is_a_suspect_new_object() -> None:
     assert _out_of_merge(RobustConfig(look_heir=False))
+
+
+def test_after_blind_frames_only_within_look_heir_blind() -> None:
+    assert not _out_of_merge(RobustConfig(look_heir=True, look_heir_blind=2), blind=2)
+    assert _out_of_merge(RobustConfig(look_heir=True, look_heir_blind=1), blind=2)

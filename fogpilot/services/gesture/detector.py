@@ -323,6 +323,12 @@ class RobustConfig:
     # The glove coming out of a merge it was followed through by its template
     # (:mod:`.heir`): the new blob the track is measured on takes over the standing of
     # the object the track stood on before (not a new object off a mover: suspect).
+    # OFF. Measured with challenge_same/keep on (--jobs 1): with ``look_heir_blind`` 2,
+    # seeds 1240-1243 276 -> 277 of 294 (seed 1241 clip 3), 151000 + 157000 416 -> 416,
+    # 600 199 -> 199, mixed 1200/1201 38 -> 38 and 22 -> 22, wrong commands unchanged
+    # clip by clip; with 0, no stroke moved on the 6 clips it was aimed at. One stroke
+    # is thin evidence for a rule that lifts two onset guards (suspect, onset_identity)
+    # from a blob that came out of a merge after blind frames.
     look_heir: bool = False
     # ... also after up to this many ambiguous frames since the template's last fit (the
     # glove's fit not distinct for a frame or two as it leaves the object)
@@ -1111,7 +1117,9 @@ class RobustDetector:
         prior = self.track_thing
         blind = self.after_look is not None and self.after_look <= self.cfg.look_heir_blind
         heir = self.cfg.look_heir and (self.was_looked or blind)
-        if heir and prior is not None and is_heir(thing, prior):
+        # (new since the template's last fit: it may have come apart in the blind frames)
+        since = 1 + (self.after_look or 0)
+        if heir and prior is not None and is_heir(thing, prior, since):
             inherit(thing, prior)  # the glove out of the merge it was followed through (.heir)
         self.track_thing = thing
         self.thing_age = thing.age

@@ -16,7 +16,13 @@ out of the merge is the object that went in. It takes over that object's standin
 (:func:`inherit`): whether it came in through the border or off a mover, has stood still
 since, has moved steadily for a while, is a passer-by, and its age. Only from the
 object the track stood on, alone, before the merge; only for a new object (a blob the
-registry already followed is judged by its own history).
+registry already followed is judged by its own history: new since the template's last
+fit, ``look_heir_blind`` ambiguous frames at most).
+
+OFF (see ``RobustConfig.look_heir``): +1 stroke of ~1000 on the tuning sets, no loss.
+Seed 1241 clip 6 is still missed with it: the stroke there is also ended by the merge's
+start (a stroke under way is disarmed when the template takes over) and held back by the
+rigid-motion check (a walker moving the glove's way).
 """
 
 from __future__ import annotations
