@@ -122,10 +122,12 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.carved_ghosts import carved_reach, on_mask, taken_out
+from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
+from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, Thing
@@ -340,6 +342,32 @@ class RobustConfig:
     # 151000 + 157000 401 -> 402 of 437, 600 198 -> 199 of 213, seeds 980/981 mixed
     # 37 -> 37 of 98 and clouds 92 -> 92 of 99, 0 wrong commands (only mixed clips moved)
     challenge_speck_suspect: bool = True
+    # Who may take the track from a still glove (:mod:`.challenge`): the frames of a
+    # challenge count only while one followed object challenges (the pieces of a car
+    # whose colour was taken out are a new object every frame), and a challenged track
+    # whose own blob the acquisition then picks again goes on (not a fresh track that
+    # forgot it was proven). Only for a glove at rest (``_resting_hand``). Measured
+    # (--jobs 1): tuning seeds 1240-1243 (36 moving/still/dim clips) 273 -> 276 of 294,
+    # 151000 + 157000 415 -> 416 of 437, 600 199 -> 199 of 213, mixed seeds 1200/1201
+    # 38 -> 38 of 99 and 22 -> 22 of 97; wrong commands unchanged clip by clip (1 on seed
+    # 1240 clip 0, 2 on 1200, none elsewhere); only three moving-distractor clips moved,
+    # all up. For every track (not only a resting hand) mix1201 lost 6 strokes and made
+    # a wrong command.
+    challenge_same: bool = True
+    challenge_keep: bool = True
+    # The glove coming out of a merge it was followed through by its template
+    # (:mod:`.heir`): the new blob the track is measured on takes over the standing of
+    # the object the track stood on before (not a new object off a mover: suspect).
+    # OFF. Measured with challenge_same/keep on (--jobs 1): with ``look_heir_blind`` 2,
+    # seeds 1240-1243 276 -> 277 of 294 (seed 1241 clip 3), 151000 + 157000 416 -> 416,
+    # 600 199 -> 199, mixed 1200/1201 38 -> 38 and 22 -> 22, wrong commands unchanged
+    # clip by clip; with 0, no stroke moved on the 6 clips it was aimed at. One stroke
+    # is thin evidence for a rule that lifts two onset guards (suspect, onset_identity)
+    # from a blob that came out of a merge after blind frames.
+    look_heir: bool = False
+    # ... also after up to this many ambiguous frames since the template's last fit (the
+    # glove's fit not distinct for a frame or two as it leaves the object)
+    look_heir_blind: int = 0
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -674,6 +702,9 @@ class RobustDetector:
         self.replaying = False  # this frame's direction is a re-entry's held-back stroke
         self.came_in = False  # the track's object is suspect as one that came in (suspects.py)
         self.prev_stats: Image | None = None  # their cv2 stats (apart.py)
+        self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
+        self.track_thing: Thing | None = None  # the object the track last stood on alone (.heir)
+        self.after_look: int | None = None  # ambiguous frames since the last template fit
 
     @property
     def colour(self) -> ColourModel:
@@ -744,6 +775,7 @@ class RobustDetector:
             t.challenger = 0
             return False
         best = 0.0
+        best_of: Thing | None = None  # the followed object of the best challenger
         by_speck = False
         # of a similar size to the hand, when one is remembered: a still fragment (of a
         # walker, of noise) would otherwise keep the one track from a hand 20x its size
@@ -761,7 +793,8 @@ class RobustDetector:
                 if outgrown(t.area, b.area, cv2.countNonZero(roi), suspect, self.cfg.speck_ratio):
                     score = self._acquire_score(b, shape, motion, before=True)
                     by_speck = by_speck or score > 0
-                    best = max(best, score)
+                    if score > best:
+                        best, best_of = score, other
                 continue
             if not plain or not 0.3 < b.area / ref < 3.0:
                 continue
@@ -770,12 +803,24 @@ class RobustDetector:
                 continue  # one walker does not give way to another
             roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
             if np.count_nonzero(roi) > 0.3 * b.area:
-                best = max(best, self._acquire_score(b, shape, motion))
-        t.challenger = t.challenger + 1 if best > 0 else 0
+                score = self._acquire_score(b, shape, motion)
+                if score > best:
+                    best, best_of = score, other
+        same = self.cfg.challenge_same and self._resting_hand(t)
+        t.challenger, self.challenger_of = challenged_for(
+            t.challenger, self.challenger_of, best_of, best > 0, same
+        )
         if t.challenger >= 3 and by_speck:
             # the speck's size was no hand's: the memory from before it comes back
             self.seen_area, self.unseen = self.seen_before, 0
         return t.challenger >= 3
+
+    def _resting_hand(self, t: Track) -> bool:
+        """Whether a challenged track is a glove at rest between strokes (:mod:`.challenge`):
+        it made a stroke, is the remembered hand's size and not on a suspect object. A
+        track on another object (a flag after a re-entry, a walker) is challenged as
+        before: the glove coming back is a new object often, as its pieces join."""
+        return t.proven and not t.suspect and not t.alien and self._hand_sized(t)
 
     def _motion(self, small: Image) -> Image | None:
         grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
@@ -1109,6 +1154,14 @@ class RobustDetector:
         thing = self.things.get(label)
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
+        prior = self.track_thing
+        blind = self.after_look is not None and self.after_look <= self.cfg.look_heir_blind
+        heir = self.cfg.look_heir and (self.was_looked or blind)
+        # (new since the template's last fit: it may have come apart in the blind frames)
+        since = 1 + (self.after_look or 0)
+        if heir and prior is not None and is_heir(thing, prior, since):
+            inherit(thing, prior)  # the glove out of the merge it was followed through (.heir)
+        self.track_thing = thing
         self.thing_age = thing.age
         t.suspect = thing.suspect
         self.came_in = thing.suspect and (thing.entered or thing.passer)
@@ -1481,10 +1534,14 @@ class RobustDetector:
             lost = lost or big or self._on_passer(comps, t)
             if self.looked:
                 t.challenger = 0  # found by its own image: no other blob is more the hand
-            if lost or (not self.looked and self._challenged(blobs, t, shape, motion)):
-                self.track = None
-            else:
+            challenged = not lost and not self.looked and self._challenged(blobs, t, shape, motion)
+            if not (lost or challenged):
                 return win, ambiguous
+            self.track = None
+            kept = t if challenged and self.cfg.challenge_keep and self._resting_hand(t) else None
+            self.challenger_of = None
+        else:
+            kept, win, ambiguous = None, None, False
         if self.cfg.background and self.frames < self.cfg.bg_wait:
             return None, False  # nothing is acquired before the background is known
         scored = [(self._acquire_score(b, shape, motion), b) for b in blobs]
@@ -1492,7 +1549,12 @@ class RobustDetector:
         if not scored:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
+        if kept is not None and keeps_track(kept.ids, best.label, kept.merged, win is not None):
+            kept.challenger = 0  # the challenged track's own blob: it goes on (.challenge)
+            self.track = kept
+            return win, ambiguous
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
+        self.track_thing = None  # (.heir: a new track inherits from no object before it)
         self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)
         self.track.ref = self.hand_area
@@ -1573,6 +1635,12 @@ class RobustDetector:
         self.past.append((seg.bgr, mask))
         self.bgr, self.was_looked, self.looked = seg.bgr, self.looked, False
         win, ambiguous = self._step_track(mask, motion)
+        if self.looked:
+            self.after_look = 0
+        elif ambiguous and self.after_look is not None:
+            self.after_look += 1
+        else:
+            self.after_look = None
         self._freeze_window(win, ambiguous, seg.mask)
         self.background.covered.append(self.freeze)
         self.frames += 1
