@@ -174,7 +174,7 @@ def test_estimate_follows_the_true_air_in_a_windy_flight_with_an_accelerometer_b
     biased = ImuNoise(accel_bias_g=(0.015, -0.010, 0.0))
     events = (Event(0.0, action="arm"), Event(1.0, action="takeoff", height=0.5))
     run_scenario = dataclasses.replace(
-        scenario(d, "trim"), imu_noise=biased, events=events, duration_s=8.0
+        scenario(d, "trim"), imu_noise=biased, events=events, duration_s=9.0
     )
     pairs: list[tuple[float, float, float, float]] = []
 

@@ -217,3 +217,66 @@ def test_heavy_take_off_in_wind_leaves_the_floor_in_time_for_the_step() -> None:
     assert not metrics(unloaded)["flipped"]
     # and the drone was off the floor before the step was asked
     assert clear(unloaded) < UP_AT_S
+
+
+def test_a_spool_pinned_at_the_thrust_cap_cancels_the_attitude_integrals_share() -> None:
+    """By default the floor setpoint is the command's while the spool ramps; once the ramp
+    has reached the thrust cap without lifting the drone (pinned on its feet), the wound
+    attitude integral's share of the rate demand is cancelled, until the spool ends."""
+    corr = TrimCorrection(StabilizerConfig())
+    assert not corr.config.trim.floor_att_cancel and corr.config.trim.floor_att_cancel_pinned
+    corr.on_takeoff(0.0)
+    wound = est(0.0, att_roll_outi=-3.6, att_pitch_outi=1.1)
+    t = 0.0
+    corr.takeoff_thrust(wound, t, 36500.0)
+    while corr.spool.thrust < corr.spool.max_thrust:
+        assert corr.spool.active and not corr.spool.pinned
+        below = corr.correct(Attitude(0.0, 0.0, 0.0), wound, t, True, taking_off=True)
+        assert (below.roll, below.pitch) == (0.0, 0.0)
+        t += 0.02
+        assert t < 3.0, "the level ramp should reach the cap in ~1.3 s"
+        wound = dataclasses.replace(wound, t=t)
+        corr.takeoff_thrust(wound, t, 36500.0)
+    assert corr.spool.pinned
+    out = corr.correct(Attitude(0.0, 0.0, 0.0), wound, t, True, taking_off=True)
+    assert (out.roll, out.pitch) == floor_attitude(wound)
+    assert out.roll == pytest.approx(3.6 / ATT_KP)
+    # Capped stays pinned while the floor holds it, even if a pivot backs the ramp off.
+    t += 0.02
+    corr.takeoff_thrust(dataclasses.replace(wound, t=t, roll=3.0), t, 36500.0)
+    assert corr.spool.thrust < corr.spool.max_thrust and corr.spool.pinned
+    # Off the floor it is the command again; a new take-off starts unpinned.
+    corr.spool.state = "clearing"
+    off = corr.correct(
+        Attitude(1.0, 0.0, 0.0), dataclasses.replace(wound, t=t + 0.02), t + 0.02, True
+    )
+    assert off.roll == pytest.approx(1.0)
+    corr.on_ground(t + 0.04)
+    corr.on_takeoff(t + 0.06)
+    corr.takeoff_thrust(dataclasses.replace(wound, t=t + 0.06), t + 0.06, 36500.0)
+    assert corr.spool.active and not corr.spool.pinned
+    # Switched off: the pinned spool keeps the command's setpoint.
+    plain = TrimCorrection(StabilizerConfig(trim=TrimConfig(floor_att_cancel_pinned=False)))
+    plain.on_takeoff(0.0)
+    plain.takeoff_thrust(wound, 0.0, 36500.0)
+    plain.spool.capped = True
+    kept = plain.correct(Attitude(0.0, 0.0, 0.0), wound, 0.02, True, taking_off=True)
+    assert (kept.roll, kept.pitch) == (0.0, 0.0)
+
+
+@pytest.mark.slow
+def test_a_heavy_take_off_pinned_at_the_cap_leaves_the_floor_and_turns() -> None:
+    """Seed 26 run 97: 10 g at 30 mm, 0.8 m/s wind, busiest motor at 99.5 % in a still-air
+    hover. The spool reached the 60,000 cap on the floor with the pivot's attitude integral
+    (-3.6 deg/s) still asking for a roll the pinned frame cannot make: the rate integral
+    wound to -65,000, the mixer took it out of the collective and the take-off was aborted
+    after 8 s (both steps missed; off mode reached the heading step). Cancelling that share
+    once pinned, the drone leaves the floor, flies before the heading step and meets it."""
+    d = draw(97, 26)
+    assert d.feasible and d.firmware_holdable and d.busiest_motor_fraction > 0.99
+    held = fly_with(26, 97, floor_att_cancel_pinned=False)
+    assert max(s.z for s in held.samples) < 0.05  # the defect: never off the floor
+    run = fly_with(26, 97)
+    m = metrics(run)
+    assert m["flying_at_left"] and not m["flipped"]
+    assert m["yaw_step_s"] is not None and m["yaw_step_s"] < 2.0

@@ -174,6 +174,17 @@ class TrimConfig:
     # heading step (before both: 57/59, 62/63, 64/65, 63/63); alone it met seed 23 run 84
     # but not the other three take-offs it was meant for (seed 1 runs 32/97, seed 7 run 97).
     floor_att_cancel: bool = False
+    # ... but once the spool has reached the thrust cap on the floor (``SpoolUp.pinned``),
+    # on. There the frame sits level on its feet at the most thrust the fog may send, and
+    # the attitude integral the pivot left (-3.6 deg/s, seed 26 run 97: 10 g @ 30 mm, 0.8
+    # m/s wind, busiest motor at 99.5 %) asks for a roll rate the pinned frame cannot make:
+    # the rate integral (ki 2000) wound ~7,000 units/s past the airborne need, to -65,000,
+    # the mixer took it out of the collective (the busiest motor's margin -20,000) and the
+    # drone never left the floor (8 s: take-off aborted; every step missed). With the
+    # cancel the rate loop answers the pivot tilt alone -- a pinned level frame holds its
+    # integral, a frame tipping toward the light side (integral past the need) unwinds it.
+    # Only when pinned: runs that lift before the cap are untouched.
+    floor_att_cancel_pinned: bool = True
     # On the floor during a take-off the yaw target sits behind the heading by this (deg per
     # 1000 units of the firmware's yaw command read off the motors, at most the max): the
     # firmware's yaw loop pulls its command, wound up against the floor spin, toward zero

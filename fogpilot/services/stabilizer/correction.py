@@ -257,8 +257,13 @@ class TrimCorrection(Correction):
         share = self.priority.factor(est, t) if airborne else 1.0
         air_roll, air_pitch = self._air_tilt(est, airborne)
         # Spooling on the floor: no tilt to ask for (the floor holds the frame); the
-        # setpoint cancels the onboard attitude integrals instead (``floor_attitude``).
-        if airborne and self.spool.active and self.config.trim.floor_att_cancel:
+        # setpoint cancels the onboard attitude integrals instead (``floor_attitude``):
+        # always (``floor_att_cancel``) or once the spool is pinned at the thrust cap
+        # (``floor_att_cancel_pinned``).
+        cancel = self.config.trim.floor_att_cancel or (
+            self.config.trim.floor_att_cancel_pinned and self.spool.pinned
+        )
+        if airborne and self.spool.active and cancel:
             hold_roll, hold_pitch = floor_attitude(est)
             return Attitude(hold_roll, hold_pitch, command.yaw_target)
         return Attitude(

@@ -67,10 +67,20 @@ class SpoolUp:
         self._lift_t = 0.0
         self._last_t: float | None = None
         self._history: deque[tuple[float, float]] = deque()  # (t s, thrust units)
+        # The ramp reached ``max_thrust`` on the floor in this spool (see ``pinned``).
+        self.capped = False
 
     @property
     def active(self) -> bool:
         return self.state == "spooling"
+
+    @property
+    def pinned(self) -> bool:
+        """Spooling on the floor after the ramp has reached the thrust cap: the drone did
+        not lift at the most thrust it may be sent, so nothing the thrust can do frees it
+        any more; only the torques the onboard asks for (and the mixer pays for with
+        collective) still change -- see ``TrimConfig.floor_att_cancel_pinned``."""
+        return self.state == "spooling" and self.capped
 
     def start(self, est: Estimate, hover_estimate: float, t: float) -> None:
         self.state = "spooling"
@@ -84,6 +94,7 @@ class SpoolUp:
         self.pitch0 = max(-floor, min(floor, est.pitch))
         self.t0, self._last_t = t, None
         self._history.clear()
+        self.capped = False
 
     def tilt(self, est: Estimate) -> float:
         """deg away from the resting attitude."""
@@ -138,6 +149,7 @@ class SpoolUp:
             pace = 1.0 - self.tilt(est) / cfg.spool_tilt_deg
             rate = cfg.spool_rate_per_s * max(-1.0, min(1.0, pace))
             self.thrust = max(0.5 * self.base, min(self.max_thrust, self.thrust + rate * dt))
+            self.capped = self.capped or self.thrust >= self.max_thrust
         history = self._history
         history.append((t, self.thrust))
         while history and history[0][0] < t - 2.0 * cfg.spool_liftoff_lag_s:
