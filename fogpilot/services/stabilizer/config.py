@@ -206,7 +206,20 @@ class TrimConfig:
     floor_yaw_unload_lpf_s: float = 0.0
     # Thrust priority (see ``priority``): the commanded tilt (velocity damping) fades out
     # as the busiest motor's margin before the mixer clips falls below this (0: off).
-    priority_full_margin: float = 6500.0  # units, ~10 % of a motor
+    # Why not 6500 (~10 % of a motor), as before: a 10 g drone at 95-98 % of its motors
+    # hovers with a margin of ~1,500-3,500 units, so it kept only 20-50 % of its damping
+    # and rode the turbulence (Dryden sigma 0.3-1 m/s even where the mean wind was ~0):
+    # over the windy 10 g @ 20-30 mm runs it drifted 2-3x as far as onboard-only (mean
+    # 6.7 / 4.2 / 5.9 m on seeds 1 / 23 / 7, off 2.6 / 2.0 / 2.0 m), mostly downwind.
+    # Measured at 3000 (``eval stabilization --runs 100 --modes off trim``, seeds 1 / 23 /
+    # 7 / 26): the same steps met (alt 60/61, 65/66, 63/66, 62/65; heading 62/63, 67/67,
+    # 67/67, 66/66), six altitude steps 0.15-0.31 s faster and two slower (seed 7 run 32
+    # 1.54 -> 1.67 s, seed 26 run 84 1.00 -> 1.27 s), no flip where holdable, heavy-end
+    # flight peak tilt reduction 0.405 / 0.487 / 0.471 / 0.414 (6500: 0.416 / 0.485 /
+    # 0.462 / 0.438), that drift 5.2 / 3.1 / 4.6 / 4.1 m (lifted runs), 8 g attached in
+    # hover 3.3 / 1.3 / 2.6 / 2.9 m (6500: 3.8 / 1.8 / 2.9 / 3.3). At 1500 one more step
+    # was lost (seed 23 run 97, tuning probe) for little more drift gained.
+    priority_full_margin: float = 3000.0  # units, ~5 % of a motor
     priority_lpf_s: float = 0.3  # low-pass of that margin, s
     # Air-relative damping (``airspeed``): the tilt the thrust priority takes away from the
     # station keeping goes to damping the air-relative velocity the accelerometer
