@@ -121,13 +121,14 @@ from fogpilot.services.gesture.appearance import (
     shift_difference,
 )
 from fogpilot.services.gesture.background import Background, any_above
+from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.carved_ghosts import carved_reach, on_mask, taken_out
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
-from fogpilot.services.gesture.objects import BlobView, Objects, Thing
+from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.shade import ShadeConfig
 from fogpilot.services.gesture.speck import outgrown
@@ -411,6 +412,16 @@ class RobustConfig:
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
     onset_identity: int = 3
+    # Fast strokes (:mod:`.fast_match`, :mod:`.blur`). The object registry's second
+    # association pass for blobs that moved too far for its first one, within this many
+    # object sizes (0: off): a glove stroking or raised back into view at a hand size per
+    # frame was a new object every frame and ``onset_identity`` held its onset back.
+    objects_fast_reach: float = 0.0
+    # ... and a stroke under way goes on through a motion-blurred frame: the window's
+    # mask down to this fraction of the track's area (below ``min_fill``) still measures
+    # it (0: off). A fast stroke smears the glove, its colour mask shrank to a fifth of
+    # the hand and the track coasted, losing the stroke after its first frame or two.
+    blur_fill: float = 0.0
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -621,7 +632,8 @@ class RobustDetector:
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
-        self.objects = Objects()  # every blob followed: who is passing by (:mod:`.objects`)
+        # every blob followed: who is passing by (:mod:`.objects`)
+        self.objects = Objects(ObjectsConfig(fast_reach=self.cfg.objects_fast_reach))
         self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
         self.entry_dirs: set[Gesture] = set()  # inward directions of the borders it touched
         self.reentry_slow = 0  # frames in a row the deferred stroke has been below onset
@@ -1247,12 +1259,20 @@ class RobustDetector:
         px, py = t.predict()
         half = self.cfg.window * t.size + 0.5 * float(np.hypot(t.vx, t.vy)) + 1.0
         win = mean_shift(mask, px, py, half)
+        blurred = False
         if win.area < self.cfg.min_fill * t.area:
-            t.coast()
-            return None, False
+            last = t.history[-1] if t.history else None
+            centre = (win.x, win.y)
+            if not blurred_stroke(t.direction, last, centre, win.area, t.area, self.cfg.blur_fill):
+                t.coast()
+                return None, False
+            blurred = True  # a stroke's motion-blurred glove (.blur): no new size from it
         ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
+        if blurred and area > self.cfg.grow * t.area:
+            t.coast()  # a small mass on a big blob is no smeared glove
+            return None, False
         t.border_dirs = _inward(comps.stats[ids], mask.shape[1], mask.shape[0])
         t.at_border = bool(t.border_dirs)
         if t.at_border:
@@ -1304,10 +1324,11 @@ class RobustDetector:
             t.update(win.x, win.y, area, size_ok=False, adopt=True)
             t.boxes.append(_box(comps.stats[ids]))
             return win, False
-        t.update(win.x, win.y, area, size_ok=True)
+        t.update(win.x, win.y, area, size_ok=not blurred)
         if len(ids):
             t.boxes.append(_box(comps.stats[ids]))
-            self._remember_look(mask, comps, ids, t)
+            if not blurred:
+                self._remember_look(mask, comps, ids, t)
         else:
             t.boxes.clear()
         return win, False

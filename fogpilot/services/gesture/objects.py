@@ -28,6 +28,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from fogpilot.services.gesture.fast_match import far_pairs
+
 
 @dataclass(frozen=True)
 class ObjectsConfig:
@@ -44,6 +46,9 @@ class ObjectsConfig:
     max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
     alpha: float = 0.7  # position gain of the per-object filter
     beta: float = 0.3  # velocity gain
+    # second pass for the leftovers (:mod:`.fast_match`): object sizes (plus twice the
+    # speed) a blob may have moved from an object seen last frame (0: no second pass)
+    fast_reach: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -153,11 +158,36 @@ class Objects:
                 continue
             if matched is not None and id(th) in matched and th.moving >= 2:
                 continue  # it carries on as before: this piece is something leaving it
-            m = self.cfg.spawn_margin * th.size
-            x0, y0, x1, y1 = th.box
-            if x0 + th.vx - m <= b.x <= x1 + th.vx + m and y0 + th.vy - m <= b.y <= y1 + th.vy + m:
+            if self._lies_on(b, th):
                 return True
         return False
+
+    def _lies_on(self, b: BlobView, th: Thing) -> bool:
+        """Whether ``b``'s centre lies on ``th``'s box moved by its speed (with a margin)."""
+        m = self.cfg.spawn_margin * th.size
+        x0, y0, x1, y1 = th.box
+        inside = x0 + th.vx - m <= b.x <= x1 + th.vx + m and y0 + th.vy - m <= b.y <= y1 + th.vy + m
+        return bool(inside)
+
+    def _match_far(
+        self, blobs: list[BlobView], matched: dict[int, Thing], spawned: dict[int, bool]
+    ) -> None:
+        """Pair the leftovers within a wider reach (:mod:`.fast_match`): a blob that moved
+        too fast for the first pass keeps its object. A blob born on a mover (its piece,
+        suspect) is paired only with an object it lies on: that mover itself moved on (a
+        fast glove's blob lies on the box of the glove a frame ago)."""
+        taken = {id(th) for th in matched.values()}
+        things = [th for th in self.things if id(th) not in taken]
+        free = [b for b in blobs if b.label not in matched]
+        if not things or not free:
+            return
+
+        def allowed(th: Thing, b: BlobView) -> bool:
+            return not spawned[b.label] or self._lies_on(b, th)
+
+        for i, j in far_pairs(things, free, self.cfg.fast_reach, self.cfg.area_ratio, allowed):
+            matched[free[j].label] = things[i]
+            del spawned[free[j].label]
 
     def update(self, blobs: list[BlobView]) -> dict[int, Thing]:
         matched = self._matches(blobs)
@@ -166,6 +196,8 @@ class Objects:
         spawned = {
             b.label: b.carved or self._on_mover(b, going) for b in blobs if b.label not in matched
         }
+        if self.cfg.fast_reach > 0:
+            self._match_far(blobs, matched, spawned)
         seen = {id(th) for th in matched.values()}
         for b in blobs:
             th = matched.get(b.label)

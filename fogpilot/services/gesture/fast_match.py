@@ -1,0 +1,87 @@
+"""A second association pass of :mod:`.objects` for blobs that moved too far for it.
+
+The object registry matches a blob to an object within ``gate`` object sizes of its
+prediction (plus its filtered speed). A fast stroke (0.25-0.35 s, ``fast``) or a hand
+raised back into view at full speed moves about one hand size per frame from rest: the
+object's filtered velocity lags that acceleration, the blob falls outside the gate, and
+it becomes a new object every frame (measured: tuning seed 179000 clip 25, the glove
+re-entering at 21-26 px/frame with a 24 px size, a new object on each of 7 frames). The
+detector's ``onset_identity`` then holds back the stroke's onset to the last frame,
+taking such a glove for the speckled pieces of a half-learned car.
+
+Here the leftovers of the first pass (objects seen last frame and not matched now, blobs
+matched to nothing and not born on a moving object) are paired, nearest first, within a
+wider reach: ``reach`` object sizes plus twice the filtered speed, and of a similar area.
+A leftover blob is something that moved fast or is new; pairing only leftovers cannot take
+a blob from the object that matched it. The registry allows a blob born on a moving
+object (its piece: suspect) only the object it lies on, which is that object moved on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Protocol, TypeVar
+
+
+class Followed(Protocol):
+    """What the pass reads of an object (:class:`.objects.Thing`)."""
+
+    x: float
+    y: float
+    vx: float
+    vy: float
+    area: float
+    size: float
+    missed: int
+
+
+class Seen(Protocol):
+    """What the pass reads of a blob (:class:`.objects.BlobView`, frozen)."""
+
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def area(self) -> float: ...
+
+
+F = TypeVar("F", bound=Followed)
+S = TypeVar("S", bound=Seen)
+
+
+def far_pairs(
+    things: Sequence[F],
+    blobs: Sequence[S],
+    reach: float,
+    area_ratio: float,
+    allowed: Callable[[F, S], bool] | None = None,
+) -> list[tuple[int, int]]:
+    """(object index, blob index) pairs among these leftovers, each used once, nearest
+    (in object sizes) first. An object must have been seen last frame (``missed`` 0) and
+    the pair ``allowed`` (when given)."""
+    if reach <= 0:
+        return []
+    pairs: list[tuple[float, int, int]] = []
+    for i, th in enumerate(things):
+        if th.missed:
+            continue
+        px, py = th.x + th.vx, th.y + th.vy
+        far = reach * th.size + 2.0 * (abs(th.vx) + abs(th.vy))
+        for j, b in enumerate(blobs):
+            if not 1.0 / area_ratio <= b.area / max(th.area, 1.0) <= area_ratio:
+                continue
+            d = abs(b.x - px) + abs(b.y - py)
+            if d <= far and (allowed is None or allowed(th, b)):
+                pairs.append((d / max(th.size, 1.0), i, j))
+    pairs.sort()
+    used_t: set[int] = set()
+    used_b: set[int] = set()
+    out: list[tuple[int, int]] = []
+    for _, i, j in pairs:
+        if i in used_t or j in used_b:
+            continue
+        used_t.add(i)
+        used_b.add(j)
+        out.append((i, j))
+    return out

@@ -1,0 +1,136 @@
+"""Fast strokes: the object registry's second association pass (fast_match.py) and a
+stroke measured through its motion-blurred frames (blur.py)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.blur import blurred_stroke
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.fast_match import far_pairs
+from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig
+
+BLUE = (170, 60, 20)  # BGR, a saturated blue
+
+
+def _view(label: int, x: float, y: float = 100.0, area: float = 576.0) -> BlobView:
+    r = int(np.sqrt(area) / 2)
+    return BlobView(label, x, y, area, False, (int(x) - r, int(y) - r, int(x) + r, int(y) + r))
+
+
+def _min_jerk(a: float, b: float, n: int) -> list[float]:
+    return [a + (b - a) * (10 * s**3 - 15 * s**4 + 6 * s**5) for s in np.linspace(0, 1, n + 1)[1:]]
+
+
+def _stroke_things(cfg: ObjectsConfig) -> list[int]:
+    """A 24 px glove rests, then strokes 150 px in 7 frames (up to ~1.3 sizes a frame):
+    the registry's object for it, numbered by first appearance, frame by frame."""
+    objs = Objects(cfg)
+    xs = [60.0] * 10 + _min_jerk(60.0, 210.0, 7) + [210.0] * 5
+    seen: dict[int, int] = {}
+    out = []
+    for x in xs:
+        th = objs.update([_view(1, x)])[1]
+        out.append(seen.setdefault(id(th), len(seen)))
+    return out
+
+
+def test_a_glove_stroking_a_hand_size_per_frame_keeps_its_identity() -> None:
+    assert set(_stroke_things(ObjectsConfig(fast_reach=1.5))) == {0}
+    # the plain gate (one object size plus a lagging filtered speed) loses it
+    assert len(set(_stroke_things(ObjectsConfig()))) > 2
+
+
+def test_the_second_pass_takes_no_blob_the_first_one_matched() -> None:
+    objs = Objects(ObjectsConfig(fast_reach=1.5))
+    for _ in range(5):
+        got = objs.update([_view(1, 100.0), _view(2, 200.0)])
+    a, b = got[1], got[2]
+    # blob 2 stays put; a new blob 40 px from the first object's place, blob 1 gone
+    got = objs.update([_view(3, 130.0), _view(2, 200.0)])
+    assert got[2] is b and got[3] is a
+
+
+def test_far_pairs_nearest_first_similar_areas_only_and_seen_last_frame() -> None:
+    objs = Objects()
+    t1 = objs.update([_view(1, 100.0)])[1]
+    t2 = objs.update([_view(1, 100.0), _view(2, 300.0, area=2000.0)])[2]
+    blobs = [_view(5, 150.0), _view(6, 120.0), _view(7, 330.0, area=200.0)]
+    pairs = far_pairs([t1, t2], blobs, 2.5, 2.0)  # (reach 60 + 0 px of speed)
+    assert pairs == [(0, 1)]  # the nearer blob; blob 7 a tenth of t2's area
+    t1.missed = 1
+    assert far_pairs([t1], blobs, 2.5, 2.0) == []
+    assert far_pairs([t1, t2], blobs, 0.0, 2.0) == []
+    assert far_pairs([t2], [_view(8, 330.0, area=1500.0)], 2.5, 2.0, lambda th, b: False) == []
+
+
+def test_a_blob_born_on_a_walker_is_its_piece_not_a_resting_gloves() -> None:
+    objs = Objects(ObjectsConfig(fast_reach=1.5))
+    for i in range(8):  # a walker moving right, and a resting glove beside its path
+        got = objs.update([_view(1, 100.0 + 4 * i, area=600.0), _view(2, 150.0, y=120.0)])
+    glove = got[2]
+    # the walker and the glove's blobs gone, a new blob on the walker's box and within
+    # the second pass's reach of the glove: the walker's piece, suspect
+    got = objs.update([_view(3, 134.0, y=108.0)])
+    assert got[3] is not glove and got[3].suspect
+
+
+def test_a_blob_two_sizes_from_a_resting_glove_is_not_the_glove() -> None:
+    objs = Objects(ObjectsConfig(fast_reach=1.5))
+    for _ in range(8):
+        glove = objs.update([_view(1, 200.0)])[1]
+    assert objs.update([_view(2, 150.0)])[2] is not glove
+
+
+def test_blurred_stroke_needs_a_stroke_enough_mass_and_headway() -> None:
+    assert blurred_stroke("right", (100.0, 50.0), (120.0, 52.0), 120.0, 800.0, 0.1)
+    assert not blurred_stroke("right", (100.0, 50.0), (95.0, 52.0), 120.0, 800.0, 0.1)
+    assert not blurred_stroke("right", (100.0, 50.0), (120.0, 52.0), 60.0, 800.0, 0.1)
+    assert not blurred_stroke("none", (100.0, 50.0), (120.0, 52.0), 120.0, 800.0, 0.1)
+    assert not blurred_stroke("right", None, (120.0, 52.0), 120.0, 800.0, 0.1)
+    assert not blurred_stroke("right", (100.0, 50.0), (120.0, 52.0), 120.0, 800.0, 0.0)
+    assert blurred_stroke("up", (100.0, 50.0), (101.0, 30.0), 120.0, 800.0, 0.1)
+
+
+def _frame(x: float, y: float, r: int) -> np.ndarray:
+    """A grey scene with a blue disc of radius ``r`` px at (x, y)."""
+    rng = np.random.default_rng(0)
+    img = np.clip(rng.normal(120, 4, (480, 640, 3)), 0, 255).astype(np.uint8)
+    cv2.circle(img, (int(x), int(y)), r, BLUE, -1)
+    return img
+
+
+def _fast_stroke(cfg: RobustConfig) -> list[str]:
+    """A slow stroke down (the glove acquired and proven), a rest, then a fast stroke
+    right: 300 px in 7 frames, up to 80 px a frame, the glove's mask shrunk to its
+    saturated core (a fifth of its area: the synth's measured smear) in the frames it
+    moves over 40 px. The raw directions of that stroke and after."""
+    ys = [150.0] * 5 + _min_jerk(150.0, 240.0, 15) + [240.0 + np.sin(i) for i in range(25)]
+    xs = [150.0] * len(ys)
+    n = len(xs)
+    xs += _min_jerk(150.0, 450.0, 7) + [450.0] * 15
+    ys += [240.0] * (len(xs) - n)
+    det = RobustDetector(cfg=cfg)
+    raws, prev = [], xs[0]
+    for x, y in zip(xs, ys, strict=True):
+        r = 11 if abs(x - prev) > 40 else 24
+        raws.append(det.process(_frame(x, y, r)).raw)
+        prev = x
+    return raws[n:]
+
+
+def _longest_run(raws: list[str], d: str) -> int:
+    best = run = 0
+    for r in raws:
+        run = run + 1 if r == d else 0
+        best = max(best, run)
+    return best
+
+
+def test_a_fast_stroke_is_followed_through_its_smear() -> None:
+    on = _fast_stroke(RobustConfig(blur_fill=0.1))
+    assert _longest_run(on, "right") >= 3  # the debouncer's three frames
+    assert not {"left", "up", "down"} & set(on)
+    # without it the track coasts at the first shrunk frame: no direction across a gap
+    assert _longest_run(_fast_stroke(RobustConfig()), "right") < 3
