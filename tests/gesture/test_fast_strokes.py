@@ -9,7 +9,7 @@ import numpy as np
 from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 from fogpilot.services.gesture.fast_match import far_pairs
-from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig
+from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 
 BLUE = (170, 60, 20)  # BGR, a saturated blue
 
@@ -57,12 +57,34 @@ def test_far_pairs_nearest_first_similar_areas_only_and_seen_last_frame() -> Non
     t1 = objs.update([_view(1, 100.0)])[1]
     t2 = objs.update([_view(1, 100.0), _view(2, 300.0, area=2000.0)])[2]
     blobs = [_view(5, 150.0), _view(6, 120.0), _view(7, 330.0, area=200.0)]
-    pairs = far_pairs([t1, t2], blobs, 2.5, 2.0)  # (reach 60 + 0 px of speed)
+
+    def similar(th: Thing, b: BlobView) -> bool:
+        return 0.5 <= b.area / th.area <= 2.0
+
+    pairs = far_pairs([t1, t2], blobs, 2.5, similar)  # (reach 60 + 0 px of speed)
     assert pairs == [(0, 1)]  # the nearer blob; blob 7 a tenth of t2's area
     t1.missed = 1
-    assert far_pairs([t1], blobs, 2.5, 2.0) == []
-    assert far_pairs([t1, t2], blobs, 0.0, 2.0) == []
-    assert far_pairs([t2], [_view(8, 330.0, area=1500.0)], 2.5, 2.0, lambda th, b: False) == []
+    assert far_pairs([t1], blobs, 2.5, similar) == []
+    assert far_pairs([t1, t2], blobs, 0.0, similar) == []
+    assert far_pairs([t2], [_view(8, 330.0, area=1500.0)], 2.5, lambda th, b: False) == []
+
+
+def test_a_stroking_gloves_smeared_blob_keeps_its_identity_not_a_new_suspect() -> None:
+    objs = Objects(ObjectsConfig(fast_reach=1.5))
+    for _ in range(12):
+        objs.update([_view(1, 100.0, area=900.0)])
+    for x in (104.0, 112.0, 124.0):  # a stroke from rest, accelerating
+        glove = objs.update([_view(1, x, area=900.0)])[1]
+    assert glove.rested and glove.moving >= 2
+    # the peak: a fifth of the area (its smear), on the glove's box moved on
+    got = objs.update([_view(2, 140.0, area=200.0)])
+    assert got[2] is glove and not glove.suspect
+    plain = Objects()
+    for _ in range(12):
+        plain.update([_view(1, 100.0, area=900.0)])
+    for x in (104.0, 112.0, 124.0):
+        plain.update([_view(1, x, area=900.0)])
+    assert plain.update([_view(2, 140.0, area=200.0)])[2].suspect  # a piece off a mover
 
 
 def test_a_blob_born_on_a_walker_is_its_piece_not_a_resting_gloves() -> None:

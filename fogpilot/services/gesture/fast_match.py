@@ -9,9 +9,15 @@ re-entering at 21-26 px/frame with a 24 px size, a new object on each of 7 frame
 detector's ``onset_identity`` then holds back the stroke's onset to the last frame,
 taking such a glove for the speckled pieces of a half-learned car.
 
+The smear of such a stroke also shrinks the glove's mask (to a fifth of its area at
+the peak: :mod:`.blur`), past the registry's area ratio: a new object again, and one
+born on a moving object (the glove of a frame ago), so a suspect one: the stroke under
+way was ended there (``suspect_ends``; seed 173000 clip 24, two strokes).
+
 Here the leftovers of the first pass (objects seen last frame and not matched now, blobs
-matched to nothing and not born on a moving object) are paired, nearest first, within a
-wider reach: ``reach`` object sizes plus twice the filtered speed, and of a similar area.
+matched to nothing) are paired, nearest first, within a wider reach: ``reach`` object
+sizes plus twice the filtered speed, and of a similar area, or, for a blob on the box of
+a moving object moved on by its speed, down to ``1 / shrink`` of its area.
 A leftover blob is something that moved fast or is new; pairing only leftovers cannot take
 a blob from the object that matched it. The registry allows a blob born on a moving
 object (its piece: suspect) only the object it lies on, which is that object moved on.
@@ -54,12 +60,12 @@ def far_pairs(
     things: Sequence[F],
     blobs: Sequence[S],
     reach: float,
-    area_ratio: float,
-    allowed: Callable[[F, S], bool] | None = None,
+    admit: Callable[[F, S], bool],
 ) -> list[tuple[int, int]]:
     """(object index, blob index) pairs among these leftovers, each used once, nearest
-    (in object sizes) first. An object must have been seen last frame (``missed`` 0) and
-    the pair ``allowed`` (when given)."""
+    (in object sizes) first, within ``reach`` object sizes plus twice the object's
+    speed of its prediction. An object must have been seen last frame (``missed`` 0) and
+    the pair ``admit``-ted (areas, where the blob lies: the registry's rules)."""
     if reach <= 0:
         return []
     pairs: list[tuple[float, int, int]] = []
@@ -69,10 +75,8 @@ def far_pairs(
         px, py = th.x + th.vx, th.y + th.vy
         far = reach * th.size + 2.0 * (abs(th.vx) + abs(th.vy))
         for j, b in enumerate(blobs):
-            if not 1.0 / area_ratio <= b.area / max(th.area, 1.0) <= area_ratio:
-                continue
             d = abs(b.x - px) + abs(b.y - py)
-            if d <= far and (allowed is None or allowed(th, b)):
+            if d <= far and admit(th, b):
                 pairs.append((d / max(th.size, 1.0), i, j))
     pairs.sort()
     used_t: set[int] = set()

@@ -49,6 +49,9 @@ class ObjectsConfig:
     # second pass for the leftovers (:mod:`.fast_match`): object sizes (plus twice the
     # speed) a blob may have moved from an object seen last frame (0: no second pass)
     fast_reach: float = 0.0
+    # ... and a blob on a moving object's moved box may be this many times smaller than
+    # it there (a fast glove's smear: its mask shrinks)
+    fast_shrink: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -174,18 +177,27 @@ class Objects:
     ) -> None:
         """Pair the leftovers within a wider reach (:mod:`.fast_match`): a blob that moved
         too fast for the first pass keeps its object. A blob born on a mover (its piece,
-        suspect) is paired only with an object it lies on: that mover itself moved on (a
-        fast glove's blob lies on the box of the glove a frame ago)."""
+        suspect) is paired only with the moving object it lies on: that mover itself
+        moved on (a fast glove's blob lies on the box of the glove a frame ago), and may
+        be smaller than the area ratio allows (its smear shrinks the mask)."""
         taken = {id(th) for th in matched.values()}
         things = [th for th in self.things if id(th) not in taken]
         free = [b for b in blobs if b.label not in matched]
         if not things or not free:
             return
 
-        def allowed(th: Thing, b: BlobView) -> bool:
-            return not spawned[b.label] or self._lies_on(b, th)
+        ratio = self.cfg.area_ratio
 
-        for i, j in far_pairs(things, free, self.cfg.fast_reach, self.cfg.area_ratio, allowed):
+        def admit(th: Thing, b: BlobView) -> bool:
+            k = b.area / max(th.area, 1.0)
+            if k > ratio:
+                return False
+            on = th.moving >= 2 and self._lies_on(b, th)
+            if on and k >= 1.0 / self.cfg.fast_shrink:
+                return True  # the mover itself, moved on (smeared: smaller)
+            return k >= 1.0 / ratio and not spawned[b.label]
+
+        for i, j in far_pairs(things, free, self.cfg.fast_reach, admit):
             matched[free[j].label] = things[i]
             del spawned[free[j].label]
 
