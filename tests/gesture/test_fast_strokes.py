@@ -156,3 +156,31 @@ def test_a_fast_stroke_is_followed_through_its_smear() -> None:
     assert not {"left", "up", "down"} & set(on)
     # without it the track coasts at the first shrunk frame: no direction across a gap
     assert _longest_run(_fast_stroke(RobustConfig()), "right") < 3
+
+
+def _entering(cfg: ObjectsConfig) -> list[object]:
+    """A hand raised into view through the bottom border (y = 240): fingertips first,
+    then the hand, up at ~1 size a frame (seed 179000 clip 25's measured blobs): its
+    object frame by frame."""
+    objs = Objects(cfg)
+    out: list[object] = []
+    path = ((54, 232, 290), (57, 221, 577), (61, 199, 581), (62, 176, 575), (62, 150, 588))
+    for k, (x, y, area) in enumerate(path):
+        r = 12
+        box = (x - r, y - r, x + r, min(y + r, 240))
+        view = BlobView(1, float(x), float(y), float(area), k < 2, box)
+        out.append(objs.update([view])[1])
+    return out
+
+
+def test_a_hand_raised_back_in_fast_stays_the_object_that_came_through_the_border() -> None:
+    things = _entering(ObjectsConfig(fast_reach=1.5))
+    first = things[0]
+    assert all(th is first for th in things)
+    assert isinstance(first, Thing) and first.via_border and first.suspect
+    assert first.entry_box is not None and first.entry_box[3] == 240
+    # the plain registry: new objects, none of them known to have come in there
+    plain = _entering(ObjectsConfig())
+    assert len({id(th) for th in plain}) >= 2
+    last = plain[-1]
+    assert isinstance(last, Thing) and not last.via_border

@@ -1489,6 +1489,11 @@ class RobustDetector:
         self.came_in = thing is not None and thing.suspect and (thing.entered or thing.passer)
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
         self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
+        if not self.entry_dirs and self.track.via_border and self.cfg.objects_fast_reach > 0:
+            # acquired in view on an object followed in from the border (.fast_match keeps
+            # a fast one's identity): the border it came through (``reentry_sides``)
+            entry = thing.entry_box if thing is not None else None
+            self.entry_dirs = _window_inward(entry, shape[1], shape[0]) if entry else set()
         return win, False
 
     def _in_carved(self, x: float, y: float) -> bool:

@@ -85,6 +85,7 @@ class Thing:
         self.rested = False  # has stood still since it appeared
         self.entered = b.at_border or spawned  # appeared at the border or on a moving object
         self.via_border = b.at_border and not spawned  # appeared at the border (not off a mover)
+        self.entry_box = b.box if self.via_border else None  # its box as it appeared there
         self.passer = False  # moved steadily longer than a stroke: not the hand
         self.restless = False  # moving steadily since it appeared, for a while
 
@@ -192,7 +193,7 @@ class Objects:
             k = b.area / max(th.area, 1.0)
             if k > ratio:
                 return False
-            on = th.moving >= 2 and self._lies_on(b, th)
+            on = (th.moving >= 2 or th.suspect) and self._lies_on(b, th)  # (_on_mover's)
             if on and k >= 1.0 / self.cfg.fast_shrink:
                 return True  # the mover itself, moved on (smeared: smaller)
             return k >= 1.0 / ratio and not spawned[b.label]
