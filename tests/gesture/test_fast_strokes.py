@@ -113,6 +113,9 @@ def test_blurred_stroke_needs_a_stroke_enough_mass_and_headway() -> None:
     assert not blurred_stroke("right", None, (120.0, 52.0), 120.0, 800.0, 0.1)
     assert not blurred_stroke("right", (100.0, 50.0), (120.0, 52.0), 120.0, 800.0, 0.0)
     assert blurred_stroke("up", (100.0, 50.0), (101.0, 30.0), 120.0, 800.0, 0.1)
+    # a smear needs speed: 0.3 hand sizes (28 px) per frame is 8.5 px per frame
+    assert blurred_stroke("up", (100.0, 50.0), (101.0, 30.0), 120.0, 800.0, 0.1, 9.0, 0.3)
+    assert not blurred_stroke("up", (100.0, 50.0), (101.0, 30.0), 120.0, 800.0, 0.1, 8.0, 0.3)
 
 
 def _frame(x: float, y: float, r: int) -> np.ndarray:

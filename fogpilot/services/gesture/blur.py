@@ -12,7 +12,11 @@ The smear is the glove itself, ahead of where it was, in the stroke's direction;
 while a stroke is under way (its onset passed every check) a window holding at least
 ``frac`` of the track's area whose centre lies ahead of the last measured centre along
 the stroke still measures the glove (the track's size is kept: the smear is no new
-size). At rest or against the stroke the rule is the plain one.
+size), when the track moves fast enough to smear at all (``fast`` hand sizes per frame):
+a slow "stroke" whose mask fades is a fragment of noise dying out (shared mixed set seed
+1200 clip 9: a speckle cloud's 2-frame "left" at 0.13 hand sizes per frame, which the
+plain rule dropped as the cloud faded, was carried to a third frame and confirmed). At
+rest or against the stroke the rule is the plain one.
 """
 
 from __future__ import annotations
@@ -34,12 +38,18 @@ def blurred_stroke(
     mass: float,
     area: float,
     frac: float,
+    speed: float = 0.0,
+    fast: float = 0.0,
 ) -> bool:
     """Whether a window of ``mass`` px^2 centred at ``centre`` measures a stroke in
     ``direction`` (the track's, ``none`` when none is under way) of a glove of ``area``
-    px^2 last measured at ``last``: at least ``frac`` of its area and ahead along the
-    stroke (False with ``frac`` 0, no stroke or no last centre)."""
+    px^2 last measured at ``last``: at least ``frac`` of its area, ahead along the
+    stroke, and the track fast enough to smear (``speed``, px/frame, at least ``fast``
+    hand sizes, the square root of ``area``, per frame). False with ``frac`` 0, no
+    stroke or no last centre."""
     if frac <= 0 or direction == "none" or last is None or mass < frac * area:
+        return False
+    if speed < fast * area**0.5:
         return False
     ux, uy = _AXES[direction]
     return (centre[0] - last[0]) * ux + (centre[1] - last[1]) * uy > 0.0

@@ -422,6 +422,8 @@ class RobustConfig:
     # it (0: off). A fast stroke smears the glove, its colour mask shrank to a fifth of
     # the hand and the track coasted, losing the stroke after its first frame or two.
     blur_fill: float = 0.0
+    # ... only while the track moves this many hand sizes per frame (a smear's speed)
+    blur_speed: float = 0.3
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -1263,7 +1265,9 @@ class RobustDetector:
         if win.area < self.cfg.min_fill * t.area:
             last = t.history[-1] if t.history else None
             centre = (win.x, win.y)
-            if not blurred_stroke(t.direction, last, centre, win.area, t.area, self.cfg.blur_fill):
+            speed = float(np.hypot(t.vx, t.vy))
+            fill, fast = self.cfg.blur_fill, self.cfg.blur_speed
+            if not blurred_stroke(t.direction, last, centre, win.area, t.area, fill, speed, fast):
                 t.coast()
                 return None, False
             blurred = True  # a stroke's motion-blurred glove (.blur): no new size from it
