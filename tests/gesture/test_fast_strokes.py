@@ -154,11 +154,11 @@ def _longest_run(raws: list[str], d: str) -> int:
 
 
 def test_a_fast_stroke_is_followed_through_its_smear() -> None:
-    on = _fast_stroke(RobustConfig(blur_fill=0.1))
+    on = _fast_stroke(RobustConfig())  # (blur_fill on by default)
     assert _longest_run(on, "right") >= 3  # the debouncer's three frames
     assert not {"left", "up", "down"} & set(on)
     # without it the track coasts at the first shrunk frame: no direction across a gap
-    assert _longest_run(_fast_stroke(RobustConfig()), "right") < 3
+    assert _longest_run(_fast_stroke(RobustConfig(blur_fill=0.0)), "right") < 3
 
 
 def _entering(cfg: ObjectsConfig) -> list[object]:

@@ -412,16 +412,30 @@ class RobustConfig:
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
     onset_identity: int = 3
-    # Fast strokes (:mod:`.fast_match`, :mod:`.blur`). The object registry's second
-    # association pass for blobs that moved too far for its first one, within this many
-    # object sizes (0: off): a glove stroking or raised back into view at a hand size per
-    # frame was a new object every frame and ``onset_identity`` held its onset back.
+    # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
+    # for blobs that moved too far for its first one, within this many object sizes
+    # (0: off): a glove stroking or raised back into view at a hand size per frame was a
+    # new object every frame and ``onset_identity`` held its onset back. OFF. Measured
+    # at 1.5 with ``blur_fill`` (before ``reentry_proven``): fast/leave seeds 1230-1233
+    # 280 -> 284 of 289 and the 8 fast/leave clips of 173000 + 179000 69 -> 73 of 75,
+    # mix1200 + mix1201 60 -> 68 of 196, all600 and c151000 identical, c157000 206 -> 204
+    # (two mixed clips), and 2 wrong commands in mix1201 (clips 0 and 5: a speckle cloud
+    # kept one identity, a walker's held-back re-entry "left" replayed against the seen
+    # size of no proven hand); mix1200's wrong commands 2 -> 1.
     objects_fast_reach: float = 0.0
-    # ... and a stroke under way goes on through a motion-blurred frame: the window's
-    # mask down to this fraction of the track's area (below ``min_fill``) still measures
-    # it (0: off). A fast stroke smears the glove, its colour mask shrank to a fifth of
-    # the hand and the track coasted, losing the stroke after its first frame or two.
-    blur_fill: float = 0.0
+    # ... and then a re-entry is reported only against a proven hand's remembered size
+    reentry_proven: bool = True
+    # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
+    # window's mask down to this fraction of the track's area (below ``min_fill``) still
+    # measures it (0: off). A fast stroke smears the glove, its colour mask shrank to a
+    # fifth of the hand and the track coasted, losing the stroke after its first frame
+    # or two. ON. Measured (--jobs 1, one process, against the session-9 start): fast/
+    # leave tuning seeds 1230-1233 (32 clips) 280 -> 281 of 289 strokes, the fast/leave
+    # clips of seeds 173000 + 179000 (8) 69 -> 70 of 75; all600, c151000, c157000 (84
+    # clips, all conditions) and mix1200 + mix1201 (24 mixed) identical clip by clip in
+    # recall, wrong commands (0, 0, 0; mix1200 2 -> 2, the same clips) and raw accuracy;
+    # median latency 67 ms everywhere.
+    blur_fill: float = 0.1
     # ... only while the track moves this many hand sizes per frame (a smear's speed)
     blur_speed: float = 0.3
     segment: SegmentConfig = field(default_factory=SegmentConfig)
@@ -1057,6 +1071,11 @@ class RobustDetector:
             return False
         t.deferred = None
         mem = self.hand_area if self.hand_area is not None else self.seen_area
+        if self.cfg.objects_fast_reach > 0 and self.cfg.reentry_proven:
+            # an object followed in fast keeps the border it came through (.fast_match):
+            # held-back strokes are many more, and only a hand proven before it left
+            # comes back (a walker's seen size made a wrong "left", seed 1201 clip 0)
+            mem = self.hand_area
         lo, hi = self.cfg.reentry_band
         if mem is None or not lo * mem <= t.area <= hi * mem:
             return False
