@@ -88,3 +88,14 @@ def test_a_hand_raised_back_in_near_a_corner_uses_the_border_it_came_through() -
     assert "up" in raws[back:]
     old, _, _ = _leave_and_return(RobustConfig(reentry_sides=False), back_x=65.0)
     assert "up" not in old[back:]
+
+
+def test_a_hand_raised_back_in_gives_its_up_stroke_with_the_fast_association_too() -> None:
+    """``objects_fast_reach`` (.fast_match) keeps the returning hand one object from
+    the border on; its held-back stroke is then reported against the proven hand's size
+    (``reentry_proven``), which the stroke before it left taught."""
+    cfg = RobustConfig(objects_fast_reach=1.5)
+    raws, back, _ = _leave_and_return(cfg)
+    assert "right" in raws[:back]
+    late = raws[back:]
+    assert "up" in late and not {"left", "right", "down"} & set(late)
