@@ -415,13 +415,18 @@ class RobustConfig:
     # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
     # for blobs that moved too far for its first one, within this many object sizes
     # (0: off): a glove stroking or raised back into view at a hand size per frame was a
-    # new object every frame and ``onset_identity`` held its onset back. OFF. Measured
-    # at 1.5 with ``blur_fill`` (before ``reentry_proven``): fast/leave seeds 1230-1233
-    # 280 -> 284 of 289 and the 8 fast/leave clips of 173000 + 179000 69 -> 73 of 75,
-    # mix1200 + mix1201 60 -> 68 of 196, all600 and c151000 identical, c157000 206 -> 204
-    # (two mixed clips), and 2 wrong commands in mix1201 (clips 0 and 5: a speckle cloud
-    # kept one identity, a walker's held-back re-entry "left" replayed against the seen
-    # size of no proven hand); mix1200's wrong commands 2 -> 1.
+    # new object every frame and ``onset_identity`` held its onset back. OFF: a wrong
+    # command. Measured at 1.5 with ``blur_fill`` on and ``reentry_proven`` (--jobs 1,
+    # against ``blur_fill`` alone): fast/leave seeds 1230-1233 281 -> 284 of 289 and the 8
+    # fast/leave clips of 173000 + 179000 70 -> 73 of 75 (re-entry strokes), mix1200 +
+    # mix1201 60 -> 67 of 196, all600 and c151000 identical, c157000 206 -> 204 (mixed
+    # clips 12 and 26); wrong commands mix1200 2 -> 1, mix1201 0 -> 1 (clip 0: the
+    # largest piece of a speckle cloud kept one identity through the second pass and its
+    # jump made a "right"). Without ``reentry_proven`` mix1201 clip 5 made one too (a
+    # walker's re-entry replayed against a seen size, no proven hand). Tried and not
+    # kept: asking the blob to lie ahead of a moving object lost the re-entries (a hand's
+    # fingertips joining at the border are a new object at rest, then ~1 size a frame
+    # away) and still made wrong commands in mix1201 clip 0.
     objects_fast_reach: float = 0.0
     # ... and then a re-entry is reported only against a proven hand's remembered size
     reentry_proven: bool = True

@@ -21,6 +21,10 @@ a moving object moved on by its speed, down to ``1 / shrink`` of its area.
 A leftover blob is something that moved fast or is new; pairing only leftovers cannot take
 a blob from the object that matched it. The registry allows a blob born on a moving
 object (its piece: suspect) only the object it lies on, which is that object moved on.
+
+Off by default (``RobustConfig.objects_fast_reach``, measured there): it gives the
+re-entry strokes back, but the largest piece of a speckle cloud, paired through it, kept
+the identity ``onset_identity`` counts on it losing, and made a wrong command.
 """
 
 from __future__ import annotations
