@@ -121,6 +121,7 @@ from fogpilot.services.gesture.appearance import (
     shift_difference,
 )
 from fogpilot.services.gesture.background import Background, any_above
+from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.carved_ghosts import carved_reach, on_mask, taken_out
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
@@ -130,7 +131,7 @@ from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
-from fogpilot.services.gesture.objects import BlobView, Objects, Thing
+from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.shade import ShadeConfig
 from fogpilot.services.gesture.speck import outgrown
@@ -474,6 +475,37 @@ class RobustConfig:
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
     onset_identity: int = 3
+    # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
+    # for blobs that moved too far for its first one, within this many object sizes
+    # (0: off): a glove stroking or raised back into view at a hand size per frame was a
+    # new object every frame and ``onset_identity`` held its onset back. OFF: a wrong
+    # command. Measured at 1.5 with ``blur_fill`` on and ``reentry_proven`` (--jobs 1,
+    # against ``blur_fill`` alone): fast/leave seeds 1230-1233 281 -> 284 of 289 and the 8
+    # fast/leave clips of 173000 + 179000 70 -> 73 of 75 (re-entry strokes), mix1200 +
+    # mix1201 60 -> 67 of 196, all600 and c151000 identical, c157000 206 -> 204 (mixed
+    # clips 12 and 26); wrong commands mix1200 2 -> 1, mix1201 0 -> 1 (clip 0: the
+    # largest piece of a speckle cloud kept one identity through the second pass and its
+    # jump made a "right"). Without ``reentry_proven`` mix1201 clip 5 made one too (a
+    # walker's re-entry replayed against a seen size, no proven hand). Tried and not
+    # kept: asking the blob to lie ahead of a moving object lost the re-entries (a hand's
+    # fingertips joining at the border are a new object at rest, then ~1 size a frame
+    # away) and still made wrong commands in mix1201 clip 0.
+    objects_fast_reach: float = 0.0
+    # ... and then a re-entry is reported only against a proven hand's remembered size
+    reentry_proven: bool = True
+    # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
+    # window's mask down to this fraction of the track's area (below ``min_fill``) still
+    # measures it (0: off). A fast stroke smears the glove, its colour mask shrank to a
+    # fifth of the hand and the track coasted, losing the stroke after its first frame
+    # or two. ON. Measured (--jobs 1, one process, against the session-9 start): fast/
+    # leave tuning seeds 1230-1233 (32 clips) 280 -> 281 of 289 strokes, the fast/leave
+    # clips of seeds 173000 + 179000 (8) 69 -> 70 of 75; all600, c151000, c157000 (84
+    # clips, all conditions) and mix1200 + mix1201 (24 mixed) identical clip by clip in
+    # recall, wrong commands (0, 0, 0; mix1200 2 -> 2, the same clips) and raw accuracy;
+    # median latency 67 ms everywhere.
+    blur_fill: float = 0.1
+    # ... only while the track moves this many hand sizes per frame (a smear's speed)
+    blur_speed: float = 0.3
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -684,7 +716,8 @@ class RobustDetector:
         self.extent: Box | None = None  # glove-coloured surroundings of the track (cached)
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
-        self.objects = Objects()  # every blob followed: who is passing by (:mod:`.objects`)
+        # every blob followed: who is passing by (:mod:`.objects`)
+        self.objects = Objects(ObjectsConfig(fast_reach=self.cfg.objects_fast_reach))
         self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
         self.entry_dirs: set[Gesture] = set()  # inward directions of the borders it touched
         self.reentry_slow = 0  # frames in a row the deferred stroke has been below onset
@@ -1128,6 +1161,11 @@ class RobustDetector:
             return False
         t.deferred = None
         mem = self.hand_area if self.hand_area is not None else self.seen_area
+        if self.cfg.objects_fast_reach > 0 and self.cfg.reentry_proven:
+            # an object followed in fast keeps the border it came through (.fast_match):
+            # held-back strokes are many more, and only a hand proven before it left
+            # comes back (a walker's seen size made a wrong "left", seed 1201 clip 0)
+            mem = self.hand_area
         lo, hi = self.cfg.reentry_band
         if mem is None or not lo * mem <= t.area <= hi * mem:
             return False
@@ -1340,12 +1378,22 @@ class RobustDetector:
         px, py = t.predict()
         half = self.cfg.window * t.size + 0.5 * float(np.hypot(t.vx, t.vy)) + 1.0
         win = mean_shift(mask, px, py, half)
+        blurred = False
         if win.area < self.cfg.min_fill * t.area:
-            t.coast()
-            return None, False
+            last = t.history[-1] if t.history else None
+            centre = (win.x, win.y)
+            speed = float(np.hypot(t.vx, t.vy))
+            fill, fast = self.cfg.blur_fill, self.cfg.blur_speed
+            if not blurred_stroke(t.direction, last, centre, win.area, t.area, fill, speed, fast):
+                t.coast()
+                return None, False
+            blurred = True  # a stroke's motion-blurred glove (.blur): no new size from it
         ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
+        if blurred and area > self.cfg.grow * t.area:
+            t.coast()  # a small mass on a big blob is no smeared glove
+            return None, False
         t.border_dirs = _inward(comps.stats[ids], mask.shape[1], mask.shape[0])
         t.at_border = bool(t.border_dirs)
         if t.at_border:
@@ -1397,10 +1445,11 @@ class RobustDetector:
             t.update(win.x, win.y, area, size_ok=False, adopt=True)
             t.boxes.append(_box(comps.stats[ids]))
             return win, False
-        t.update(win.x, win.y, area, size_ok=True)
+        t.update(win.x, win.y, area, size_ok=not blurred)
         if len(ids):
             t.boxes.append(_box(comps.stats[ids]))
-            self._remember_look(mask, comps, ids, t)
+            if not blurred:
+                self._remember_look(mask, comps, ids, t)
         else:
             t.boxes.clear()
         return win, False
@@ -1570,6 +1619,11 @@ class RobustDetector:
         self.came_in = thing is not None and thing.suspect and (thing.entered or thing.passer)
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
         self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
+        if not self.entry_dirs and self.track.via_border and self.cfg.objects_fast_reach > 0:
+            # acquired in view on an object followed in from the border (.fast_match keeps
+            # a fast one's identity): the border it came through (``reentry_sides``)
+            entry = thing.entry_box if thing is not None else None
+            self.entry_dirs = _window_inward(entry, shape[1], shape[0]) if entry else set()
         return win, False
 
     def _in_carved(self, x: float, y: float) -> bool:

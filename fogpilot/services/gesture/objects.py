@@ -28,6 +28,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from fogpilot.services.gesture.fast_match import far_pairs
+
 
 @dataclass(frozen=True)
 class ObjectsConfig:
@@ -44,6 +46,12 @@ class ObjectsConfig:
     max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
     alpha: float = 0.7  # position gain of the per-object filter
     beta: float = 0.3  # velocity gain
+    # second pass for the leftovers (:mod:`.fast_match`): object sizes (plus twice the
+    # speed) a blob may have moved from an object seen last frame (0: no second pass)
+    fast_reach: float = 0.0
+    # ... and a blob on a moving object's moved box may be this many times smaller than
+    # it there (a fast glove's smear: its mask shrinks)
+    fast_shrink: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -77,6 +85,7 @@ class Thing:
         self.rested = False  # has stood still since it appeared
         self.entered = b.at_border or spawned  # appeared at the border or on a moving object
         self.via_border = b.at_border and not spawned  # appeared at the border (not off a mover)
+        self.entry_box = b.box if self.via_border else None  # its box as it appeared there
         self.passer = False  # moved steadily longer than a stroke: not the hand
         self.restless = False  # moving steadily since it appeared, for a while
 
@@ -153,11 +162,45 @@ class Objects:
                 continue
             if matched is not None and id(th) in matched and th.moving >= 2:
                 continue  # it carries on as before: this piece is something leaving it
-            m = self.cfg.spawn_margin * th.size
-            x0, y0, x1, y1 = th.box
-            if x0 + th.vx - m <= b.x <= x1 + th.vx + m and y0 + th.vy - m <= b.y <= y1 + th.vy + m:
+            if self._lies_on(b, th):
                 return True
         return False
+
+    def _lies_on(self, b: BlobView, th: Thing) -> bool:
+        """Whether ``b``'s centre lies on ``th``'s box moved by its speed (with a margin)."""
+        m = self.cfg.spawn_margin * th.size
+        x0, y0, x1, y1 = th.box
+        inside = x0 + th.vx - m <= b.x <= x1 + th.vx + m and y0 + th.vy - m <= b.y <= y1 + th.vy + m
+        return bool(inside)
+
+    def _match_far(
+        self, blobs: list[BlobView], matched: dict[int, Thing], spawned: dict[int, bool]
+    ) -> None:
+        """Pair the leftovers within a wider reach (:mod:`.fast_match`): a blob that moved
+        too fast for the first pass keeps its object. A blob born on a mover (its piece,
+        suspect) is paired only with the moving object it lies on: that mover itself
+        moved on (a fast glove's blob lies on the box of the glove a frame ago), and may
+        be smaller than the area ratio allows (its smear shrinks the mask)."""
+        taken = {id(th) for th in matched.values()}
+        things = [th for th in self.things if id(th) not in taken]
+        free = [b for b in blobs if b.label not in matched]
+        if not things or not free:
+            return
+
+        ratio = self.cfg.area_ratio
+
+        def admit(th: Thing, b: BlobView) -> bool:
+            k = b.area / max(th.area, 1.0)
+            if k > ratio:
+                return False
+            on = (th.moving >= 2 or th.suspect) and self._lies_on(b, th)  # (_on_mover's)
+            if on and k >= 1.0 / self.cfg.fast_shrink:
+                return True  # the mover itself, moved on (smeared: smaller)
+            return k >= 1.0 / ratio and not spawned[b.label]
+
+        for i, j in far_pairs(things, free, self.cfg.fast_reach, admit):
+            matched[free[j].label] = things[i]
+            del spawned[free[j].label]
 
     def update(self, blobs: list[BlobView]) -> dict[int, Thing]:
         matched = self._matches(blobs)
@@ -166,6 +209,8 @@ class Objects:
         spawned = {
             b.label: b.carved or self._on_mover(b, going) for b in blobs if b.label not in matched
         }
+        if self.cfg.fast_reach > 0:
+            self._match_far(blobs, matched, spawned)
         seen = {id(th) for th in matched.values()}
         for b in blobs:
             th = matched.get(b.label)
