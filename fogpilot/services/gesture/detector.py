@@ -407,6 +407,13 @@ class RobustConfig:
     # ... a blob new where it was taken out is a piece of that object (suspect, objects.py)
     mover_pieces: bool = True
     mover_colour_min: float = 10.0  # ... only with a remembered hand this many smallest blobs
+    # Evidence of the hand (:mod:`.evidence`): a track whose object never made a stroke
+    # (rest, a hand length of travel, rest) gives way at once to a blob whose object
+    # made one lately, whatever its suspect flag and (with no proven hand remembered) its
+    # size, and no track is started on anything else while there is one; its size
+    # becomes the seen hand's (a proven hand's size is kept: it is the identity).
+    evidence: bool = True
+    evidence_min_frac: float = 0.001  # ... of a blob this image fraction at least (~77 px^2)
     # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
@@ -1441,17 +1448,79 @@ class RobustDetector:
             lost = lost or big or self._on_passer(comps, t)
             if self.looked:
                 t.challenger = 0  # found by its own image: no other blob is more the hand
+            stroked = None if lost or self.looked else self._stroked_instead(blobs, t, comps, shape)
+            if stroked is not None:
+                return self._acquire(stroked, mask, motion, comps, shape, evidence=True)
             if lost or (not self.looked and self._challenged(blobs, t, shape, motion)):
                 self.track = None
             else:
                 return win, ambiguous
         if self.cfg.background and self.frames < self.cfg.bg_wait:
             return None, False  # nothing is acquired before the background is known
+        stroked = self._stroked_instead(blobs, None, comps, shape)
+        if stroked is not None:
+            return self._acquire(stroked, mask, motion, comps, shape, evidence=True)
         scored = [(self._acquire_score(b, shape, motion), b) for b in blobs]
         scored = [sb for sb in scored if sb[0] > 0]
         if not scored:
             return None, False
         _, best = max(scored, key=lambda sb: sb[0])
+        return self._acquire(best, mask, motion, comps, shape)
+
+    def _stroked_instead(
+        self, blobs: list[_Blob], t: Track | None, comps: _Components, shape: tuple[int, int]
+    ) -> _Blob | None:
+        """A blob whose object made a stroke lately (:mod:`.evidence`) to track instead
+        of ``t`` (None: no track), when ``t``'s own object made none and it is not in a
+        stroke itself; None when there is none (or ``evidence`` is off). Of several, the
+        latest stroke's."""
+        if not self.cfg.evidence:
+            return None
+        own: set[int] = set()
+        if t is not None:
+            if t.direction != "none" or t.merged or t.missed or not t.ids:
+                return None
+            own = {i for i in t.ids if i < len(comps.stats)}
+            if not own:
+                return None
+            mine = self.things.get(max(own, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA])))
+            if mine is not None and mine.ev.strokes > 0:
+                return None  # the track's own object strokes: it may be the hand
+        limit = self.cfg.max_area_frac * shape[0] * shape[1]
+        least = self.cfg.evidence_min_frac * shape[0] * shape[1]
+        frame, ecfg = self.objects.frame, self.objects.cfg.evidence
+        lo, hi = self.cfg.teach_band
+        hand = self.hand_area
+        best: _Blob | None = None
+        latest = -(10**9)
+        for b in blobs:
+            if b.label in own or not least <= b.area <= limit:
+                continue
+            if hand is not None and not lo * hand <= b.area <= hi * hand:
+                continue  # not the proven hand's size (the identity it keeps)
+            th = self.things.get(b.label)
+            if th is None or th.passer or not th.ev.recent(frame, ecfg):
+                continue
+            if self.cfg.background and th.ev.start < self.cfg.bg_static:
+                continue  # it "rested" before the background was known (any blue was fg)
+            if th.ev.last > latest:
+                best, latest = b, th.ev.last
+        return best
+
+    def _acquire(
+        self,
+        best: _Blob,
+        mask: Image,
+        motion: Image | None,
+        comps: _Components,
+        shape: tuple[int, int],
+        evidence: bool = False,
+    ) -> tuple[_Window | None, bool]:
+        """Start the track on ``best``. ``evidence``: its object made a stroke
+        (:mod:`.evidence`): with no proven hand remembered its size is the seen hand's,
+        whatever the object the track sat on taught."""
+        if evidence and self.hand_area is None:
+            self.seen_area, self.unseen = best.area, 0
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
         self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)

@@ -26,7 +26,9 @@ in analysis px, frames; an object's size is the square root of its area.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+from fogpilot.services.gesture.evidence import Evidence, EvidenceConfig
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,7 @@ class ObjectsConfig:
     max_missed: int = 2  # frames an unmatched object is kept (predicted) before dropped
     alpha: float = 0.7  # position gain of the per-object filter
     beta: float = 0.3  # velocity gain
+    evidence: EvidenceConfig = field(default_factory=EvidenceConfig)  # strokes made (.evidence)
 
 
 @dataclass(frozen=True)
@@ -64,7 +67,7 @@ class BlobView:
 class Thing:
     """One followed blob."""
 
-    def __init__(self, b: BlobView, spawned: bool = False) -> None:
+    def __init__(self, b: BlobView, spawned: bool = False, frame: int = 0) -> None:
         self.x, self.y, self.area = b.x, b.y, b.area
         self.size = max(b.area, 1.0) ** 0.5  # px
         self.box = b.box
@@ -79,6 +82,8 @@ class Thing:
         self.via_border = b.at_border and not spawned  # appeared at the border (not off a mover)
         self.passer = False  # moved steadily longer than a stroke: not the hand
         self.restless = False  # moving steadily since it appeared, for a while
+        self.ev = Evidence()  # the strokes it made (:mod:`.evidence`)
+        self.ev.arrived(b.x, b.y, b.area, b.box, b.at_border, frame)
 
     @property
     def suspect(self) -> bool:
@@ -93,6 +98,7 @@ class Objects:
     def __init__(self, cfg: ObjectsConfig | None = None) -> None:
         self.cfg = cfg or ObjectsConfig()
         self.things: list[Thing] = []
+        self.frame = 0  # updates so far (the evidence's clock)
 
     def _matches(self, blobs: list[BlobView]) -> dict[int, Thing]:
         cfg = self.cfg
@@ -141,6 +147,7 @@ class Objects:
         th.rested = th.rested or th.still >= cfg.rest_frames
         th.passer = th.passer or th.moving > cfg.stroke_max
         th.restless = th.restless or th.moving >= cfg.restless
+        th.ev.step(th.x, th.y, b.area, b.box, th.still, self.frame, cfg.evidence)
 
     def _on_mover(self, b: BlobView, matched: set[int] | None = None) -> bool:
         """Whether ``b``'s centre lies on (the predicted box of) an object in motion, or
@@ -170,7 +177,7 @@ class Objects:
         for b in blobs:
             th = matched.get(b.label)
             if th is None:
-                matched[b.label] = th = Thing(b, spawned[b.label])
+                matched[b.label] = th = Thing(b, spawned[b.label], self.frame)
                 self.things.append(th)
                 seen.add(id(th))
             else:
@@ -183,4 +190,5 @@ class Objects:
             if th.missed <= self.cfg.max_missed:
                 kept.append(th)
         self.things = kept
+        self.frame += 1
         return matched
