@@ -183,3 +183,62 @@ def test_switched_off() -> None:
     det, t, blobs, comps = _detector(with_hand=None)
     det.cfg = RobustConfig(evidence=False)
     assert det._stroked_instead(blobs, t, comps, (240, 320)) is None
+
+
+def _just_stroked(det: RobustDetector, ended_ago: int) -> Thing:
+    """An object whose left stroke settled this frame, its stroke proper having ended
+    ``ended_ago`` frames ago."""
+    thing = Thing(_view(2, 210.0, 110.0))
+    ev = thing.ev
+    ev.strokes, ev.last, ev.start = 1, det.objects.frame - 1, det.objects.frame - 30
+    ev.shift, ev.ended = (-40.0, 3.0), det.objects.frame - ended_ago
+    return thing
+
+
+def test_replay_reports_the_stroke_that_gave_the_evidence() -> None:
+    det = RobustDetector(cfg=RobustConfig(evidence_replay=True))
+    det.objects.frame = 100
+    t = Track(210.0, 110.0, 400.0, TrackConfig())
+    det._replay_evidence(t, _just_stroked(det, ended_ago=4))
+    assert t.direction == "left" and t.replay == det.cfg.reentry_frames
+
+
+def test_no_replay_of_a_stroke_that_ended_too_long_ago() -> None:
+    """Reported after the stroke's grace it would be a wrong command."""
+    det = RobustDetector(cfg=RobustConfig(evidence_replay=True))
+    det.objects.frame = 100
+    t = Track(210.0, 110.0, 400.0, TrackConfig())
+    det._replay_evidence(t, _just_stroked(det, ended_ago=det.cfg.evidence_replay_within + 1))
+    assert t.direction == "none" and t.replay == 0
+
+
+def test_no_replay_when_a_direction_was_reported_during_it() -> None:
+    """The track may have followed the stroke itself: no second command for it."""
+    det = RobustDetector(cfg=RobustConfig(evidence_replay=True))
+    det.objects.frame = 100
+    det.last_direction = 80
+    t = Track(210.0, 110.0, 400.0, TrackConfig())
+    det._replay_evidence(t, _just_stroked(det, ended_ago=4))
+    assert t.direction == "none" and t.replay == 0
+
+
+def test_no_replay_of_a_diagonal_run() -> None:
+    det = RobustDetector(cfg=RobustConfig(evidence_replay=True))
+    det.objects.frame = 100
+    thing = _just_stroked(det, ended_ago=4)
+    thing.ev.shift = (-40.0, 35.0)
+    t = Track(210.0, 110.0, 400.0, TrackConfig())
+    det._replay_evidence(t, thing)
+    assert t.direction == "none"
+
+
+def test_the_run_records_where_its_stroke_proper_ended() -> None:
+    """``ended``: the last frame the run went at least ``fast_frac`` of its top speed."""
+    xs = [100.0] * 12 + _stroke(100.0, 60.0, 12) + [160.0] * 10
+    objs = Objects()
+    thing = None
+    for x in xs:
+        thing = objs.update([_view(1, x)])[1]
+    assert thing is not None and thing.ev.strokes == 1
+    assert 12 + 6 <= thing.ev.ended <= 12 + 12 + 3  # in the stroke's second half (+ lag)
+    assert thing.ev.last - thing.ev.ended >= EvidenceConfig().settle

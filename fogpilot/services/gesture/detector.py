@@ -414,6 +414,14 @@ class RobustConfig:
     # becomes the seen hand's (a proven hand's size is kept: it is the identity).
     evidence: bool = True
     evidence_min_frac: float = 0.001  # ... of a blob this image fraction at least (~77 px^2)
+    # ... and the stroke that gave the evidence, just ended (the switch comes as it
+    # settles), is reported then like a re-entry's held-back one (``reentry_frames``
+    # frames), when no direction was reported since its object's rest before it and it
+    # went one way (``dominance``)
+    evidence_replay: bool = True
+    # ... only when its stroke proper (its speed above 0.3 of its top) ended at most this
+    # many frames ago: reported later, it would fall outside the stroke's 0.5 s grace
+    evidence_replay_within: int = 8
     # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
@@ -646,6 +654,7 @@ class RobustDetector:
         self.replaying = False  # this frame's direction is a re-entry's held-back stroke
         self.came_in = False  # the track's object is suspect as one that came in (suspects.py)
         self.prev_stats: Image | None = None  # their cv2 stats (apart.py)
+        self.last_direction = -(10**9)  # frame (objects' clock) of the last direction out
 
     @property
     def colour(self) -> ColourModel:
@@ -1522,6 +1531,8 @@ class RobustDetector:
         if evidence and self.hand_area is None:
             self.seen_area, self.unseen = best.area, 0
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
+        if evidence:
+            self._replay_evidence(self.track, self.things.get(best.label))
         self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)
         self.track.ref = self.hand_area
@@ -1538,6 +1549,23 @@ class RobustDetector:
         self.track.via_border = thing is not None and thing.via_border and not thing.passer
         self.entry_dirs = _inward(comps.stats[best.label : best.label + 1], shape[1], shape[0])
         return win, False
+
+    def _replay_evidence(self, t: Track, thing: Thing | None) -> None:
+        """Report the stroke a new track's object just made (``evidence_replay``): the
+        track was elsewhere meanwhile, and it ended a few frames ago."""
+        if not self.cfg.evidence_replay or thing is None:
+            return
+        ev = thing.ev
+        if self.objects.frame - ev.last > 1 or self.last_direction >= ev.start:
+            return  # not just ended, or something was reported since it began
+        if self.objects.frame - ev.ended > self.cfg.evidence_replay_within:
+            return  # settled long after it slowed: too late to report
+        dx, dy = ev.shift
+        direction = ev.direction()
+        if not moved_along(direction, dx, dy, 0.0, self.cfg.track.dominance):
+            return
+        t.direction = direction
+        t.replay = self.cfg.reentry_frames
 
     def _in_carved(self, x: float, y: float) -> bool:
         """Whether (x, y) lies in a box a passing object's colour was taken out of."""
@@ -1664,6 +1692,8 @@ class RobustDetector:
                 trusted=trusted,
                 gains=self.seg.gains,
             )
+        if raw != "none":
+            self.last_direction = self.objects.frame
         score = float(np.clip(cv2.mean(seg.like[roi])[0] / 200.0 + 0.3, 0.0, 1.0))
         return FrameResult(
             True,

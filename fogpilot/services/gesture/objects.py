@@ -147,7 +147,7 @@ class Objects:
         th.rested = th.rested or th.still >= cfg.rest_frames
         th.passer = th.passer or th.moving > cfg.stroke_max
         th.restless = th.restless or th.moving >= cfg.restless
-        th.ev.step(th.x, th.y, b.area, b.box, th.still, self.frame, cfg.evidence)
+        th.ev.step(th.x, th.y, b.area, b.box, th.still, self.frame, cfg.evidence, speed)
 
     def _on_mover(self, b: BlobView, matched: set[int] | None = None) -> bool:
         """Whether ``b``'s centre lies on (the predicted box of) an object in motion, or
