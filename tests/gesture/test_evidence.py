@@ -179,6 +179,13 @@ def test_no_evidence_from_a_rest_before_the_background_was_known() -> None:
     assert det._stroked_instead(blobs, t, comps, (240, 320)) is None
 
 
+def test_no_evidence_from_a_piece_of_a_moving_object() -> None:
+    """A blob that appeared off a moving object (a car's fragment) is a piece of it."""
+    det, t, blobs, comps = _detector(with_hand=None)
+    det.things[2].entered = True
+    assert det._stroked_instead(blobs, t, comps, (240, 320)) is None
+
+
 def test_switched_off() -> None:
     det, t, blobs, comps = _detector(with_hand=None)
     det.cfg = RobustConfig(evidence=False)

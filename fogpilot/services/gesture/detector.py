@@ -1510,6 +1510,8 @@ class RobustDetector:
             th = self.things.get(b.label)
             if th is None or th.passer or not th.ev.recent(frame, ecfg):
                 continue
+            if th.entered and not th.via_border:
+                continue  # it appeared off a moving object: a piece of it (objects.py)
             if self.cfg.background and th.ev.start < self.cfg.bg_static:
                 continue  # it "rested" before the background was known (any blue was fg)
             if th.ev.last > latest:
