@@ -79,6 +79,12 @@ Background and identity (the glove among other blue things):
   (``challenge_unsized``: a proven track left on a shrinking car fragment while the
   hand stroked away kept the hand from being re-acquired).
 
+Evidence of the hand (:mod:`.evidence`, ``evidence``): every followed object counts its
+strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a track whose
+own object made none gives way at once to one that did lately (whatever its suspect
+flag, and its size unless a proven hand is remembered), and the stroke that gave the
+evidence, just ended, is reported then (``evidence_replay``).
+
 A blob several times the hand's area is searched for a passing object's one flat colour
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
 its pixels leave the mask, so a glove in front of a walker or car stays a blob of its own
