@@ -79,6 +79,12 @@ Background and identity (the glove among other blue things):
   (``challenge_unsized``: a proven track left on a shrinking car fragment while the
   hand stroked away kept the hand from being re-acquired).
 
+Evidence of the hand (:mod:`.evidence`, ``evidence``): every followed object counts its
+strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a track whose
+own object made none gives way at once to one that did lately (whatever its suspect
+flag, and its size unless a proven hand is remembered), and the stroke that gave the
+evidence, just ended, is reported then (``evidence_replay``).
+
 A blob several times the hand's area is searched for a passing object's one flat colour
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
 its pixels leave the mask, so a glove in front of a walker or car stays a blob of its own
@@ -471,6 +477,21 @@ class RobustConfig:
     # ... a blob new where it was taken out is a piece of that object (suspect, objects.py)
     mover_pieces: bool = True
     mover_colour_min: float = 10.0  # ... only with a remembered hand this many smallest blobs
+    # Evidence of the hand (:mod:`.evidence`): a track whose object never made a stroke
+    # (rest, a hand length of travel, rest) gives way at once to a blob whose object
+    # made one lately, whatever its suspect flag and (with no proven hand remembered) its
+    # size, and no track is started on anything else while there is one; its size
+    # becomes the seen hand's (a proven hand's size is kept: it is the identity).
+    evidence: bool = True
+    evidence_min_frac: float = 0.001  # ... of a blob this image fraction at least (~77 px^2)
+    # ... and the stroke that gave the evidence, just ended (the switch comes as it
+    # settles), is reported then like a re-entry's held-back one (``reentry_frames``
+    # frames), when no direction was reported since its object's rest before it and it
+    # went one way (``dominance``)
+    evidence_replay: bool = True
+    # ... only when its stroke proper (its speed above 0.3 of its top) ended at most this
+    # many frames ago: reported later, it would fall outside the stroke's 0.5 s grace
+    evidence_replay_within: int = 8
     # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
@@ -738,6 +759,7 @@ class RobustDetector:
         self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
         self.track_thing: Thing | None = None  # the object the track last stood on alone (.heir)
         self.after_look: int | None = None  # ambiguous frames since the last template fit
+        self.last_direction = -(10**9)  # frame (objects' clock) of the last direction out
 
     @property
     def colour(self) -> ColourModel:
@@ -1583,6 +1605,10 @@ class RobustDetector:
             lost = lost or big or self._on_passer(comps, t)
             if self.looked:
                 t.challenger = 0  # found by its own image: no other blob is more the hand
+            stroked = None if lost or self.looked else self._stroked_instead(blobs, t, comps, shape)
+            if stroked is not None:
+                self.challenger_of = None
+                return self._acquire(stroked, mask, motion, comps, shape, evidence=True)
             challenged = not lost and not self.looked and self._challenged(blobs, t, shape, motion)
             if not (lost or challenged):
                 return win, ambiguous
@@ -1593,6 +1619,9 @@ class RobustDetector:
             kept, win, ambiguous = None, None, False
         if self.cfg.background and self.frames < self.cfg.bg_wait:
             return None, False  # nothing is acquired before the background is known
+        stroked = self._stroked_instead(blobs, None, comps, shape)
+        if stroked is not None:
+            return self._acquire(stroked, mask, motion, comps, shape, evidence=True)
         scored = [(self._acquire_score(b, shape, motion), b) for b in blobs]
         scored = [sb for sb in scored if sb[0] > 0]
         if not scored:
@@ -1602,8 +1631,68 @@ class RobustDetector:
             kept.challenger = 0  # the challenged track's own blob: it goes on (.challenge)
             self.track = kept
             return win, ambiguous
+        return self._acquire(best, mask, motion, comps, shape)
+
+    def _stroked_instead(
+        self, blobs: list[_Blob], t: Track | None, comps: _Components, shape: tuple[int, int]
+    ) -> _Blob | None:
+        """A blob whose object made a stroke lately (:mod:`.evidence`) to track instead
+        of ``t`` (None: no track), when ``t``'s own object made none and it is not in a
+        stroke itself; None when there is none (or ``evidence`` is off). Of several, the
+        latest stroke's."""
+        if not self.cfg.evidence:
+            return None
+        own: set[int] = set()
+        if t is not None:
+            if t.direction != "none" or t.merged or t.missed or not t.ids:
+                return None
+            own = {i for i in t.ids if i < len(comps.stats)}
+            if not own:
+                return None
+            mine = self.things.get(max(own, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA])))
+            if mine is not None and mine.ev.strokes > 0:
+                return None  # the track's own object strokes: it may be the hand
+        limit = self.cfg.max_area_frac * shape[0] * shape[1]
+        least = self.cfg.evidence_min_frac * shape[0] * shape[1]
+        frame, ecfg = self.objects.frame, self.objects.cfg.evidence
+        lo, hi = self.cfg.teach_band
+        hand = self.hand_area
+        best: _Blob | None = None
+        latest = -(10**9)
+        for b in blobs:
+            if b.label in own or not least <= b.area <= limit:
+                continue
+            if hand is not None and not lo * hand <= b.area <= hi * hand:
+                continue  # not the proven hand's size (the identity it keeps)
+            th = self.things.get(b.label)
+            if th is None or th.passer or not th.ev.recent(frame, ecfg):
+                continue
+            if th.entered and not th.via_border:
+                continue  # it appeared off a moving object: a piece of it (objects.py)
+            if self.cfg.background and th.ev.start < self.cfg.bg_static:
+                continue  # it "rested" before the background was known (any blue was fg)
+            if th.ev.last > latest:
+                best, latest = b, th.ev.last
+        return best
+
+    def _acquire(
+        self,
+        best: _Blob,
+        mask: Image,
+        motion: Image | None,
+        comps: _Components,
+        shape: tuple[int, int],
+        evidence: bool = False,
+    ) -> tuple[_Window | None, bool]:
+        """Start the track on ``best``. ``evidence``: its object made a stroke
+        (:mod:`.evidence`): with no proven hand remembered its size is the seen hand's,
+        whatever the object the track sat on taught."""
+        if evidence and self.hand_area is None:
+            self.seen_area, self.unseen = best.area, 0
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
         self.track_thing = None  # (.heir: a new track inherits from no object before it)
+        if evidence:
+            self._replay_evidence(self.track, self.things.get(best.label))
         self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)
         self.track.ref = self.hand_area
@@ -1625,6 +1714,23 @@ class RobustDetector:
             entry = thing.entry_box if thing is not None else None
             self.entry_dirs = _window_inward(entry, shape[1], shape[0]) if entry else set()
         return win, False
+
+    def _replay_evidence(self, t: Track, thing: Thing | None) -> None:
+        """Report the stroke a new track's object just made (``evidence_replay``): the
+        track was elsewhere meanwhile, and it ended a few frames ago."""
+        if not self.cfg.evidence_replay or thing is None:
+            return
+        ev = thing.ev
+        if self.objects.frame - ev.last > 1 or self.last_direction >= ev.start:
+            return  # not just ended, or something was reported since it began
+        if self.objects.frame - ev.ended > self.cfg.evidence_replay_within:
+            return  # settled long after it slowed: too late to report
+        dx, dy = ev.shift
+        direction = ev.direction()
+        if not moved_along(direction, dx, dy, 0.0, self.cfg.track.dominance):
+            return
+        t.direction = direction
+        t.replay = self.cfg.reentry_frames
 
     def _in_carved(self, x: float, y: float) -> bool:
         """Whether (x, y) lies in a box a passing object's colour was taken out of."""
@@ -1757,6 +1863,8 @@ class RobustDetector:
                 trusted=trusted,
                 gains=self.seg.gains,
             )
+        if raw != "none":
+            self.last_direction = self.objects.frame
         score = float(np.clip(cv2.mean(seg.like[roi])[0] / 200.0 + 0.3, 0.0, 1.0))
         return FrameResult(
             True,

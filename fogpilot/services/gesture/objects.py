@@ -26,8 +26,9 @@ in analysis px, frames; an object's size is the square root of its area.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from fogpilot.services.gesture.evidence import Evidence, EvidenceConfig
 from fogpilot.services.gesture.fast_match import far_pairs
 
 
@@ -52,6 +53,7 @@ class ObjectsConfig:
     # ... and a blob on a moving object's moved box may be this many times smaller than
     # it there (a fast glove's smear: its mask shrinks)
     fast_shrink: float = 5.0
+    evidence: EvidenceConfig = field(default_factory=EvidenceConfig)  # strokes made (.evidence)
 
 
 @dataclass(frozen=True)
@@ -72,7 +74,7 @@ class BlobView:
 class Thing:
     """One followed blob."""
 
-    def __init__(self, b: BlobView, spawned: bool = False) -> None:
+    def __init__(self, b: BlobView, spawned: bool = False, frame: int = 0) -> None:
         self.x, self.y, self.area = b.x, b.y, b.area
         self.size = max(b.area, 1.0) ** 0.5  # px
         self.box = b.box
@@ -88,6 +90,8 @@ class Thing:
         self.entry_box = b.box if self.via_border else None  # its box as it appeared there
         self.passer = False  # moved steadily longer than a stroke: not the hand
         self.restless = False  # moving steadily since it appeared, for a while
+        self.ev = Evidence()  # the strokes it made (:mod:`.evidence`)
+        self.ev.arrived(b.x, b.y, b.area, b.box, b.at_border, frame)
 
     @property
     def suspect(self) -> bool:
@@ -102,6 +106,7 @@ class Objects:
     def __init__(self, cfg: ObjectsConfig | None = None) -> None:
         self.cfg = cfg or ObjectsConfig()
         self.things: list[Thing] = []
+        self.frame = 0  # updates so far (the evidence's clock)
 
     def _matches(self, blobs: list[BlobView]) -> dict[int, Thing]:
         cfg = self.cfg
@@ -150,6 +155,7 @@ class Objects:
         th.rested = th.rested or th.still >= cfg.rest_frames
         th.passer = th.passer or th.moving > cfg.stroke_max
         th.restless = th.restless or th.moving >= cfg.restless
+        th.ev.step(th.x, th.y, b.area, b.box, th.still, self.frame, cfg.evidence, speed)
 
     def _on_mover(self, b: BlobView, matched: set[int] | None = None) -> bool:
         """Whether ``b``'s centre lies on (the predicted box of) an object in motion, or
@@ -215,7 +221,7 @@ class Objects:
         for b in blobs:
             th = matched.get(b.label)
             if th is None:
-                matched[b.label] = th = Thing(b, spawned[b.label])
+                matched[b.label] = th = Thing(b, spawned[b.label], self.frame)
                 self.things.append(th)
                 seen.add(id(th))
             else:
@@ -228,4 +234,5 @@ class Objects:
             if th.missed <= self.cfg.max_missed:
                 kept.append(th)
         self.things = kept
+        self.frame += 1
         return matched
