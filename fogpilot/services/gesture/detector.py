@@ -491,6 +491,10 @@ class RobustConfig:
     # fingertips joining at the border are a new object at rest, then ~1 size a frame
     # away) and still made wrong commands in mix1201 clip 0.
     objects_fast_reach: float = 0.0
+    # ... only for an object whose reach holds one leftover blob (ObjectsConfig.fast_alone)
+    fast_alone: bool = False
+    # ... only for an object that rested or came in through the border (fast_known)
+    fast_known: bool = False
     # ... and then a re-entry is reported only against a proven hand's remembered size
     reentry_proven: bool = True
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
@@ -717,7 +721,13 @@ class RobustDetector:
         self.prev_labels: Image | None = None  # component labels of the previous frame
         self.untracked = 0  # frames since a confirmed track was last measured
         # every blob followed: who is passing by (:mod:`.objects`)
-        self.objects = Objects(ObjectsConfig(fast_reach=self.cfg.objects_fast_reach))
+        self.objects = Objects(
+            ObjectsConfig(
+                fast_reach=self.cfg.objects_fast_reach,
+                fast_alone=self.cfg.fast_alone,
+                fast_known=self.cfg.fast_known,
+            )
+        )
         self.things: dict[int, Thing] = {}  # this frame's blob label -> followed object
         self.entry_dirs: set[Gesture] = set()  # inward directions of the borders it touched
         self.reentry_slow = 0  # frames in a row the deferred stroke has been below onset

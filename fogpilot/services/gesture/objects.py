@@ -52,6 +52,12 @@ class ObjectsConfig:
     # ... and a blob on a moving object's moved box may be this many times smaller than
     # it there (a fast glove's smear: its mask shrinks)
     fast_shrink: float = 5.0
+    # ... and only an object with one leftover blob in that reach (not a cloud of pieces)
+    fast_alone: bool = False
+    # ... and only for an object with a history: it stood still since it appeared (a
+    # glove that rested, then stroked) or came in through the border (a hand raised back
+    # in); one born in view already moving (a fading ghost, a piece of a cloud) may not
+    fast_known: bool = False
 
 
 @dataclass(frozen=True)
@@ -190,6 +196,8 @@ class Objects:
         ratio = self.cfg.area_ratio
 
         def admit(th: Thing, b: BlobView) -> bool:
+            if self.cfg.fast_known and (th.passer or not (th.rested or th.via_border)):
+                return False
             k = b.area / max(th.area, 1.0)
             if k > ratio:
                 return False
@@ -198,7 +206,7 @@ class Objects:
                 return True  # the mover itself, moved on (smeared: smaller)
             return k >= 1.0 / ratio and not spawned[b.label]
 
-        for i, j in far_pairs(things, free, self.cfg.fast_reach, admit):
+        for i, j in far_pairs(things, free, self.cfg.fast_reach, admit, self.cfg.fast_alone):
             matched[free[j].label] = things[i]
             del spawned[free[j].label]
 
