@@ -478,23 +478,27 @@ class RobustConfig:
     # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
     # for blobs that moved too far for its first one, within this many object sizes
     # (0: off): a glove stroking or raised back into view at a hand size per frame was a
-    # new object every frame and ``onset_identity`` held its onset back. OFF: a wrong
-    # command. Measured at 1.5 with ``blur_fill`` on and ``reentry_proven`` (--jobs 1,
-    # against ``blur_fill`` alone): fast/leave seeds 1230-1233 281 -> 284 of 289 and the 8
-    # fast/leave clips of 173000 + 179000 70 -> 73 of 75 (re-entry strokes), mix1200 +
-    # mix1201 60 -> 67 of 196, all600 and c151000 identical, c157000 206 -> 204 (mixed
-    # clips 12 and 26); wrong commands mix1200 2 -> 1, mix1201 0 -> 1 (clip 0: the
-    # largest piece of a speckle cloud kept one identity through the second pass and its
-    # jump made a "right"). Without ``reentry_proven`` mix1201 clip 5 made one too (a
-    # walker's re-entry replayed against a seen size, no proven hand). Tried and not
-    # kept: asking the blob to lie ahead of a moving object lost the re-entries (a hand's
-    # fingertips joining at the border are a new object at rest, then ~1 size a frame
-    # away) and still made wrong commands in mix1201 clip 0.
-    objects_fast_reach: float = 0.0
-    # ... only for an object whose reach holds one leftover blob (ObjectsConfig.fast_alone)
+    # new object every frame and ``onset_identity`` held its onset back. ON with
+    # ``fast_known``. Alone (measured at 1.5 by the onset helper) it made wrong commands:
+    # mix1201 clip 0 (a big suspect walker broke into a speckle cloud and its largest
+    # piece kept its identity, jumping, a "right") and, on the session-9 main, clip 7 (an
+    # object born in view already moving shrank and kept its identity, a "right").
+    objects_fast_reach: float = 1.5
+    # ... only for an object with a history (ObjectsConfig.fast_known): it stood still
+    # since it appeared or came in through the border, and is no passer. Both wrong
+    # commands above were such objects; the strokes the pass gives back are a glove that
+    # rested, then stroked fast, or a hand raised back in. ON. Measured (--jobs 1, one
+    # process, against objects_fast_reach 0): fast/leave 1230-1233 281 -> 284 of 289,
+    # fast/leave clips of 173000 + 179000 70 -> 73 of 75, fast/leave/mixed seeds
+    # 1250-1252 172 -> 176 of 209, mix1200 40 -> 42, mix1201 24 -> 26, all600 199 = 199,
+    # c151000 210 = 210, c157000 206 -> 205 (clip 12, through ``reentry_proven``: off it
+    # is 206 but 1250 loses one); wrong commands 0 -> 0 everywhere but seed 1250 clip 2,
+    # 1 -> 1 (the same "left" at frame 288 with the pass off).
+    fast_known: bool = True
+    # ... only for an object whose reach holds one leftover blob (ObjectsConfig.fast_alone).
+    # OFF: alone it kept the gains but still made the wrong "right" of mix1201 clip 7,
+    # and 3 in c157000 clip 26 and 1 more in seed 1250 clip 2.
     fast_alone: bool = False
-    # ... only for an object that rested or came in through the border (fast_known)
-    fast_known: bool = False
     # ... and then a re-entry is reported only against a proven hand's remembered size
     reentry_proven: bool = True
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the

@@ -22,9 +22,12 @@ A leftover blob is something that moved fast or is new; pairing only leftovers c
 a blob from the object that matched it. The registry allows a blob born on a moving
 object (its piece: suspect) only the object it lies on, which is that object moved on.
 
-Off by default (``RobustConfig.objects_fast_reach``, measured there): it gives the
-re-entry strokes back, but the largest piece of a speckle cloud, paired through it, kept
-the identity ``onset_identity`` counts on it losing, and made a wrong command.
+On (``RobustConfig.objects_fast_reach``, measured there) only for objects with a history
+(``fast_known``): one that stood still since it appeared (a glove that rested, then
+stroked) or came in through the border (a hand raised back in). Paired for any object, the
+largest piece of a speckle cloud (a suspect walker broken up), or a blob born in view
+already moving that then shrank, kept the identity ``onset_identity`` counts on such
+objects losing, and made wrong commands.
 """
 
 from __future__ import annotations
