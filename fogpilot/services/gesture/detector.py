@@ -493,7 +493,10 @@ class RobustConfig:
     # 1250-1252 172 -> 176 of 209, mix1200 40 -> 42, mix1201 24 -> 26, all600 199 = 199,
     # c151000 210 = 210, c157000 206 -> 205 (clip 12, through ``reentry_proven``: off it
     # is 206 but 1250 loses one); wrong commands 0 -> 0 everywhere but seed 1250 clip 2,
-    # 1 -> 1 (the same "left" at frame 288 with the pass off).
+    # 1 -> 1 (the same "left" at frame 288 with the pass off). All 56 clips of 173000 +
+    # 179000: 397 -> 401 of 430, wrong commands 1 -> 0 (179000 clip 26). Of the losses,
+    # c157000 clip 12 and 173000 clip 12 (an "up" each) come from ``reentry_proven``, not
+    # from the pass; it stays on: without it 179000 clip 26 makes its wrong command again.
     fast_known: bool = True
     # ... only for an object whose reach holds one leftover blob (ObjectsConfig.fast_alone).
     # OFF: alone it kept the gains but still made the wrong "right" of mix1201 clip 7,
