@@ -52,6 +52,11 @@ class FlightConfig:
     # mean), not from the onboard integrals (False; also without motor telemetry)
     z_headroom_measured: bool = True
     z_brake_ms2: float = 1.5  # slowing a climb (thrust off) / speeding a descent, m/s^2
+    # Lagging climb (``flight.approach_rate``): the drone still this far (m) below a target
+    # at rest is damped toward a climb that brakes at ``z_approach_brake_ms2`` over the
+    # rest, not toward zero speed (0 m: off)
+    z_approach_lag_m: float = 0.05
+    z_approach_brake_ms2: float = 0.75
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
     hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt

@@ -82,6 +82,16 @@ def profile(
     return target + step, rate
 
 
+def approach_rate(error: float, lag: float, brake: float, max_rate: float) -> float:
+    """The climb rate (m/s) from which braking at ``brake`` (m/s^2) stops the drone ``lag``
+    (m) short of a target ``error`` (m) above it, at most ``max_rate``; 0 within ``lag``,
+    below the target, or with ``lag`` 0 (off). Continuous at ``lag``, so a drone that tracks
+    its target closely is damped toward rest as before."""
+    if lag <= 0.0 or brake <= 0.0 or error <= lag:
+        return 0.0
+    return min(max_rate, math.sqrt(2.0 * brake * (error - lag)))
+
+
 def acting_collective(est: Estimate, sent: float) -> float:
     """The collective thrust (units, per motor) that acts. Near full thrust the mixer takes
     any excess over 65535 off all four motors, so the thrust sent (60000) is not what
@@ -579,7 +589,7 @@ class FlightLogic:
         z_target = self.z_target if self.z_target is not None else 0.0
         z = est.z if est.z is not None else z_target
         error = z_target - z
-        rate_error = self._target_z_rate - (est.vz or 0.0)
+        rate_error = self._reference_z_rate(error) - (est.vz or 0.0)
         accel = (self._target_z_rate - self._last_z_rate) / dt if dt > 0 else 0.0
         self._last_z_rate = self._target_z_rate
         # While a flying step moves the target the error is tracking lag, not a wrong hover
@@ -622,6 +632,19 @@ class FlightLogic:
         thrust = max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
         self.hover_observer.sent(est.t, acting_collective(est, thrust), tilt)
         return thrust
+
+    def _reference_z_rate(self, error: float) -> float:
+        """The climb rate (m/s) the hold loop damps toward: the target's, except flying with
+        the target at rest and the drone more than ``z_approach_lag_m`` below it, where it
+        is ``approach_rate``. Why: a climb at the busiest motor's limit (a heavy load, a sag)
+        lags the profiled target, which comes to rest while the drone is still far below;
+        damped toward zero speed the drone was braked ~kd/kp x its speed short (0.2 m at
+        0.45 m/s): measured (seed 23 run 22, 10 g attached) the thrust fell from 60,000 to
+        48,000 at 0.17 m short and the climb crawled the last 0.15 m in 0.6 s."""
+        cfg = self.config
+        if self.state != "flying" or self._target_z_rate != 0.0 or self.z_target != self.z_goal:
+            return self._target_z_rate
+        return approach_rate(error, cfg.z_approach_lag_m, cfg.z_approach_brake_ms2, cfg.z_rate_ms)
 
     def holding(self, t: float) -> bool:
         """Flying with the altitude target at rest for ``load_catch_after_s`` (``t`` s): a
