@@ -83,7 +83,7 @@ Evidence of the hand (:mod:`.evidence`, ``evidence``): every followed object cou
 strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a track whose
 own object made none gives way at once to one that did lately (whatever its suspect
 flag, and its size unless a proven hand is remembered), and the stroke that gave the
-evidence, just ended, is reported then (``evidence_replay``).
+evidence, just ended, can be reported then (``evidence_replay``, off).
 
 A blob several times the hand's area is searched for a passing object's one flat colour
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
@@ -487,8 +487,13 @@ class RobustConfig:
     # ... and the stroke that gave the evidence, just ended (the switch comes as it
     # settles), is reported then like a re-entry's held-back one (``reentry_frames``
     # frames), when no direction was reported since its object's rest before it and it
-    # went one way (``dominance``)
-    evidence_replay: bool = True
+    # went one way (``dominance``). OFF: merged with the second association pass
+    # (objects_fast_reach) it made 2 wrong commands on the tuning sets (seed 1201 clip 6,
+    # 157000 clip 26: the evidence of a piece kept one identity by that pass); with this
+    # off and that pass on, 1139 strokes of the 1360 in mix1200/1201, all600, 151000,
+    # 157000, the fast/leave seeds 1230-1233 and 1250-1252, as many as with this on and
+    # that pass off, and 0 wrong commands (one already there in 1250 clip 2).
+    evidence_replay: bool = False
     # ... only when its stroke proper (its speed above 0.3 of its top) ended at most this
     # many frames ago: reported later, it would fall outside the stroke's 0.5 s grace
     evidence_replay_within: int = 8
