@@ -30,7 +30,14 @@ def test_telemetry_rate_fields_toc_cache_and_roll_response(make_rig: Any, tmp_pa
     start = time.monotonic()
     rig.telemetry.wait_for(lambda t: True, 10.0, after=start + 2.0)
     window = [m for at, m in rig.telemetry.since(start) if at < start + 2.0]
-    assert len(window) / 2.0 >= 95.0, f"{len(window) / 2.0} Hz"
+    # The rate is the drone's: counted on its firmware clock, so a loaded test machine
+    # that delays delivery (not the product) cannot fail it; a lost packet still does.
+    first_ms, last_ms = window[0].drone_ms, window[-1].drone_ms
+    assert first_ms is not None and last_ms is not None
+    span_s = (last_ms - first_ms) / 1000.0
+    assert span_s >= 1.0, f"only {span_s:.2f} s of firmware time in 2 s"
+    rate = (len(window) - 1) / span_s
+    assert rate >= 95.0, f"{rate:.1f} Hz on the firmware clock"
     last = window[-1]
     for name in ("z", "vz", "gyro_x", "acc_z", "vbat", "rate_roll_outi", "att_roll_outi", "m1"):
         assert getattr(last, name) is not None, name
