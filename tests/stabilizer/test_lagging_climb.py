@@ -77,5 +77,32 @@ def climb(config: FlightConfig) -> tuple[float, float]:
 def test_a_capped_climb_reaches_the_step_sooner_without_overshooting() -> None:
     on, peak_on = climb(FlightConfig())
     off, peak_off = climb(dataclasses.replace(FlightConfig(), z_approach_lag_m=0.0))
-    assert on < off - 0.15  # measured: 1.58 s against 1.84 s
+    assert on < off - 0.15  # measured: 1.40 s against 1.84 s (1.58 s before the braking rule)
     assert peak_on < 0.7 + 0.03 and peak_on <= peak_off + 0.005
+
+
+def test_a_target_braking_ahead_of_a_lagging_climb_does_not_cut_its_thrust() -> None:
+    """The target brakes into its goal (its rate falling) while the drone is still 6 cm
+    below and climbing: with ``z_approach_while_braking`` the brake is not fed forward and
+    the damping follows the approach, so the thrust stays above the hover; without it the
+    thrust fell below the hover (and within the lag both are alike)."""
+
+    def thrust_at(config: FlightConfig, z: float, vz: float) -> float:
+        flight = flying_at(config, 0.7, z)
+        flight.z_target, flight._target_z_rate = 0.69, 0.19
+        flight.command(est(6.0, z, vz, WEIGHT), 6.0)
+        flight._target_z_rate = 0.1  # braking: 0.19 -> 0.1 in one 20 ms tick
+        flight._last_t = 6.0
+        return flight.command(est(6.02, z, vz, WEIGHT), 6.02).thrust
+
+    on = FlightConfig()
+    off = dataclasses.replace(on, z_approach_while_braking=False)
+    assert thrust_at(on, 0.63, 0.15) > WEIGHT > thrust_at(off, 0.63, 0.15)
+    assert thrust_at(on, 0.68, 0.15) == pytest.approx(thrust_at(off, 0.68, 0.15))
+
+
+def test_the_braking_target_rule_shortens_a_capped_climb() -> None:
+    on, peak_on = climb(FlightConfig())
+    off, _ = climb(dataclasses.replace(FlightConfig(), z_approach_while_braking=False))
+    assert on < off - 0.1  # measured: 1.40 s against 1.58 s
+    assert peak_on < 0.7 + 0.03

@@ -107,10 +107,14 @@ def test_a_turn_that_sags_the_drone_is_not_handed_back_to_the_floor() -> None:
 
 def fly_without_load_catch(d: Draw) -> Run:
     """Fly ``d`` in trim with the load catch off (the slow observer alone): the catch
-    keeps these drones off the floor, so their touchdown is reproduced without it."""
+    keeps these drones off the floor, so their touchdown is reproduced without it -- and
+    without the relief lean while climbing (``relief_when_climbing``), which without a
+    catch now keeps them off the floor too (it leans them as a catch would)."""
     sc = scenario(d, "trim")
     flight = dataclasses.replace(sc.config.flight, load_catch_ms2=0.0)
-    return simulate(dataclasses.replace(sc, config=dataclasses.replace(sc.config, flight=flight)))
+    trim = dataclasses.replace(sc.config.trim, relief_when_climbing=False)
+    config = dataclasses.replace(sc.config, flight=flight, trim=trim)
+    return simulate(dataclasses.replace(sc, config=config))
 
 
 @pytest.mark.slow

@@ -57,6 +57,9 @@ class FlightConfig:
     # rest, not toward zero speed (0 m: off)
     z_approach_lag_m: float = 0.05
     z_approach_brake_ms2: float = 0.75
+    # ... also while the target brakes into a goal above (``flight._lagging_climb``; its
+    # brake not fed forward either). False: only once the target is at rest.
+    z_approach_while_braking: bool = True
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
     hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt
@@ -233,6 +236,9 @@ class TrimConfig:
     # was lost (seed 23 run 97, tuning probe) for little more drift gained.
     priority_full_margin: float = 3000.0  # units, ~5 % of a motor
     priority_lpf_s: float = 0.3  # low-pass of that margin, s
+    # ... the margin being the smaller of the momentary one and the busiest motor's at the
+    # hover thrust (``priority.hover_margin``; False: the momentary one alone)
+    priority_hover_margin: bool = True
     # Air-relative damping (``airspeed``): the tilt the thrust priority takes away from the
     # station keeping goes to damping the air-relative velocity the accelerometer
     # measures -- only its part that loads the busiest motor (``air_tilt_loading_only``):
@@ -291,6 +297,12 @@ class TrimConfig:
     # steps met either way (seed 7 run 97 2.29 -> 2.00 s), flight peak tilt mean 3.4 ->
     # 4.6 deg, max 10.6 -> 16.0 deg, drift 2.9 -> 4.0 m: the heavy-end tilt is worth more.
     relief_needs_catch: bool = True
+    # ... but also, without a catch, while flying to an altitude goal more than
+    # ``FlightConfig.z_approach_lag_m`` above the drone (``correction._relief_tilt``)
+    relief_when_climbing: bool = True
+    # The air damping plus the relief lean: their sum's magnitude at most the larger of
+    # ``air_tilt_max_deg`` and ``relief_max_deg`` (``correction._air_sum``; False: unclamped)
+    air_sum_clamp: bool = True
 
 
 @dataclass(frozen=True)

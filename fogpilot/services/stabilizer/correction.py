@@ -103,7 +103,14 @@ class Correction:
         return (0.0, 0.0)
 
     def correct(
-        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+        self,
+        command: Attitude,
+        est: Estimate,
+        t: float,
+        airborne: bool,
+        taking_off: bool = False,
+        hover_thrust: float | None = None,
+        climbing: bool = False,
     ) -> Attitude:
         return command
 
@@ -162,7 +169,14 @@ class PaperCorrection(Correction):
     mode = "paper"
 
     def correct(
-        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+        self,
+        command: Attitude,
+        est: Estimate,
+        t: float,
+        airborne: bool,
+        taking_off: bool = False,
+        hover_thrust: float | None = None,
+        climbing: bool = False,
     ) -> Attitude:
         floor = self.config.paper_min_estimate_deg
         return Attitude(
@@ -238,7 +252,14 @@ class TrimCorrection(Correction):
         return self.config.trim.spool
 
     def correct(
-        self, command: Attitude, est: Estimate, t: float, airborne: bool, taking_off: bool = False
+        self,
+        command: Attitude,
+        est: Estimate,
+        t: float,
+        airborne: bool,
+        taking_off: bool = False,
+        hover_thrust: float | None = None,
+        climbing: bool = False,
     ) -> Attitude:
         dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
         self._last_t = t
@@ -260,10 +281,10 @@ class TrimCorrection(Correction):
                 self.gains.relax(axis.name, t)
         # Near full thrust the flight logic's tilt (station keeping) yields to the collective,
         # and (``air_tilt_kp_deg``) to moving with the air.
-        share = self.priority.factor(est, t) if airborne else 1.0
+        share = self.priority.factor(est, t, hover_thrust) if airborne else 1.0
         air_roll, air_pitch = self._air_tilt(est, airborne)
-        lean_roll, lean_pitch = self._relief_tilt(est, airborne, taking_off)
-        air_roll, air_pitch = air_roll + lean_roll, air_pitch + lean_pitch
+        lean_roll, lean_pitch = self._relief_tilt(est, airborne, taking_off, climbing)
+        air_roll, air_pitch = self._air_sum(air_roll + lean_roll, air_pitch + lean_pitch)
         # Spooling on the floor: no tilt to ask for (the floor holds the frame); the
         # setpoint cancels the onboard attitude integrals instead (``floor_attitude``):
         # always (``floor_att_cancel``) or once the spool is pinned at the thrust cap
@@ -279,6 +300,21 @@ class TrimCorrection(Correction):
             share * command.pitch + (1.0 - share) * air_pitch + pitch.total_deg,
             command.yaw_target,
         )
+
+    def _air_sum(self, roll: float, pitch: float) -> tuple[float, float]:
+        """The air damping plus the relief lean (deg), their sum's magnitude clamped to
+        the larger of the two limits (``air_sum_clamp``). Both steer the air velocity with
+        the tilt the thrust priority frees, and in a gust on a climbing heavy drone they
+        point the same way: summed they asked for 13.6 deg (8 + 5.6) and the drone pitched
+        to 15.5 deg (10 g, seed 7 run 97)."""
+        cfg = self.config.trim
+        if not cfg.air_sum_clamp:
+            return roll, pitch
+        limit = max(cfg.air_tilt_max_deg, cfg.relief_max_deg)
+        size = math.hypot(roll, pitch)
+        if size <= limit or size <= 0.0:
+            return roll, pitch
+        return roll * limit / size, pitch * limit / size
 
     def _air_tilt(self, est: Estimate, airborne: bool) -> tuple[float, float]:
         """The tilt (deg) that damps the air-relative velocity, in wind only (see
@@ -307,13 +343,22 @@ class TrimCorrection(Correction):
         roll, pitch = tilt_against(vx, vy, est.yaw, cfg.air_tilt_kp_deg, cfg.air_tilt_max_deg)
         return weight * roll, weight * pitch
 
-    def _relief_tilt(self, est: Estimate, airborne: bool, taking_off: bool) -> tuple[float, float]:
+    def _relief_tilt(
+        self, est: Estimate, airborne: bool, taking_off: bool, climbing: bool = False
+    ) -> tuple[float, float]:
         """The drag-relief lean (``relief``, deg): flying, in a flight where a load was
-        caught arriving; none otherwise."""
+        caught arriving, or (``relief_when_climbing``) while the flight logic climbs to a
+        goal well above the drone (``climbing``); none otherwise. Why the second: a heavy
+        drone that a gust or a step leaves below its goal with the busiest motor full can
+        only climb on what rotor drag gives back, and there the climb is what the flight
+        needs; holding a height it keeps its station (the heavy-end tilt is judged on it)."""
         cfg = self.config.trim
         if not airborne or taking_off or self._lifting or self.spool.active:
             return 0.0, 0.0
-        if cfg.relief_speed_ms <= 0.0 or (cfg.relief_needs_catch and not self._load_caught):
+        gated = cfg.relief_needs_catch and not self._load_caught
+        if cfg.relief_when_climbing and climbing:
+            gated = False
+        if cfg.relief_speed_ms <= 0.0 or gated:
             return 0.0, 0.0
         r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
         p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)

@@ -589,9 +589,12 @@ class FlightLogic:
         z_target = self.z_target if self.z_target is not None else 0.0
         z = est.z if est.z is not None else z_target
         error = z_target - z
-        rate_error = self._reference_z_rate(error) - (est.vz or 0.0)
         accel = (self._target_z_rate - self._last_z_rate) / dt if dt > 0 else 0.0
         self._last_z_rate = self._target_z_rate
+        lagging = accel < 0.0 and self._lagging_climb(error)
+        if lagging:
+            accel = 0.0  # the target's brake is not the drone's (``_lagging_climb``)
+        rate_error = self._reference_z_rate(error, lagging) - (est.vz or 0.0)
         # While a flying step moves the target the error is tracking lag, not a wrong hover
         # estimate: learning from it winds the estimate up and overshoots the step.
         stepping = self.state == "flying" and self._target_z_rate != 0.0
@@ -633,18 +636,50 @@ class FlightLogic:
         self.hover_observer.sent(est.t, acting_collective(est, thrust), tilt)
         return thrust
 
-    def _reference_z_rate(self, error: float) -> float:
+    def _reference_z_rate(self, error: float, braking: bool = False) -> float:
         """The climb rate (m/s) the hold loop damps toward: the target's, except flying with
         the target at rest and the drone more than ``z_approach_lag_m`` below it, where it
         is ``approach_rate``. Why: a climb at the busiest motor's limit (a heavy load, a sag)
         lags the profiled target, which comes to rest while the drone is still far below;
         damped toward zero speed the drone was braked ~kd/kp x its speed short (0.2 m at
         0.45 m/s): measured (seed 23 run 22, 10 g attached) the thrust fell from 60,000 to
-        48,000 at 0.17 m short and the climb crawled the last 0.15 m in 0.6 s."""
+        48,000 at 0.17 m short and the climb crawled the last 0.15 m in 0.6 s. ``braking``:
+        the target is braking into a goal above a lagging drone (``_lagging_climb``): the
+        faster of its rate and the approach."""
         cfg = self.config
+        lag, brake = cfg.z_approach_lag_m, cfg.z_approach_brake_ms2
+        approach = approach_rate(error, lag, brake, cfg.z_rate_ms)
+        if braking:  # the target braking into its goal, the drone lagging (``_lagging_climb``)
+            return max(self._target_z_rate, approach)
         if self.state != "flying" or self._target_z_rate != 0.0 or self.z_target != self.z_goal:
             return self._target_z_rate
-        return approach_rate(error, cfg.z_approach_lag_m, cfg.z_approach_brake_ms2, cfg.z_rate_ms)
+        return approach
+
+    def climbing_to_goal(self, est: Estimate) -> bool:
+        """Flying with the altitude goal more than ``z_approach_lag_m`` above the drone
+        (a step asked for, or a sag below the height held)."""
+        if self.state != "flying" or self.z_goal is None or est.z is None:
+            return False
+        return self.z_goal - est.z > self.config.z_approach_lag_m
+
+    def _lagging_climb(self, error: float) -> bool:
+        """Flying, the target climbing to a goal above or braking into it, and the drone
+        more than ``z_approach_lag_m`` below the target (``z_approach_while_braking``).
+        Then the target's braking (its rate falling to rest, over the last ~0.13 s at
+        ``z_brake_ms2``) is the deceleration a drone *tracking* it would need, not this
+        one's: fed forward and damped toward, it cut the thrust below the hover while the
+        drone was still 6.6 cm short and climbing at 0.15 m/s (measured, 10 g in wind: 57,600
+        -> 47,000 units at a hover of 50,500). The hold loop damps toward the faster of the
+        target's rate and the braking approach (``approach_rate``) instead, and the brake
+        is not fed forward; within the lag the drone tracks the target as before."""
+        cfg = self.config
+        if not cfg.z_approach_while_braking or cfg.z_approach_lag_m <= 0.0:
+            return False
+        if self.state != "flying":
+            return False
+        if self.z_goal is None or self.z_target is None or self.z_goal < self.z_target:
+            return False
+        return self._target_z_rate >= 0.0 and error > cfg.z_approach_lag_m
 
     def holding(self, t: float) -> bool:
         """Flying with the altitude target at rest for ``load_catch_after_s`` (``t`` s): a

@@ -271,7 +271,13 @@ class Stabilizer:
         target = self.flight.yaw_target if self.flight.yaw_target is not None else est.yaw
         taking_off = self.flight.state == "takeoff"
         att = self.correction.correct(
-            Attitude(cmd.roll, cmd.pitch, target), est, t, True, taking_off=taking_off
+            Attitude(cmd.roll, cmd.pitch, target),
+            est,
+            t,
+            True,
+            taking_off=taking_off,
+            hover_thrust=self.flight.hover_thrust,
+            climbing=self.flight.climbing_to_goal(est),
         )
         yaw_extra = YAWRATE_SIGN * self.config.flight.yaw_kp * (att.yaw_target - target)
         return Command("attitude", att.roll, att.pitch, cmd.yawrate + yaw_extra, thrust)

@@ -18,6 +18,20 @@ How: the margin is what the busiest motor would still have before the mixer's cl
 the four); it is low-passed and maps linearly onto a factor on the commanded roll and
 pitch, 1 at ``priority_full_margin`` and above, 0 at no margin. Without motor telemetry
 the commands pass unchanged. Time is an argument (s).
+
+Which margin: the momentary one is what the busiest motor has at the thrust sent *now*,
+and the altitude loop moves that thrust by thousands of units within a tenth of a
+second. When it cuts the thrust to brake -- at the end of a take-off's climb, at the end
+of a step -- the margin jumps (measured: -1,000 to +14,500 units within 0.1 s, 10 g in
+wind) although the drone will need that thrust again a few tenths later to hold its
+height, and the low-passed margin then handed full station-keeping tilt (up to the 8
+deg clamp) to a drone back at its limit a moment later: the tilt's own rate-loop torque
+and the drag of the air it pushes against came off the collective and the drone sagged
+3-13 cm just before or during its altitude step. So (``priority_hover_margin``) the
+margin taken is the smaller of the momentary one and the one the busiest motor keeps at
+the hover thrust (``65535 - hover - its offset above the mean``, the offset being the
+torque held, which the collective does not change): a brake's thrust cut is not room
+for tilt.
 """
 
 from __future__ import annotations
@@ -38,6 +52,17 @@ def motor_margin(est: Estimate) -> float | None:
     busiest = max(est.motors)
     excess = max(0.0, est.thrust - sum(est.motors) / 4.0)
     return MOTOR_FULL - busiest - excess
+
+
+def hover_margin(est: Estimate, hover_thrust: float | None) -> float | None:
+    """Units the busiest motor would have left at the collective ``hover_thrust``: full
+    less the hover thrust less the busiest motor's offset above the mean of the four (the
+    torque held; the mixer's clipping takes its excess off all four alike, so the offset
+    does not depend on the collective). None without motor telemetry or hover estimate."""
+    if est.motors is None or est.thrust <= 0.0 or hover_thrust is None:
+        return None
+    offset = max(est.motors) - sum(est.motors) / 4.0
+    return MOTOR_FULL - hover_thrust - offset
 
 
 def motor_yaw(est: Estimate) -> float | None:
@@ -61,13 +86,17 @@ class ThrustPriority:
     def reset(self) -> None:
         self.margin, self._last_t = None, None
 
-    def factor(self, est: Estimate, t: float) -> float:
-        """0..1, the share of the commanded tilt to send."""
+    def factor(self, est: Estimate, t: float, hover_thrust: float | None = None) -> float:
+        """0..1, the share of the commanded tilt to send; ``hover_thrust`` (units): the
+        learnt hover estimate (see the module's "Which margin")."""
         cfg = self.config
         raw = motor_margin(est)
         if raw is None or cfg.priority_full_margin <= 0.0:
             self.reset()
             return 1.0
+        at_hover = hover_margin(est, hover_thrust) if cfg.priority_hover_margin else None
+        if at_hover is not None:
+            raw = min(raw, at_hover)
         dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
         self._last_t = t
         if self.margin is None:
