@@ -107,3 +107,21 @@ def test_altitude_step_after_a_load_arrives_in_hover_does_not_overshoot() -> Non
     m = metrics(run, attached=True)
     assert m["alt_step_s"] is not None and m["alt_step_s"] < 2.0
     assert max(s.z for s in run.samples) < 0.74
+
+
+def test_a_brakes_thrust_cut_is_not_margin_for_tilt() -> None:
+    """Braking at the end of a climb the altitude loop cut the thrust to 41,750 units: the
+    busiest motor then reads 7,535 units of margin, but at the 50,000-unit hover it goes
+    back to it is 715 short. With ``priority_hover_margin`` the priority takes the
+    smaller, so the tilt stays off; with the momentary margin alone it is handed back."""
+    braking = (58000.0, 37000.0, 30000.0, 42000.0)  # M1 16,250 above the mean of 41,750
+    at_cut = est(0.0, 41750.0, braking)
+    assert motor_margin(at_cut) == pytest.approx(7535.0)
+    hover = 50000.0
+    on, off = TrimConfig(), dataclasses.replace(TrimConfig(), priority_hover_margin=False)
+    assert ThrustPriority(on).factor(at_cut, 0.0, hover) == 0.0
+    assert ThrustPriority(off).factor(at_cut, 0.0, hover) == 1.0
+    assert ThrustPriority(on).factor(at_cut, 0.0) == 1.0  # without an estimate: momentary
+    # A light drone with room at its hover keeps its tilt either way.
+    light = est(0.0, 30000.0, (33000.0, 29000.0, 28000.0, 30000.0))
+    assert ThrustPriority(on).factor(light, 0.0, 30000.0) == 1.0

@@ -160,3 +160,44 @@ def test_climb_headroom_reads_the_busiest_motors_offset_off_the_logged_motors() 
     assert from_integrals.climb_headroom_ms2(est) == pytest.approx(0.1)
     blind = dataclasses.replace(est, motors=None)
     assert logic.climb_headroom_ms2(blind) == pytest.approx(0.1)  # falls back
+
+
+def test_without_a_catch_the_lean_comes_only_while_climbing_to_a_goal() -> None:
+    """``relief_when_climbing``: a heavy drone holding its height at full motors keeps its
+    station (no lean without a catch), one climbing to a goal well above it leans into the
+    relieving air; off, neither leans."""
+
+    def lean(config: StabilizerConfig, climbing: bool) -> float:
+        correction = TrimCorrection(config)
+        est = loaded_estimate(CLIPPED)
+        out = correction.correct(Attitude(0.0, 0.0, 0.0), est, 0.0, True, climbing=climbing)
+        return math.hypot(out.roll - correction.trim[0], out.pitch - correction.trim[1])
+
+    on = StabilizerConfig()
+    assert lean(on, climbing=False) == 0.0
+    assert lean(on, climbing=True) > 2.0
+    off = dataclasses.replace(on, trim=TrimConfig(relief_when_climbing=False))
+    assert lean(off, climbing=True) == 0.0
+
+
+def test_the_flight_logic_climbs_to_a_goal_only_well_below_it_and_flying() -> None:
+    logic = FlightLogic(FlightConfig())
+    logic.state, logic.z_goal, logic.z_target = "flying", 0.7, 0.5
+    assert logic.climbing_to_goal(loaded_estimate(CLIPPED))  # z 0.4
+    logic.z_goal = 0.42  # within the approach lag
+    assert not logic.climbing_to_goal(loaded_estimate(CLIPPED))
+    logic.z_goal, logic.state = 0.7, "takeoff"
+    assert not logic.climbing_to_goal(loaded_estimate(CLIPPED))
+
+
+def test_air_damping_and_relief_lean_together_stay_within_one_limit() -> None:
+    """Their sum is clamped to the larger limit (``air_sum_clamp``), direction kept."""
+    correction = TrimCorrection(StabilizerConfig())
+    assert correction._air_sum(3.0, 4.0) == (3.0, 4.0)
+    roll, pitch = correction._air_sum(-6.7, 13.5)
+    assert math.hypot(roll, pitch) == pytest.approx(8.0)
+    assert roll / pitch == pytest.approx(-6.7 / 13.5)
+    off = TrimCorrection(
+        dataclasses.replace(StabilizerConfig(), trim=TrimConfig(air_sum_clamp=False))
+    )
+    assert off._air_sum(-6.7, 13.5) == (-6.7, 13.5)
