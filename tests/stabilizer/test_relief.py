@@ -175,19 +175,30 @@ def test_without_a_catch_the_lean_comes_only_while_climbing_to_a_goal() -> None:
 
     on = StabilizerConfig()
     assert lean(on, climbing=False) == 0.0
-    assert lean(on, climbing=True) > 2.0
+    assert 2.0 < lean(on, climbing=True) <= on.trim.relief_climb_max_deg + 1e-9
     off = dataclasses.replace(on, trim=TrimConfig(relief_when_climbing=False))
     assert lean(off, climbing=True) == 0.0
 
 
-def test_the_flight_logic_climbs_to_a_goal_only_well_below_it_and_flying() -> None:
+def test_the_flight_logic_climbs_to_a_goal_only_after_an_up_stroke_until_near_it() -> None:
+    """``climbing_to_goal``: flying, an up stroke raised the goal and the drone is not yet
+    within the approach lag of it; a take-off's climb or a height held is not one."""
     logic = FlightLogic(FlightConfig())
-    logic.state, logic.z_goal, logic.z_target = "flying", 0.7, 0.5
-    assert logic.climbing_to_goal(loaded_estimate(CLIPPED))  # z 0.4
-    logic.z_goal = 0.42  # within the approach lag
-    assert not logic.climbing_to_goal(loaded_estimate(CLIPPED))
-    logic.z_goal, logic.state = 0.7, "takeoff"
-    assert not logic.climbing_to_goal(loaded_estimate(CLIPPED))
+    logic.state, logic.z_goal, logic.z_target = "flying", 0.5, 0.5
+    logic.yaw_goal = logic.yaw_target = 0.0
+    low = loaded_estimate(CLIPPED)  # z 0.4, 0.1 below the goal held: a sag, not a step
+    assert not logic.climbing_to_goal(low)
+    assert logic.gesture("up") and logic.z_goal == pytest.approx(0.7)
+    assert logic.climbing_to_goal(low)
+    near = dataclasses.replace(low, z=0.66)  # within the lag: the climb is over
+    assert not logic.climbing_to_goal(near)
+    assert not logic.climbing_to_goal(low)  # ... and stays over
+    logic.gesture("up")
+    logic.gesture("down")  # a down stroke is no climb either
+    assert not logic.climbing_to_goal(low)
+    logic.gesture("up")
+    logic.state = "landing"
+    assert not logic.climbing_to_goal(low)
 
 
 def test_air_damping_and_relief_lean_together_stay_within_one_limit() -> None:

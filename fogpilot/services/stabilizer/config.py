@@ -300,6 +300,7 @@ class TrimConfig:
     # ... but also, without a catch, while flying to an altitude goal more than
     # ``FlightConfig.z_approach_lag_m`` above the drone (``correction._relief_tilt``)
     relief_when_climbing: bool = True
+    relief_climb_max_deg: float = 4.0  # ... that lean (no catch) at most this tilt
     # The air damping plus the relief lean: their sum's magnitude at most the larger of
     # ``air_tilt_max_deg`` and ``relief_max_deg`` (``correction._air_sum``; False: unclamped)
     air_sum_clamp: bool = True

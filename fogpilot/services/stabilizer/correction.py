@@ -355,14 +355,16 @@ class TrimCorrection(Correction):
         cfg = self.config.trim
         if not airborne or taking_off or self._lifting or self.spool.active:
             return 0.0, 0.0
-        gated = cfg.relief_needs_catch and not self._load_caught
-        if cfg.relief_when_climbing and climbing:
-            gated = False
-        if cfg.relief_speed_ms <= 0.0 or gated:
+        limit = cfg.relief_max_deg
+        if cfg.relief_needs_catch and not self._load_caught:
+            if not (cfg.relief_when_climbing and climbing):
+                return 0.0, 0.0
+            limit = min(limit, cfg.relief_climb_max_deg)  # a step's lean, no load caught
+        if cfg.relief_speed_ms <= 0.0:
             return 0.0, 0.0
         r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
         p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
-        return relief_tilt(est, r, p, cfg.relief_speed_ms, cfg.relief_kp_deg, cfg.relief_max_deg)
+        return relief_tilt(est, r, p, cfg.relief_speed_ms, cfg.relief_kp_deg, limit)
 
     def yaw_drag_lead(self, est: Estimate, t: float) -> float:
         """The yaw lead against the rotor drag on the load (``yawdrag``), 0 when off."""

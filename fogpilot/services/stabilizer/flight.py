@@ -165,6 +165,7 @@ class FlightLogic:
             catch_window_s=config.load_catch_window_s,
         )
         self._moved_t: float | None = None  # s, when the altitude target last moved
+        self._asked_up = False  # an up stroke raised the goal, not yet reached
         # On the floor the yaw target sits this far (deg) behind the heading (mode trim).
         self.floor_yaw_offset: Callable[[Estimate], float] | None = None
         self._relifting = False  # this take-off is a touchdown's relift
@@ -228,6 +229,7 @@ class FlightLogic:
             step = cfg.altitude_step_m if gesture == "up" else -cfg.altitude_step_m
             before = self.z_goal
             self.z_goal = max(cfg.min_height_m, min(cfg.max_height_m, self.z_goal + step))
+            self._asked_up = self.z_goal > before
             return self.z_goal != before
         if gesture in ("left", "right"):
             left = (gesture == "left") != cfg.mirror
@@ -656,11 +658,16 @@ class FlightLogic:
         return approach
 
     def climbing_to_goal(self, est: Estimate) -> bool:
-        """Flying with the altitude goal more than ``z_approach_lag_m`` above the drone
-        (a step asked for, or a sag below the height held)."""
+        """Flying a climb an up stroke asked for, not yet within ``z_approach_lag_m`` of
+        its goal. Not the take-off's climb, nor a height held (see
+        ``TrimCorrection._relief_tilt``)."""
+        lag = self.config.z_approach_lag_m
         if self.state != "flying" or self.z_goal is None or est.z is None:
+            self._asked_up = self._asked_up and self.state == "takeoff"
             return False
-        return self.z_goal - est.z > self.config.z_approach_lag_m
+        if self.z_goal - est.z <= lag:
+            self._asked_up = False
+        return self._asked_up
 
     def _lagging_climb(self, error: float) -> bool:
         """Flying, the target climbing to a goal above or braking into it, and the drone
