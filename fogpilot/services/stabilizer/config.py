@@ -58,7 +58,10 @@ class FlightConfig:
     z_approach_lag_m: float = 0.05
     z_approach_brake_ms2: float = 0.75
     # ... also while the target brakes into a goal above (``flight._lagging_climb``; its
-    # brake not fed forward either). False: only once the target is at rest.
+    # brake not fed forward either). False: only once the target is at rest. Measured:
+    # the capped climb of ``test_lagging_climb`` 1.58 -> 1.40 s; in the sim eval no effect
+    # beyond +-0.02 s on the nine heavy runs probed (seeds 7/43/91/93: 7:97 2.06 -> 2.08,
+    # 43:97, 93:71, 93:74, 91:84, 7:31/32/84/99 unchanged), so a candidate to drop.
     z_approach_while_braking: bool = True
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
@@ -237,7 +240,13 @@ class TrimConfig:
     priority_full_margin: float = 3000.0  # units, ~5 % of a motor
     priority_lpf_s: float = 0.3  # low-pass of that margin, s
     # ... the margin being the smaller of the momentary one and the busiest motor's at the
-    # hover thrust (``priority.hover_margin``; False: the momentary one alone)
+    # hover thrust (``priority.hover_margin``; False: the momentary one alone): a brake's
+    # thrust cut is not room for tilt. Measured alone on the five altitude steps missed at
+    # the start of session 10 (seed:run 7:97, 43:97, 91:84, 93:71, 93:74): 2.17 / 2.07 /
+    # 2.02 / 2.20 / 2.10 -> 2.15 / 2.45 / 1.16 / 2.02 / 1.73 s (43:97 had climbed on the
+    # drift the brake-time damping gave it by accident); with everything else of this
+    # session on, off instead made 7:32 1.64 -> 1.47 s and 7:99 1.26 -> 1.07 s (met
+    # either way). Seed totals: see ``relief_when_climbing``.
     priority_hover_margin: bool = True
     # Air-relative damping (``airspeed``): the tilt the thrust priority takes away from the
     # station keeping goes to damping the air-relative velocity the accelerometer
@@ -297,12 +306,27 @@ class TrimConfig:
     # steps met either way (seed 7 run 97 2.29 -> 2.00 s), flight peak tilt mean 3.4 ->
     # 4.6 deg, max 10.6 -> 16.0 deg, drift 2.9 -> 4.0 m: the heavy-end tilt is worth more.
     relief_needs_catch: bool = True
-    # ... but also, without a catch, while flying to an altitude goal more than
-    # ``FlightConfig.z_approach_lag_m`` above the drone (``correction._relief_tilt``)
+    # ... but also, without a catch, in the climb of an up stroke until within
+    # ``FlightConfig.z_approach_lag_m`` of its goal (``FlightLogic.climbing_to_goal``,
+    # ``correction._relief_tilt``), at most ``relief_climb_max_deg``: there the climb is
+    # what the flight needs and rotor drag is all a full motor has to give. Measured over
+    # 100 runs (``eval stabilization --runs 100 --modes off trim``), session 10's start ->
+    # all its mechanisms on: altitude steps met seed 1 63/63 -> 63/63, 7 66/67 -> 66/67
+    # (run 97 2.17 -> 2.08 s), 23 67/67 -> 67/67, 43 67/68 -> 68/68, 89 64/64 -> 64/64,
+    # 91 63/64 -> 64/64, 93 64/66 -> 66/66; every heading step; no flip; heavy-end peak
+    # tilt reduction in the air 0.313/0.356/0.368/0.362/0.425/0.380/0.362 -> 0.329/0.335/
+    # 0.340/0.341/0.383/0.365/0.323 (whole flight 0.45-0.54 -> 0.48-0.54). The lean in
+    # any climb to a goal > 5 cm above (the take-off's end too) at 6 deg: seeds 7/43 met
+    # 67/67, 68/68 but the in-air reduction fell to 0.291/0.292 (target >= 0.30); only
+    # after an up stroke, 6 deg: 7:97 2.07 s, 7:31/83/84 peaks 3.9-5.0 deg (2.5-3.5
+    # without); at 3 deg 43:97 1.96 s, 7:97 2.10 s. Lean only while lagging the profile
+    # by > 5 cm: 7:97 2.08, 43:97 2.43 s (it comes too late to build the air speed).
     relief_when_climbing: bool = True
     relief_climb_max_deg: float = 4.0  # ... that lean (no catch) at most this tilt
     # The air damping plus the relief lean: their sum's magnitude at most the larger of
-    # ``air_tilt_max_deg`` and ``relief_max_deg`` (``correction._air_sum``; False: unclamped)
+    # ``air_tilt_max_deg`` and ``relief_max_deg`` (``correction._air_sum``; False: unclamped).
+    # Measured with the lean while climbing at 6 deg: seed 7 run 97 flight peak 15.5 ->
+    # 11.1 deg (step 1.93 -> 1.95 s); the other four target runs unchanged.
     air_sum_clamp: bool = True
 
 
