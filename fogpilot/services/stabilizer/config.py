@@ -321,6 +321,9 @@ class TrimConfig:
     # after an up stroke, 6 deg: 7:97 2.07 s, 7:31/83/84 peaks 3.9-5.0 deg (2.5-3.5
     # without); at 3 deg 43:97 1.96 s, 7:97 2.10 s. Lean only while lagging the profile
     # by > 5 cm: 7:97 2.08, 43:97 2.43 s (it comes too late to build the air speed).
+    # Everything else on, this off (seeds 1/7/43/93): 63/63, 66/67 (7:97 2.20 s), 67/67
+    # (43:97 then not judged: its true-air bound 2.08 s), 65/66 (93:71 2.02 s); in-air
+    # reduction 0.374/0.355/0.371/0.359 -- the lean costs 0.02-0.045 of it.
     relief_when_climbing: bool = True
     relief_climb_max_deg: float = 4.0  # ... that lean (no catch) at most this tilt
     # The air damping plus the relief lean: their sum's magnitude at most the larger of
