@@ -79,6 +79,11 @@ Background and identity (the glove among other blue things):
   (``challenge_unsized``: a proven track left on a shrinking car fragment while the
   hand stroked away kept the hand from being re-acquired).
 
+The proven hand raised back into view (:mod:`.returning`, ``hand_return``): a blob in
+through the bottom border a moment ago, of the remembered proven hand's size, moving and
+no passer, takes the track from one that never made a stroke; its stroke is judged by
+the re-entry rules above.
+
 Evidence of the hand (:mod:`.evidence`, ``evidence``): every followed object counts its
 strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a track whose
 own object made none gives way at once to one that did lately (whatever its suspect
@@ -138,6 +143,7 @@ from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
+from fogpilot.services.gesture.returning import ReturnConfig, returning
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.shade import ShadeConfig
 from fogpilot.services.gesture.speck import outgrown
@@ -543,6 +549,28 @@ class RobustConfig:
     blur_fill: float = 0.1
     # ... only while the track moves this many hand sizes per frame (a smear's speed)
     blur_speed: float = 0.3
+    # The proven hand raised back into view (:mod:`.returning`): a blob in through the
+    # bottom border a moment ago, moving, not a passer and the remembered proven hand's
+    # size, takes the track from one that never made a stroke (or is acquired with no
+    # track); its inward stroke is then judged by the re-entry rules (``reentry``).
+    # OFF. Measured ON (with ``hand_return_keep``, --jobs 1, against it off, which is
+    # the session-10 start clip by clip on all eight sets below): mix1200 49 -> 51 of
+    # 115 strokes, mix1201 34 -> 39 of 114, mixed seeds 2100 + 2101 (28 clips) 100 ->
+    # 102 of 225; wrong commands 0 -> 0 on mix1200/1201, 2101 1 -> 1 (the same clip),
+    # but 2100 0 -> 3: clip 11 frames 343-357, "left" from a track on a fragment at a
+    # passing car's trailing edge, no hand size remembered, 140 frames after the
+    # rule's one switch in that clip (to the hand rising in at 204, right). Without
+    # ``upward`` (ReturnConfig): 183 -> 196 of 568 on those four sets, mix1201 0 -> 1
+    # wrong (clip 5 frame 331, a car roof's piece, 117 frames after the one switch, also
+    # right), all600/c151000/c157000/mov1240 identical clip by clip. Each variant moves
+    # a latent wrong command of a car fragment somewhere: a knock-on of the background
+    # learned differently once the track is on the hand, not the rule's own track.
+    hand_return: bool = False
+    hand_return_cfg: ReturnConfig = field(default_factory=ReturnConfig)
+    # ... and a track so acquired, challenged (it is suspect: in through the border), goes
+    # on when the acquisition picks its own blob again, as a resting hand's does
+    # (``challenge_keep``): a fresh track forgot the stroke it was holding back
+    hand_return_keep: bool = True
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -782,6 +810,7 @@ class RobustDetector:
         self.track_thing: Thing | None = None  # the object the track last stood on alone (.heir)
         self.after_look: int | None = None  # ambiguous frames since the last template fit
         self.last_direction = -(10**9)  # frame (objects' clock) of the last direction out
+        self.dropped: Track | None = None  # the track given up this frame (.returning)
 
     @property
     def colour(self) -> ColourModel:
@@ -1192,6 +1221,8 @@ class RobustDetector:
         if self.frames - since > self.cfg.reentry_within:
             t.deferred = None
             return False
+        if t.age < self.cfg.track.warmup:
+            return False  # no speed measured yet (a track restarted on it: .returning)
         if self.cfg.reentry_prompt:
             self.reentry_slow += 1
             if self.reentry_slow > self.cfg.reentry_late:
@@ -1618,6 +1649,7 @@ class RobustDetector:
         shape: tuple[int, int],
     ) -> tuple[_Window | None, bool]:
         t = self.track
+        self.dropped = None  # a track given up this frame (.returning)
         if t is not None:
             win, ambiguous = self._follow(mask, comps, t, motion)
             t.held = t.held + 1 if ambiguous else 0
@@ -1631,11 +1663,16 @@ class RobustDetector:
             if stroked is not None:
                 self.challenger_of = None
                 return self._acquire(stroked, mask, motion, comps, shape, evidence=True)
+            back = None if lost or self.looked else self._returning(blobs, t, shape, motion)
+            if back is not None:
+                self.challenger_of = None
+                return self._acquire_returned(back, mask, motion, comps, shape)
             challenged = not lost and not self.looked and self._challenged(blobs, t, shape, motion)
             if not (lost or challenged):
                 return win, ambiguous
-            self.track = None
-            kept = t if challenged and self.cfg.challenge_keep and self._resting_hand(t) else None
+            self.track, self.dropped = None, t
+            keep = self._resting_hand(t) or (self.cfg.hand_return_keep and t.returned)
+            kept = t if challenged and self.cfg.challenge_keep and keep else None
             self.challenger_of = None
         else:
             kept, win, ambiguous = None, None, False
@@ -1644,6 +1681,13 @@ class RobustDetector:
         stroked = self._stroked_instead(blobs, None, comps, shape)
         if stroked is not None:
             return self._acquire(stroked, mask, motion, comps, shape, evidence=True)
+        back = self._returning(blobs, None, shape, motion)
+        if back is not None:
+            if kept is not None and keeps_track(kept.ids, back.label, kept.merged, win is not None):
+                kept.challenger = 0  # the returning hand's own blob: it goes on (.challenge)
+                self.track = kept
+                return win, ambiguous
+            return self._acquire_returned(back, mask, motion, comps, shape)
         scored = [(self._acquire_score(b, shape, motion), b) for b in blobs]
         scored = [sb for sb in scored if sb[0] > 0]
         if not scored:
@@ -1654,6 +1698,61 @@ class RobustDetector:
             self.track = kept
             return win, ambiguous
         return self._acquire(best, mask, motion, comps, shape)
+
+    def _returning(
+        self, blobs: list[_Blob], t: Track | None, shape: tuple[int, int], motion: Image | None
+    ) -> _Blob | None:
+        """A blob that may be the proven hand coming back into view (:mod:`.returning`)
+        to track instead of ``t`` (None: no track): only when ``t`` never made a stroke,
+        is in none now, holds back no re-entry and was not itself acquired this way.
+        Of several, the one most like a moving hand (:meth:`_acquire_score`)."""
+        if not self.cfg.hand_return or self.hand_area is None:
+            return None
+        own: set[int] = set()
+        if t is not None:
+            if t.proven or t.returned or t.direction != "none" or t.deferred is not None:
+                return None
+            own = t.ids
+        best: _Blob | None = None
+        top = 0.0
+        for b in blobs:
+            th = self.things.get(b.label)
+            if th is None or b.label in own:
+                continue
+            below = th.entry_box is not None and th.entry_box[3] >= shape[0]
+            rc = self.cfg.hand_return_cfg
+            v = (th.vx, th.vy)
+            if not returning(
+                self.hand_area, b.area, th.via_border, th.passer, th.age, below, rc, v
+            ):
+                continue
+            score = self._acquire_score(b, shape, motion)
+            if score > top:
+                best, top = b, score
+        return best
+
+    def _acquire_returned(
+        self,
+        best: _Blob,
+        mask: Image,
+        motion: Image | None,
+        comps: _Components,
+        shape: tuple[int, int],
+    ) -> tuple[_Window | None, bool]:
+        """Start the track on the returning hand (:meth:`_returning`). A track dropped
+        this frame whose object (:mod:`.objects`) this very blob is hands on the stroke
+        it was holding back (``hand_return_keep``): the same object rising on, its track
+        restarted (a growth past the size bound, a challenge)."""
+        prior, dropped = self.track_thing, self.dropped
+        out = self._acquire(best, mask, motion, comps, shape)
+        t = self.track
+        if t is None:
+            return out
+        t.returned = True
+        same = prior is not None and self.things.get(best.label) is prior
+        if self.cfg.hand_return_keep and same and dropped is not None and dropped.deferred:
+            t.deferred, t.recent = dropped.deferred, dropped.recent
+        return out
 
     def _stroked_instead(
         self, blobs: list[_Blob], t: Track | None, comps: _Components, shape: tuple[int, int]

@@ -76,6 +76,7 @@ class Track:
         self.via_border = False  # its object came in through the border (objects.py)
         self.deferred: tuple[Gesture, int] | None = None  # (inward stroke held back, frame)
         self.replay = 0  # frames the deferred stroke is still reported
+        self.returned = False  # acquired as the proven hand coming back into view (.returning)
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy

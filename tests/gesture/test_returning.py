@@ -1,0 +1,105 @@
+"""``hand_return``: the proven hand raised back into view takes the track from one that
+never made a stroke (:mod:`fogpilot.services.gesture.returning`)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.returning import ReturnConfig, returning
+from fogpilot.services.gesture.track import Track
+
+BLUE = (170, 60, 20)  # BGR, a saturated blue
+CFG = ReturnConfig()
+
+
+def test_a_blob_in_from_below_of_the_proven_hand_size_is_the_hand_returning() -> None:
+    assert returning(1000.0, 900.0, True, False, 3, True, CFG)
+    assert returning(1000.0, 450.0, True, False, 12, True, CFG)  # fingers first
+
+
+def test_no_proven_hand_no_border_a_passer_or_an_old_object_is_not() -> None:
+    assert not returning(None, 900.0, True, False, 3, True, CFG)
+    assert not returning(1000.0, 900.0, False, False, 3, True, CFG)  # appeared in view
+    assert not returning(1000.0, 900.0, True, True, 3, True, CFG)  # a passer-by
+    assert not returning(1000.0, 900.0, True, False, 13, True, CFG)  # around a while
+
+
+def test_another_size_or_a_side_border_is_not() -> None:
+    assert not returning(1000.0, 300.0, True, False, 3, True, CFG)  # a fragment
+    assert not returning(1000.0, 2500.0, True, False, 3, True, CFG)  # a walker
+    assert not returning(1000.0, 900.0, True, False, 3, False, CFG)  # in from a side
+    sides = ReturnConfig(from_below=False)
+    assert returning(1000.0, 900.0, True, False, 3, False, sides)
+
+
+def test_it_must_rise_not_walk_along_the_border() -> None:
+    assert returning(1000.0, 900.0, True, False, 3, True, CFG, (1.0, -4.0))
+    assert not returning(1000.0, 900.0, True, False, 3, True, CFG, (4.0, -1.0))  # a walker
+    assert not returning(1000.0, 900.0, True, False, 3, True, CFG, (0.0, 0.0))  # just born
+    assert returning(1000.0, 900.0, True, False, 3, True, ReturnConfig(upward=False), (4.0, 0.0))
+
+
+def _hand(img: np.ndarray, x: float, y: float) -> None:
+    cv2.ellipse(img, (int(x), int(y)), (40, 34), 0, 0, 360, BLUE, -1)
+
+
+def _min_jerk(a: float, b: float, n: int) -> list[float]:
+    return [a + (b - a) * (10 * s**3 - 15 * s**4 + 6 * s**5) for s in np.linspace(0, 1, n + 1)[1:]]
+
+
+def _tremble(p: tuple[float, float], n: int) -> list[tuple[float, float]]:
+    return [(p[0] + 2.0 * np.sin(i * 2.1), p[1] + 2.0 * np.cos(i * 1.7)) for i in range(n)]
+
+
+def _return_past_a_book(cfg: RobustConfig) -> tuple[list[str], int]:
+    """Stroke right, drop out through the bottom; a blue book is uncovered (appears) at
+    the top left while the hand is away and the track takes it (it moved: it appeared);
+    the hand comes back up from the bottom at the right. Returns the raw directions
+    and the first frame of the return stroke."""
+    path: list[tuple[float, float] | None] = list(_tremble((200.0, 240.0), 30))
+    path += [(x, 240.0) for x in _min_jerk(200.0, 300.0, 12)] + _tremble((300.0, 240.0), 25)
+    path += [(300.0, y) for y in _min_jerk(240.0, 560.0, 12)] + [None] * 20
+    book_from = len(path) - 12
+    back = len(path)
+    path += [(460.0, y) for y in _min_jerk(560.0, 300.0, 14)] + _tremble((460.0, 300.0), 30)
+    rng = np.random.default_rng(0)
+    det = RobustDetector(cfg=cfg)
+    raws = []
+    for f, p in enumerate(path):
+        img = np.clip(rng.normal(120, 4, (480, 640, 3)), 0, 255).astype(np.uint8)
+        if f >= book_from:
+            cv2.rectangle(img, (60, 60), (135, 125), BLUE, -1)
+        if p is not None:
+            _hand(img, *p)
+        raws.append(det.process(img).raw)
+    return raws, back
+
+
+def test_the_returning_hand_takes_the_track_from_a_book_and_gives_its_up_stroke() -> None:
+    raws, back = _return_past_a_book(RobustConfig(hand_return=True))
+    assert "right" in raws[:back] and "down" in raws[:back]
+    late = raws[back:]
+    assert "up" in late and not {"left", "right", "down"} & set(late)
+
+
+def test_without_the_rule_the_track_stays_on_the_book() -> None:
+    """The reason for the rule: the book, acquired as it appeared, is neither still for a
+    second nor suspect, so nothing challenges its track while the hand comes back."""
+    raws, back = _return_past_a_book(RobustConfig(hand_return=False))
+    assert "up" not in raws[back:]
+
+
+def test_a_restarted_track_reports_no_held_back_stroke_before_it_measured_a_speed() -> None:
+    """A track started this frame on the object a dropped one stood on takes over its
+    held-back stroke; until it has been measured for ``warmup`` frames its direction is
+    "none" for want of a speed, not because the hand slowed: no report counts it."""
+    det = RobustDetector()
+    mask = np.zeros((240, 320), np.uint8)
+    t = Track(100.0, 100.0, 900.0, det.cfg.track)
+    t.deferred = ("up", 0)
+    det.reentry_slow = 0
+    for _ in range(det.cfg.track.warmup + 2):
+        assert not det._reentered(mask, t)
+    assert det.reentry_slow == 0 and t.deferred == ("up", 0)
