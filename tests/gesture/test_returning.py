@@ -6,7 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _components
 from fogpilot.services.gesture.returning import ReturnConfig, returning
 from fogpilot.services.gesture.track import Track
 
@@ -103,3 +103,34 @@ def test_a_restarted_track_reports_no_held_back_stroke_before_it_measured_a_spee
     for _ in range(det.cfg.track.warmup + 2):
         assert not det._reentered(mask, t)
     assert det.reentry_slow == 0 and t.deferred == ("up", 0)
+
+
+def _rising_hand(det: RobustDetector, frames: int) -> np.ndarray:
+    """Raise a glove in from the bottom border for ``frames`` frames; the last mask."""
+    rng = np.random.default_rng(1)
+    mask = np.zeros((240, 320), np.uint8)
+    for y in _min_jerk(560.0, 300.0, 14)[:frames]:
+        img = np.clip(rng.normal(120, 4, (480, 640, 3)), 0, 255).astype(np.uint8)
+        _hand(img, 420.0, y)
+        mask = det.process(img).mask
+    return mask
+
+
+def test_a_track_restarted_on_a_dropped_ones_object_keeps_its_held_back_stroke() -> None:
+    """``hand_return_keep``: the stroke held back by a track dropped this frame goes on
+    with a new track on the same followed object, not on another one."""
+    for keep, same in ((True, True), (True, False), (False, True)):
+        det = RobustDetector(cfg=RobustConfig(hand_return=True, hand_return_keep=keep))
+        mask = _rising_hand(det, 8)
+        comps = _components(mask)
+        blobs = det._blobs(comps, mask.shape[:2])
+        hand = max(blobs, key=lambda b: b.area)
+        old = det.track
+        assert old is not None
+        old.deferred = ("up", det.frames - 2)
+        det.dropped = old
+        det.track_thing = det.things[hand.label] if same else None
+        det._acquire_returned(hand, mask, None, comps, (240, 320))
+        new = det.track
+        assert new is not None and new is not old and new.returned
+        assert (new.deferred == old.deferred) == (keep and same)
