@@ -556,8 +556,11 @@ class RobustConfig:
     # OFF. Measured ON (with ``hand_return_keep``, --jobs 1, against it off, which is
     # the session-10 start clip by clip on all eight sets below): mix1200 49 -> 51 of
     # 115 strokes, mix1201 34 -> 39 of 114, mixed seeds 2100 + 2101 (28 clips) 100 ->
-    # 102 of 225; wrong commands 0 -> 0 on mix1200/1201, 2101 1 -> 1 (the same clip),
-    # but 2100 0 -> 3: clip 11 frames 343-357, "left" from a track on a fragment at a
+    # 102 of 225, c151000 210 -> 211 of 218, all600 199, c157000 203, mov1240 86 the
+    # same; re-entry "up" strokes of mix1200 + mix1201 5 -> 11 of 47, their "down"
+    # strokes out of view 20 -> 21 of 58. Wrong commands 0 -> 0 on mix1200/1201,
+    # all600, c151000, c157000, 1 -> 1 on mov1240 and 2101 (the same clips), but 2100
+    # 0 -> 3: clip 11 frames 343-357, "left" from a track on a fragment at a
     # passing car's trailing edge, no hand size remembered, 140 frames after the
     # rule's one switch in that clip (to the hand rising in at 204, right). Without
     # ``upward`` (ReturnConfig): 183 -> 196 of 568 on those four sets, mix1201 0 -> 1
