@@ -9,9 +9,11 @@ on something else (a fading ghost, a speck of a still object, a walker's fragmen
 that track holds on. A hand-sized blob coming in is suspect (in through the border, not
 rested since), so it is acquired only when nothing else moves, and a non-suspect,
 not-still track gives way to nothing. The hand was picked up, if at all, at the end of
-its stroke or later (session-10 census of mix1200 + mix1201: 43 of 48 re-entry "up"
-strokes missed; at the stroke's start the track was never on a proven object, and in
-27 of them a proven hand's size was still remembered).
+its stroke or later (session-10 census of mix1200 + mix1201: 42 of 47 re-entry "up"
+strokes missed, 14 with the track on another object throughout the stroke and 17 with
+it reaching the hand too late or its report failing; at the stroke's start the track
+was never on a proven object, and in 25 of the 42 a proven hand's size was still
+remembered).
 
 What tells the returning hand from what the track sits on: the track never made a stroke
 (``proven``: it is no evidence of a hand), the blob came in through the border a moment
