@@ -567,7 +567,11 @@ class RobustConfig:
     # wrong (clip 5 frame 331, a car roof's piece, 117 frames after the one switch, also
     # right), all600/c151000/c157000/mov1240 identical clip by clip. Each variant moves
     # a latent wrong command of a car fragment somewhere: a knock-on of the background
-    # learned differently once the track is on the hand, not the rule's own track.
+    # learned differently once the track is on the hand, not the rule's own track
+    # (``extent_every`` 3 instead of 4, no rule, makes the very same 3 wrong commands
+    # in 2100 clip 11; ``bg_shade`` on makes 2 in mix1201). Seeds 2102 + 2103 (28 more
+    # mixed clips): 93 -> 101 of 228, wrong 5 -> 6 (2102 clip 2, frame 321: a track on
+    # a piece beside a walker, 150 frames after the one switch there, right).
     hand_return: bool = False
     hand_return_cfg: ReturnConfig = field(default_factory=ReturnConfig)
     # ... and a track so acquired, challenged (it is suspect: in through the border), goes
