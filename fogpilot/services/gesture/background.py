@@ -37,6 +37,7 @@ from fogpilot.services.gesture.types import Image
 if TYPE_CHECKING:
     from fogpilot.services.gesture.detector import RobustConfig
 
+
 Box = tuple[int, int, int, int]  # x0, y0, x1, y1 (end exclusive)
 
 # median / 25 % point of max(|n1|, |n2|, |n3|), n Gaussian: F^3 = 0.5 -> 1.265 sigma,
@@ -242,6 +243,22 @@ class Background:
             if cv2.countNonZero(few) >= _CLEAR_BIG * few.size:  # a big blue object
                 clear = cv2.bitwise_not(colour)
                 diff, noise = self._clear_stats(bgr, clear, gain, diff, d1, noise)
+        elif (
+            cfg.bg_clear_gain
+            and cfg.bg_noise * noise > cfg.bg_thr  # (only then does the noise matter)
+            and colour is not None
+            and colour.shape == bgr.shape[:2]
+        ):
+            few = sample4(colour)
+            if cv2.countNonZero(few) >= _CLEAR_BIG * few.size:  # a big blue object
+                # the still scene's own gain when it fits that scene better (.bg_gain,
+                # which builds on this module's helpers: imported here)
+                from fogpilot.services.gesture.bg_gain import quieter_gain
+
+                better = quieter_gain(bgr, self.bg8, cv2.bitwise_not(colour), gain, d1)
+                if better is not None:
+                    _, diff, d1 = better
+                    noise = self.noise(d1)
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
         match = within(diff, thr)
         fg = cv2.bitwise_not(match)

@@ -225,6 +225,13 @@ class RobustConfig:
     # a mixed scene's lighting, emptied two clips' mask of the glove; 0 -> 0 wrong
     # commands only because one of them then made no command at all).
     bg_clear_stats: bool = False
+    # ... its gain part alone, and only when it leaves the clear pixels' median
+    # difference lower than the whole frame's gain does (:mod:`.bg_gain`; same trigger:
+    # the noise lifts the threshold and glove-coloured pixels cover a tenth of the view;
+    # ignored while ``bg_clear_stats`` is on). A blue walker or car over a third of the
+    # view made every still pixel differ by ~30 levels and the glove match its background
+    # (tuning seed 1240 clip 10: 2 of 9 strokes). MEASURED (--jobs 1): FIGURES
+    bg_clear_gain: bool = True
     # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
     # the median frame level of each band of background levels, not one gain, when the
     # plain gain's noise lifts the threshold (strong sun clipping the channels of a
