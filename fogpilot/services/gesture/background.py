@@ -10,7 +10,8 @@ touching or passing in front of it stays a blob of its own; until the background
 known (the first frames) every pixel may be the glove. Nothing is learned under the
 confirmed track (the detector's freeze box: a resting hand does not fade away), and the
 comparison is made after a per-channel gain (flicker and auto exposure change the whole
-frame).
+frame); with a big blue object in view, the gain of the pixels that are not
+glove-coloured when it fits the still scene plainly better (:mod:`.bg_gain`).
 
 The switches are the ``bg_*`` fields of :class:`.detector.RobustConfig`.
 """

@@ -42,7 +42,8 @@ _GAIN_SAME = 0.01
 # noisier (31 -> 2, 41 -> 2 grey levels, seed 1240 clip 10). A smaller gap is the
 # estimate's own spread, where noise sets the threshold anyway: in a dim, cloudy mixed
 # clip (seed 151000 clip 26, every accepted frame 0.5-1 times the difference) the
-# lower threshold let speckle merge with the glove: 4 -> 1 of 8 strokes.
+# lower threshold let more of the scene into the mask, the glove's colour was carved out
+# of the bigger blob (mover_colour) and the track left it: 4 -> 1 of 8 strokes.
 _BIAS_GAP = 2.0
 
 

@@ -230,7 +230,12 @@ class RobustConfig:
     # the noise lifts the threshold and glove-coloured pixels cover a tenth of the view;
     # ignored while ``bg_clear_stats`` is on). A blue walker or car over a third of the
     # view made every still pixel differ by ~30 levels and the glove match its background
-    # (tuning seed 1240 clip 10: 2 of 9 strokes). MEASURED (--jobs 1): FIGURES
+    # (tuning seed 1240 clip 10: 2 of 9 strokes). Measured (--jobs 1), off -> on:
+    # mov1240 86 -> 90 of 114 strokes, wrong commands 1 -> 0 (clip 0); mix1200 49 -> 63 of
+    # 115, mix1201 34 -> 33 of 114; all600 199 -> 199 of 213, c151000 210 -> 211 of 218,
+    # c157000 203 -> 204 of 219, 0 wrong commands on all five. Taking any improvement
+    # (no ``bg_gain._BIAS_GAP``): mov1240 94, mix1200 56, mix1201 33, but c151000 208 and
+    # a wrong command on c157000 clip 12.
     bg_clear_gain: bool = True
     # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
     # the median frame level of each band of background levels, not one gain, when the
