@@ -109,3 +109,30 @@ def test_a_blue_car_over_a_big_part_of_the_view_stays_foreground() -> None:
     # car's own difference and the car (a glove on it with it) matches its background
     on_car, _ = _car_foreground(OFF)
     assert on_car < 0.5
+
+
+def _wide_car(cfg: RobustConfig) -> tuple[float, float]:
+    """As :func:`_car_foreground`, the car over 60 % of the view."""
+    det = RobustDetector(cfg=cfg)
+    scene = _wall()
+    for _ in range(30):
+        det.background.foreground(scene.copy(), 0, colour=_blue(scene))
+    fg = None
+    for x in range(16, 193, 16):
+        car = scene.copy()
+        car[:, :x] = CAR
+        fg = det.background.foreground(car, 0, colour=_blue(car))
+    assert fg is not None
+    on_car = float(np.count_nonzero(fg[:, :192])) / fg[:, :192].size
+    beside = float(np.count_nonzero(fg[:, 200:])) / fg[:, 200:].size
+    return on_car, beside
+
+
+def test_a_car_over_most_of_the_view_takes_the_noise_from_the_still_scene() -> None:
+    assert RobustConfig().bg_clear_gain_noise  # on by default
+    on_car, beside = _wide_car(RobustConfig())
+    assert on_car > 0.95 and beside < 0.02
+    # the right gain alone: the whole frame's median is then the car's own difference,
+    # the threshold three times that, and the car matches its background again
+    on_car, _ = _wide_car(dataclasses.replace(RobustConfig(), bg_clear_gain_noise=False))
+    assert on_car < 0.05

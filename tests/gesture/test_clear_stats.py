@@ -15,6 +15,8 @@ CAR = (230, 40, 10)  # BGR, a saturated blue car
 
 # the rule is off by default (it lost strokes on unseen mixed clips): tested switched on
 ON = dataclasses.replace(RobustConfig(), bg_clear_stats=True)
+# the whole frame's gain and noise (neither this rule nor bg_clear_gain, .bg_gain)
+WHOLE = dataclasses.replace(RobustConfig(), bg_clear_stats=False, bg_clear_gain=False)
 
 
 def _wall(seed: int = 6) -> np.ndarray:
@@ -76,7 +78,7 @@ def test_a_big_blue_car_stays_foreground_with_the_clear_statistics() -> None:
     assert on_car > 0.95 and beside < 0.02
     # from the whole frame (gain from its means, noise from its median) the car lifts
     # the threshold over its own difference: the car, and a glove on it, are gone
-    on_car, _ = _car_foreground(dataclasses.replace(RobustConfig(), bg_clear_stats=False))
+    on_car, _ = _car_foreground(WHOLE)
     assert on_car < 0.05
 
 
@@ -99,14 +101,14 @@ def test_in_a_dim_noisy_scene_the_noise_stays_the_whole_frames() -> None:
     # the dark wall's noise, clipped at black, reads lower than the blue object's, but
     # not several times lower: the whole frame's figure stays, and the speckle with it
     # (taken from the clear pixels it let more speckle through: seed 600 clip 12)
-    plain = _speckle(dataclasses.replace(RobustConfig(), bg_clear_stats=False))
+    plain = _speckle(WHOLE)
     assert _speckle(ON) <= 1.2 * plain
 
 
 def test_a_small_blue_object_leaves_the_whole_frames_statistics() -> None:
     # under a tenth of the view glove-coloured (a shirt, the hand): nothing is redone
     fgs = []
-    for cfg in (ON, dataclasses.replace(RobustConfig(), bg_clear_stats=False)):
+    for cfg in (ON, WHOLE):
         rng = np.random.default_rng(4)  # the same frames for both
         det = RobustDetector(cfg=cfg)
         fg = None

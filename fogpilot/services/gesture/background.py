@@ -260,6 +260,12 @@ class Background:
                 if better is not None:
                     _, diff, d1 = better
                     noise = self.noise(d1)
+                    if cfg.bg_clear_gain_noise:
+                        # the still scene quiet at its own gain: a whole-frame median
+                        # many times its difference is the blue object's, not noise
+                        quiet = clear_noise(d1, sample4(cv2.bitwise_not(colour)))
+                        if quiet is not None and noise > _CLEAR_GAP * quiet:
+                            noise = quiet
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
         match = within(diff, thr)
         fg = cv2.bitwise_not(match)

@@ -237,6 +237,16 @@ class RobustConfig:
     # (no ``bg_gain._BIAS_GAP``): mov1240 94, mix1200 56, mix1201 33, but c151000 208 and
     # a wrong command on c157000 clip 12.
     bg_clear_gain: bool = True
+    # ... and then the noise from the clear pixels when the whole frame's median is
+    # ``background._CLEAR_GAP`` times theirs: the still scene is quiet at its own gain, so
+    # a median many times that is a blue object's own difference (a walker over half the
+    # view: medians 50-65 against 2-3, the glove 60-170 levels off, seed 1240 clips 5 and
+    # 10). Measured (--jobs 1, with bg_clear_gain), off -> on: mov1240 90 -> 100 of 114,
+    # mix1200 63 -> 62 of 115, mix1201 33 -> 36 of 114, all600 199 -> 201 of 213, c151000
+    # 211 -> 211 of 218, c157000 204 -> 208 of 219; 0 wrong commands on all six.
+    # (bg_clear_stats, the clear pixels' gain and noise taken without these gaps: mov1240
+    # 100 but a wrong command on clip 9, mix1200 55, mix1201 31.)
+    bg_clear_gain_noise: bool = True
     # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
     # the median frame level of each band of background levels, not one gain, when the
     # plain gain's noise lifts the threshold (strong sun clipping the channels of a
