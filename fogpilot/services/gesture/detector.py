@@ -245,7 +245,11 @@ class RobustConfig:
     # mix1200 63 -> 62 of 115, mix1201 33 -> 36 of 114, all600 199 -> 201 of 213, c151000
     # 211 -> 211 of 218, c157000 204 -> 208 of 219; 0 wrong commands on all six.
     # (bg_clear_stats, the clear pixels' gain and noise taken without these gaps: mov1240
-    # 100 but a wrong command on clip 9, mix1200 55, mix1201 31.)
+    # 100 but a wrong command on clip 9, mix1200 55, mix1201 31.) Both rules against
+    # neither on fresh tuning seeds, generated after the choice: 2311 (moving) 80 -> 108
+    # of 118, wrong 1 -> 0; 2310 (mixed) 61 -> 55 of 114, wrong 3 -> 0 (gain rule alone
+    # 58): the lower threshold lets a big blue blob merge with the glove and mover_colour
+    # carves the glove out with it (2310 clip 2: 7 -> 4).
     bg_clear_gain_noise: bool = True
     # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
     # the median frame level of each band of background levels, not one gain, when the
