@@ -10,7 +10,8 @@ touching or passing in front of it stays a blob of its own; until the background
 known (the first frames) every pixel may be the glove. Nothing is learned under the
 confirmed track (the detector's freeze box: a resting hand does not fade away), and the
 comparison is made after a per-channel gain (flicker and auto exposure change the whole
-frame).
+frame); with a big blue object in view, the gain of the pixels that are not
+glove-coloured when it fits the still scene plainly better (:mod:`.bg_gain`).
 
 The switches are the ``bg_*`` fields of :class:`.detector.RobustConfig`.
 """
@@ -36,6 +37,7 @@ from fogpilot.services.gesture.types import Image
 
 if TYPE_CHECKING:
     from fogpilot.services.gesture.detector import RobustConfig
+
 
 Box = tuple[int, int, int, int]  # x0, y0, x1, y1 (end exclusive)
 
@@ -242,6 +244,28 @@ class Background:
             if cv2.countNonZero(few) >= _CLEAR_BIG * few.size:  # a big blue object
                 clear = cv2.bitwise_not(colour)
                 diff, noise = self._clear_stats(bgr, clear, gain, diff, d1, noise)
+        elif (
+            cfg.bg_clear_gain
+            and cfg.bg_noise * noise > cfg.bg_thr  # (only then does the noise matter)
+            and colour is not None
+            and colour.shape == bgr.shape[:2]
+        ):
+            few = sample4(colour)
+            if cv2.countNonZero(few) >= _CLEAR_BIG * few.size:  # a big blue object
+                # the still scene's own gain when it fits that scene better (.bg_gain,
+                # which builds on this module's helpers: imported here)
+                from fogpilot.services.gesture.bg_gain import quieter_gain
+
+                better = quieter_gain(bgr, self.bg8, cv2.bitwise_not(colour), gain, d1)
+                if better is not None:
+                    _, diff, d1 = better
+                    noise = self.noise(d1)
+                    if cfg.bg_clear_gain_noise:
+                        # the still scene quiet at its own gain: a whole-frame median
+                        # many times its difference is the blue object's, not noise
+                        quiet = clear_noise(d1, sample4(cv2.bitwise_not(colour)))
+                        if quiet is not None and noise > _CLEAR_GAP * quiet:
+                            noise = quiet
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
         match = within(diff, thr)
         fg = cv2.bitwise_not(match)

@@ -231,6 +231,32 @@ class RobustConfig:
     # a mixed scene's lighting, emptied two clips' mask of the glove; 0 -> 0 wrong
     # commands only because one of them then made no command at all).
     bg_clear_stats: bool = False
+    # ... its gain part alone, and only when it leaves the clear pixels' median
+    # difference lower than the whole frame's gain does (:mod:`.bg_gain`; same trigger:
+    # the noise lifts the threshold and glove-coloured pixels cover a tenth of the view;
+    # ignored while ``bg_clear_stats`` is on). A blue walker or car over a third of the
+    # view made every still pixel differ by ~30 levels and the glove match its background
+    # (tuning seed 1240 clip 10: 2 of 9 strokes). Measured (--jobs 1), off -> on:
+    # mov1240 86 -> 90 of 114 strokes, wrong commands 1 -> 0 (clip 0); mix1200 49 -> 63 of
+    # 115, mix1201 34 -> 33 of 114; all600 199 -> 199 of 213, c151000 210 -> 211 of 218,
+    # c157000 203 -> 204 of 219, 0 wrong commands on all five. Taking any improvement
+    # (no ``bg_gain._BIAS_GAP``): mov1240 94, mix1200 56, mix1201 33, but c151000 208 and
+    # a wrong command on c157000 clip 12.
+    bg_clear_gain: bool = True
+    # ... and then the noise from the clear pixels when the whole frame's median is
+    # ``background._CLEAR_GAP`` times theirs: the still scene is quiet at its own gain, so
+    # a median many times that is a blue object's own difference (a walker over half the
+    # view: medians 50-65 against 2-3, the glove 60-170 levels off, seed 1240 clips 5 and
+    # 10). Measured (--jobs 1, with bg_clear_gain), off -> on: mov1240 90 -> 100 of 114,
+    # mix1200 63 -> 62 of 115, mix1201 33 -> 36 of 114, all600 199 -> 201 of 213, c151000
+    # 211 -> 211 of 218, c157000 204 -> 208 of 219; 0 wrong commands on all six.
+    # (bg_clear_stats, the clear pixels' gain and noise taken without these gaps: mov1240
+    # 100 but a wrong command on clip 9, mix1200 55, mix1201 31.) Both rules against
+    # neither on fresh tuning seeds, generated after the choice: 2311 (moving) 80 -> 108
+    # of 118, wrong 1 -> 0; 2310 (mixed) 61 -> 55 of 114, wrong 3 -> 0 (gain rule alone
+    # 58): the lower threshold lets a big blue blob merge with the glove and mover_colour
+    # carves the glove out with it (2310 clip 2: 7 -> 4).
+    bg_clear_gain_noise: bool = True
     # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
     # the median frame level of each band of background levels, not one gain, when the
     # plain gain's noise lifts the threshold (strong sun clipping the channels of a
