@@ -5,6 +5,7 @@ height it climbs to (units: m, s, thrust units)."""
 
 from __future__ import annotations
 
+import dataclasses
 import random
 
 import pytest
@@ -12,7 +13,7 @@ import pytest
 from fogpilot.services.stabilizer.config import THRUST_CAP, FlightConfig
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import ATTACH_AT_S, UP_AT_S, draw, fly, metrics
-from fogpilot.services.stabilizer.flight import FlightLogic
+from fogpilot.services.stabilizer.flight import FlightLogic, acting_collective
 from fogpilot.services.stabilizer.hover import GRAVITY_MS2, HoverObserver
 
 OLD, NEW = 36500.0, 47300.0  # 27 g, then 8 g more: the weight in thrust units
@@ -147,3 +148,63 @@ def test_up_during_a_slow_heavy_take_off_is_not_lost() -> None:
     m = metrics(run)
     assert not m["flipped"] and not m["flying_at_up"]
     assert m["alt_step_s"] is not None and m["alt_step_s"] < 3.5
+
+
+def brake_of_a_clipped_climb(from_offset: bool) -> tuple[float, int]:
+    """A climb clipped by the mixer (60,000 sent, the busiest motor 20,000 over the mean:
+    the mixer leaves 45,535 for a weight of 45,000) whose thrust the altitude loop then
+    cuts 6,000 units a tick to 38,000 and brings back to the weight, holding (a catch
+    armed) all along. The plant is the firmware's mixer on the setpoint of two ticks ago;
+    the telemetry shows the previous setpoint's thrust and motors. No speed noise: the
+    sim's seed 7 run 97 (offset ~15,500) needed its noise on top to reach the catch; a
+    larger offset reaches it alone. Returns the hover estimate and its catches."""
+    weight, offset, dt = 45000.0, 20000.0, 0.02
+    torque = (offset, -offset / 3.0, -offset / 3.0, -offset / 3.0)  # busiest +20,000
+
+    def motors(thrust: float) -> tuple[float, float, float, float]:
+        excess = max(0.0, thrust + offset - 65535.0)
+        m = [thrust + d - excess for d in torque]
+        return m[0], m[1], m[2], m[3]
+
+    schedule = [60000.0] * 15
+    while schedule[-1] > 38000.0:
+        schedule.append(max(38000.0, schedule[-1] - 6000.0))
+    while schedule[-1] < weight:
+        schedule.append(min(weight, schedule[-1] + 2000.0))
+    schedule += [weight] * 10
+    obs = HoverObserver(3.0, catch_ms2=FlightConfig().load_catch_ms2, catch_window_s=0.06)
+    hover, vz, sent = weight, 0.0, [schedule[0]] * 2
+    for k, thrust in enumerate(schedule):
+        t = k * dt
+        fw = sent[-1]  # the telemetry: the setpoint before this one
+        telemetry = est(t, vz=vz, thrust=fw)
+        telemetry = dataclasses.replace(telemetry, motors=motors(fw))
+        obs.sent(t, acting_collective(telemetry, thrust, from_offset), 1.0)
+        sent.append(thrust)
+        acting = sum(motors(sent[-3])) / 4.0  # link and motor lag: two ticks
+        vz += GRAVITY_MS2 * (acting / weight - 1.0) * dt
+        hover = obs.update(t, vz, hover, dt, True)
+    return hover, obs.catches
+
+
+def test_the_brake_of_a_clipped_climb_is_not_taken_for_a_lighter_load() -> None:
+    """The mixer's clipping of each thrust follows from the busiest motor's offset: with
+    the last telemetry's excess (the previous setpoint's) taken off thrusts the mixer no
+    longer clips, the brake looked like a lighter load and was caught as one."""
+    hover, catches = brake_of_a_clipped_climb(from_offset=True)
+    assert catches == 0
+    assert hover == pytest.approx(45000.0, rel=0.02)
+    old_hover, old_catches = brake_of_a_clipped_climb(from_offset=False)
+    assert old_catches >= 1 and old_hover < 0.95 * 45000.0  # the bug, reproduced
+
+
+def test_the_acting_collective_is_this_thrusts_clipping() -> None:
+    """Telemetry of a clipped setpoint (60,000 sent, the busiest motor 15,535 over the
+    mean, 10,000 taken off): a lower thrust is clipped less, or not at all."""
+    clipped = dataclasses.replace(
+        est(0.0, thrust=60000.0), motors=(65535.0, 44822.0, 44822.0, 44821.0)
+    )
+    assert acting_collective(clipped, 60000.0) == pytest.approx(50000.0, abs=1.0)
+    assert acting_collective(clipped, 52000.0) == pytest.approx(50000.0, abs=1.0)
+    assert acting_collective(clipped, 45000.0) == 45000.0
+    assert acting_collective(clipped, 45000.0, from_offset=False) == pytest.approx(35000.0, abs=1.0)

@@ -78,6 +78,11 @@ class FlightConfig:
     load_catch_ms2: float = 1.0
     load_catch_window_s: float = 0.06
     load_catch_after_s: float = 0.5
+    # The observer's collective under clipping: the thrust sent capped at 65535 minus the
+    # busiest motor's offset (``flight.acting_collective``); False: minus the last
+    # telemetry's excess, the previous setpoint's (a clipped climb's brake then read as
+    # a load 10 % lighter, seed 7 run 97 with the session-10 mechanisms off).
+    hover_clip_from_offset: bool = True
     yaw_kp: float = 0.5  # deg/s per deg beyond the deadband: heading drift correction
     yaw_deadband_deg: float = 1.0  # heading error the drift correction leaves alone
     # Cancel the firmware's attitude yaw integral (mirrored from the setpoints sent) by

@@ -92,16 +92,30 @@ def approach_rate(error: float, lag: float, brake: float, max_rate: float) -> fl
     return min(max_rate, math.sqrt(2.0 * brake * (error - lag)))
 
 
-def acting_collective(est: Estimate, sent: float) -> float:
+def acting_collective(est: Estimate, sent: float, from_offset: bool = True) -> float:
     """The collective thrust (units, per motor) that acts. Near full thrust the mixer takes
     any excess over 65535 off all four motors, so the thrust sent (60000) is not what
     lifts: an observer fed with it learnt a weight 20 % too high while a heavy drone
     climbed clipped (its hover estimate pinned at the 1.6x clamp), and the drone overshot
-    the altitude step by 6 cm. The excess is the firmware's thrust minus the mean of the
-    logged motor commands; without clipping (or motor telemetry) the thrust sent stands,
-    with its timing (the observer's delay is that of a sent setpoint)."""
+    the altitude step by 6 cm. Without clipping (or motor telemetry) the thrust sent
+    stands, with its timing (the observer's delay is that of a sent setpoint).
+
+    ``from_offset``: what the mixer leaves of *this* thrust is ``65535 - offset``, the
+    busiest motor's torque offset over the mean (``busiest_offset``; the excess comes off
+    all four alike, so the offset survives the clipping and the attitude loop moves it
+    slowly). The excess the last telemetry shows (``mixer_excess``, the previous
+    setpoint's) is not this one's: as the altitude loop cut a clipped thrust (62,400 ->
+    47,000 units in 0.24 s, a lagging climb arriving at its target) it was taken off
+    thrusts the mixer no longer clipped, the model was told 1,000-2,600 units less than
+    lifted, the drone climbed faster than it predicted, and the load catch took that for
+    a load 10 % lighter (seed 7 run 97, the session-10 mechanisms off: 50,100 -> 45,100
+    at 7.06 s). False: the last telemetry's excess, as before."""
+    capped = min(sent, float(THRUST_CAP))
+    if from_offset:
+        offset = busiest_offset(est)
+        return capped if offset is None else min(capped, MOTOR_FULL - offset)
     excess = mixer_excess(est)
-    return min(sent, float(THRUST_CAP)) - (max(0.0, excess) if excess is not None else 0.0)
+    return capped - (max(0.0, excess) if excess is not None else 0.0)
 
 
 def mixer_excess(est: Estimate) -> float | None:
@@ -635,7 +649,8 @@ class FlightLogic:
             )
             raw = max(raw, cfg.liftoff_boost * self.hover_thrust)
         thrust = max(cfg.min_flying_thrust, raw / max(tilt, 0.7))
-        self.hover_observer.sent(est.t, acting_collective(est, thrust), tilt)
+        acting = acting_collective(est, thrust, cfg.hover_clip_from_offset)
+        self.hover_observer.sent(est.t, acting, tilt)
         return thrust
 
     def _reference_z_rate(self, error: float, braking: bool = False) -> float:
