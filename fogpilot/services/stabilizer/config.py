@@ -81,7 +81,13 @@ class FlightConfig:
     # The observer's collective under clipping: the thrust sent capped at 65535 minus the
     # busiest motor's offset (``flight.acting_collective``); False: minus the last
     # telemetry's excess, the previous setpoint's (a clipped climb's brake then read as
-    # a load 10 % lighter, seed 7 run 97 with the session-10 mechanisms off).
+    # a load 10 % lighter, seed 7 run 97 with the session-10 mechanisms off; and after an
+    # 8 g attachment, seed 7 run 21, two extra catches rang 50,900 -> 57,100 -> 47,100).
+    # Measured (100 runs, off+trim, seeds 1/7/23/43/89/91/93): altitude 63/63, 66/67,
+    # 67/67, 68/68, 64/64, 64/64, 66/66 (equal), heading all, no flip; 7:97 2.08 -> 2.07 s;
+    # in-air heavy-end reduction 0.330/0.335/0.341/0.341/0.384/0.366/0.306 (seed 93 was
+    # 0.323: run 58 now catches a steady 0.5 m/s^2 residual plus noise while clipped at
+    # 8.08 s, 50,100 -> 45,600, and leans; not a thrust change of its own).
     hover_clip_from_offset: bool = True
     yaw_kp: float = 0.5  # deg/s per deg beyond the deadband: heading drift correction
     yaw_deadband_deg: float = 1.0  # heading error the drift correction leaves alone
