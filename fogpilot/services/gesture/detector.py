@@ -136,6 +136,7 @@ from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
+from fogpilot.services.gesture.left_view import born_moving, still_out
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -501,6 +502,17 @@ class RobustConfig:
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
     onset_identity: int = 3
+    # ... and a track to have been on an object at rest once since it was acquired, or
+    # its object now to have stood still since it appeared (:mod:`.left_view`: a track
+    # acquired on a car's piece born in view already moving made its "stroke" before
+    # that piece's ``restless`` flag came; tuning seed 2103 clips 2 and 3). Only the
+    # object's flag (the first version) cost 2 + 2 + 6 strokes on m2103/m2101/mov1240: a
+    # proven hand's blob is a new object after a merge and strokes at once.
+    onset_rested: bool = True
+    # ... and no onset from a track whose last stroke ran into a border it still touches
+    # until it is wholly in view again (:mod:`.left_view`: the hand left the view and a
+    # walker took its blob's place at the border; seed 2103 clip 0, three "left").
+    onset_after_leave: bool = True
     # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
     # for blobs that moved too far for its first one, within this many object sizes
     # (0: off): a glove stroking or raised back into view at a hand size per frame was a
@@ -770,6 +782,7 @@ class RobustDetector:
         self.bgr: Image | None = None  # this frame's corrected colour image
         self.drift = Drift(self.cfg.drift)  # the track's steady slow motion (drift.py)
         self.thing_age: int | None = None  # frames the track's blob has been one object
+        self.thing_rested: bool | None = None  # ... and whether it stood still since (.left_view)
         self.carved: list[Box] = []  # boxes of blobs a passing object's colour left (this frame)
         self.no_ghost: Image | None = None  # 0/255: those pixels and their reach (.carved_ghosts)
         self.carved_last: Image | None = None  # the same, whichever switch is on
@@ -1102,6 +1115,7 @@ class RobustDetector:
         if t.replay > 0:
             t.replay -= 1
             return t.direction
+        t.left_view = still_out(t.left_view, t.last_dir, t.border_dirs)
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
             # found by its template inside a merged blob, the glove's surroundings are
@@ -1123,6 +1137,8 @@ class RobustDetector:
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
             self.replaying = True
+        if raw != "none":
+            t.last_dir = raw
         return raw
 
     def _image_moved(self, t: Track) -> bool:
@@ -1230,6 +1246,7 @@ class RobustDetector:
         A glove merged with a walker is not judged (the merged blob may carry either's
         identity)."""
         self.thing_age = None
+        self.thing_rested = None
         if t.merged or t.missed or not t.ids:
             return False
         label = max(t.ids, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA]))
@@ -1245,6 +1262,8 @@ class RobustDetector:
             inherit(thing, prior)  # the glove out of the merge it was followed through (.heir)
         self.track_thing = thing
         self.thing_age = thing.age
+        self.thing_rested = thing.rested
+        t.saw_rest = t.saw_rest or thing.rested
         t.suspect = thing.suspect
         self.came_in = thing.suspect and (thing.entered or thing.passer)
         t.via_border = thing.via_border and not thing.passer
@@ -1284,6 +1303,10 @@ class RobustDetector:
         age = self.thing_age
         if not self.looked and age is not None and age < self.cfg.onset_identity:
             return False  # its blob is another object every frame or two: fragments
+        if self.cfg.onset_rested and not self.looked and born_moving(self.thing_rested, t.saw_rest):
+            return False  # never seen at rest since acquired: not a hand (.left_view)
+        if self.cfg.onset_after_leave and t.left_view:
+            return False  # the hand went out there; whatever stays is not it (.left_view)
         return not (self.cfg.onset_suspect and t.suspect)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:

@@ -76,6 +76,9 @@ class Track:
         self.via_border = False  # its object came in through the border (objects.py)
         self.deferred: tuple[Gesture, int] | None = None  # (inward stroke held back, frame)
         self.replay = 0  # frames the deferred stroke is still reported
+        self.last_dir: Gesture = "none"  # its last stroke's direction (.left_view)
+        self.left_view = False  # that stroke ran into a border it still touches (.left_view)
+        self.saw_rest = False  # one of its objects had stood still, since acquired (.left_view)
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy

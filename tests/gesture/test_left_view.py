@@ -1,0 +1,99 @@
+"""Onset guards of :mod:`fogpilot.services.gesture.left_view`: no onset from an object
+that never stood still since it appeared (``onset_rested``), nor from a track whose last
+stroke ran into a border it still touches (``onset_after_leave``)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import cv2
+import numpy as np
+
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.left_view import born_moving, still_out, stroked_out
+from fogpilot.services.gesture.track import Track
+
+BLUE = (170, 60, 20)  # BGR, a saturated blue
+
+
+def _frame(x: float | None, y: float) -> np.ndarray:
+    rng = np.random.default_rng(0)
+    img = np.clip(rng.normal(120, 6, (480, 640, 3)), 0, 255).astype(np.uint8)
+    if x is not None:
+        cv2.circle(img, (int(round(x)), int(round(y))), 30, BLUE, -1)
+    return img
+
+
+def test_stroked_out_only_through_the_border_the_stroke_points_to() -> None:
+    assert stroked_out("down", {"up"})  # a down stroke into the bottom border
+    assert stroked_out("left", {"right"})  # a left stroke into the left border
+    assert not stroked_out("down", {"down"})  # touching the top: it came from there
+    assert not stroked_out("left", {"up"})
+    assert not stroked_out("none", {"up", "down", "left", "right"})
+
+
+def test_left_view_is_kept_at_the_border_and_cleared_in_view() -> None:
+    out = still_out(False, "down", {"up"})
+    assert out
+    assert still_out(out, "down", {"up", "left"})  # still at a border: kept
+    assert not still_out(out, "down", set())  # wholly in view again
+    assert not still_out(False, "right", {"up"})  # its stroke did not go out there
+
+
+def test_born_moving_only_when_judged_and_never_seen_at_rest() -> None:
+    assert born_moving(False, False)
+    assert not born_moving(True, False)
+    assert not born_moving(None, False)
+    assert not born_moving(False, True)  # the track saw one of its objects at rest
+
+
+def test_may_start_refuses_an_object_never_at_rest_and_a_track_that_left() -> None:
+    det = RobustDetector()
+    t = Track(100.0, 100.0, 400.0, det.cfg.track)
+    det.thing_age, det.thing_rested = 5, False  # born in view already moving
+    assert not det._may_start(t, "left")
+    det.thing_rested = True
+    assert det._may_start(t, "left")
+    det.thing_rested, t.saw_rest = False, True  # a proven hand's blob, new after a merge
+    assert det._may_start(t, "left")
+    t.saw_rest = False
+    det.thing_rested = None  # not judged (merged, or no blob of its own)
+    assert det._may_start(t, "left")
+    t.left_view = True
+    assert not det._may_start(t, "left")
+    off = RobustDetector(cfg=RobustConfig(onset_rested=False, onset_after_leave=False))
+    off.thing_age, off.thing_rested = 5, False
+    assert off._may_start(t, "left")
+
+
+def _after_leaving(cfg: RobustConfig) -> set[str]:
+    """A glove in the middle of the view strokes right (proven: its size remembered),
+    rests, strokes down into the bottom border (its lower part cut off), rests there and
+    moves left along the border: the directions of that last motion's frames."""
+    det = RobustDetector(cfg=cfg)
+    pts: list[tuple[float | None, float]] = [(None, 0.0)] * 10
+    x, y = 200.0, 300.0
+    pts += [(x, y)] * 30
+    for _ in range(8):  # a stroke to the right, wholly in view
+        x += 10.0
+        pts.append((x, y))
+    pts += [(x, y)] * 30
+    for _ in range(8):  # a down stroke into the bottom border
+        y = min(y + 22.0, 470.0)
+        pts.append((x, y))
+    pts += [(x, y)] * 30
+    for p in pts:
+        det.process(_frame(*p))
+    raws = set()
+    for _ in range(8):
+        x -= 10.0
+        raws.add(det.process(_frame(x, y)).raw)
+    return raws
+
+
+def test_no_onset_along_the_border_a_stroke_went_out_through() -> None:
+    cfg = RobustConfig()
+    assert _after_leaving(cfg) == {"none"}
+    # without the rule the blob left at the border starts a "left" (the border is not
+    # across that stroke's axis: ``onset_border_axis``)
+    assert "left" in _after_leaving(dataclasses.replace(cfg, onset_after_leave=False))
