@@ -10,7 +10,14 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
-from fogpilot.services.gesture.left_view import born_moving, still_out, stroked_out
+from fogpilot.services.gesture.drift import Drift, DriftConfig
+from fogpilot.services.gesture.left_view import (
+    born_moving,
+    one_fit,
+    still_crept,
+    still_out,
+    stroked_out,
+)
 from fogpilot.services.gesture.track import Track
 
 BLUE = (170, 60, 20)  # BGR, a saturated blue
@@ -97,3 +104,34 @@ def test_no_onset_along_the_border_a_stroke_went_out_through() -> None:
     # without the rule the blob left at the border starts a "left" (the border is not
     # across that stroke's axis: ``onset_border_axis``)
     assert "left" in _after_leaving(dataclasses.replace(cfg, onset_after_leave=False))
+
+
+def test_one_fit_needs_one_kind_of_measurement_over_the_baseline() -> None:
+    assert one_fit([False, False, False])
+    assert one_fit([True, True, True])
+    assert not one_fit([False, False, True])  # the template's first fit: a jump
+    assert not one_fit([True, False, False])  # back on its blob
+    assert one_fit([])
+
+
+def test_crept_is_kept_until_the_track_stood_still() -> None:
+    d = Drift(DriftConfig())
+    for _ in range(7):  # creeping left, 1 px a frame, hand size 20 px
+        d.update(-1.0, 0.0, 20.0, False, 2.0)
+    assert still_crept(False, d, 6)
+    d.update(0.0, -1.0, 20.0, False, 2.0)  # a turn: the run starts again ...
+    assert not d.drifting(6)
+    assert still_crept(True, d, 6)  # ... but it did not stand still
+    for _ in range(3):
+        d.update(0.0, 0.0, 20.0, False, 2.0)
+    assert not still_crept(True, d, 6)  # at rest: a stroke may start
+    assert not still_crept(True, d, 0) or d.drifting(0)
+
+
+def test_may_start_refuses_a_track_that_crept() -> None:
+    det = RobustDetector()
+    t = Track(100.0, 100.0, 400.0, det.cfg.track)
+    t.crept = True
+    assert not det._may_start(t, "left")
+    off = RobustDetector(cfg=RobustConfig(onset_crept=False))
+    assert off._may_start(t, "left")

@@ -136,7 +136,7 @@ from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
-from fogpilot.services.gesture.left_view import born_moving, still_out
+from fogpilot.services.gesture.left_view import born_moving, one_fit, still_crept, still_out
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -513,6 +513,14 @@ class RobustConfig:
     # until it is wholly in view again (:mod:`.left_view`: the hand left the view and a
     # walker took its blob's place at the border; seed 2103 clip 0, three "left").
     onset_after_leave: bool = True
+    # ... nor from a track that drifted for ``onset_drift`` frames until it has stood
+    # still (:mod:`.left_view`: a car fragment's wobble turned its drift run, which began
+    # again, and the "stroke" came at once; moving_distractors seed 1240 clip 0).
+    onset_crept: bool = True
+    # ... nor from a centre measured partly by the glove's template and partly by its blob
+    # over the stroke's baseline (:mod:`.left_view`: the jump between the two fits is no
+    # motion; mixed seed 2101 clip 12, a "left" as the template first fit on a walker).
+    onset_one_fit: bool = True
     # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
     # for blobs that moved too far for its first one, within this many object sizes
     # (0: off): a glove stroking or raised back into view at a hand size per frame was a
@@ -1116,13 +1124,16 @@ class RobustDetector:
             t.replay -= 1
             return t.direction
         t.left_view = still_out(t.left_view, t.last_dir, t.border_dirs)
+        t.looks.append(self.looked)
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
             # found by its template inside a merged blob, the glove's surroundings are
             # the object it merged with, and its image fits where its centre moved to
             looked = self.looked
             blocked = not self._may_start(t, raw)
-            if (not looked and not self._isolated(mask, t, apart=True)) or blocked:
+            if self.cfg.onset_one_fit and not one_fit(t.looks):
+                t.direction = raw = "none"  # a jump between two fits, no motion (.left_view)
+            elif (not looked and not self._isolated(mask, t, apart=True)) or blocked:
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
@@ -1173,7 +1184,8 @@ class RobustDetector:
         border: a hand raised back into view comes in with its arm, from the edge."""
         if not self.cfg.reentry or t.deferred is not None or not t.via_border:
             return
-        if self.cfg.reentry_drift and self.drift.drifting(self.cfg.onset_drift):
+        crept = self.cfg.onset_crept and t.crept
+        if self.cfg.reentry_drift and (crept or self.drift.drifting(self.cfg.onset_drift)):
             return  # crept steadily into its "stroke": a walker coming in (.suspects)
         if self.cfg.reentry_sides and self.entry_dirs:
             # the border its blob touched while followed (a hand raised back in near a
@@ -1307,6 +1319,8 @@ class RobustDetector:
             return False  # never seen at rest since acquired: not a hand (.left_view)
         if self.cfg.onset_after_leave and t.left_view:
             return False  # the hand went out there; whatever stays is not it (.left_view)
+        if self.cfg.onset_crept and t.crept:
+            return False  # crept along and never stood still since (.left_view)
         return not (self.cfg.onset_suspect and t.suspect)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:
@@ -1872,6 +1886,7 @@ class RobustDetector:
             self.drift.lost_sight()
         else:
             self._note_drift(t)
+            t.crept = still_crept(t.crept, self.drift, self.cfg.onset_drift)
         raw = "none" if ambiguous else self._classify(mask, t, moved)
         if (
             raw != "none"

@@ -1,4 +1,4 @@
-"""Two onset guards against a track left on something that is not the hand.
+"""Onset guards against a track left on something that is not the hand.
 
 * **Never seen at rest** (``onset_rested``): a hand rests between its strokes, so a
   track on the glove has seen one of its blobs (followed by :mod:`.objects`) stand
@@ -15,11 +15,23 @@
   (a walker crossing where the hand went out keeps the hand's object identity); no
   onset comes from it until it is wholly in view again (a hand raised back in is the
   re-entry path, which reports only a track wholly in view anyway).
+* **Crept** (``onset_crept``): a track that drifted steadily for ``onset_drift`` frames
+  (:mod:`.drift`) gets no onset until it has stood still: a hand starts its strokes
+  from rest. The drift run itself starts again at a turn, and a car fragment's centre
+  wobbling across its travel turned it; the "stroke" came in the next frame.
+* **One fit** (``onset_one_fit``): over the stroke's baseline the track's centre must
+  come from one kind of measurement, its blob (mean shift) or the glove's template
+  inside a merged blob (:mod:`.appearance`), not both: the offset between the two fits
+  is no motion of anything (a template first fitting on a walker's piece beside the
+  glove read a "left").
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from fogpilot.schemas.messages import Gesture
+from fogpilot.services.gesture.drift import Drift
 
 # the direction pointing into the view from the border a stroke in ``d`` runs into
 _INWARD_OF: dict[str, Gesture] = {"up": "down", "down": "up", "left": "right", "right": "left"}
@@ -46,3 +58,18 @@ def still_out(was_out: bool, last: Gesture, border_dirs: set[Gesture]) -> bool:
     if not border_dirs:
         return False
     return was_out or stroked_out(last, border_dirs)
+
+
+def still_crept(was: bool, drift: Drift, frames: int) -> bool:
+    """The "crept" state after this frame: set once ``drift`` has run ``frames`` frames
+    (0: never), kept until it has stood still (``rest`` frames below its speed)."""
+    if drift.drifting(frames):
+        return True
+    return was and drift.still < drift.cfg.rest
+
+
+def one_fit(looks: Iterable[bool]) -> bool:
+    """Whether the baseline's centres (per frame: found by the template) are all of one
+    kind of measurement."""
+    kinds = set(looks)
+    return len(kinds) <= 1
