@@ -136,7 +136,13 @@ from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
-from fogpilot.services.gesture.left_view import born_moving, one_fit, still_crept, still_out
+from fogpilot.services.gesture.left_view import (
+    born_moving,
+    one_fit,
+    same_borders,
+    still_crept,
+    still_out,
+)
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -505,10 +511,24 @@ class RobustConfig:
     # ... and a track to have been on an object at rest once since it was acquired, or
     # its object now to have stood still since it appeared (:mod:`.left_view`: a track
     # acquired on a car's piece born in view already moving made its "stroke" before
-    # that piece's ``restless`` flag came; tuning seed 2103 clips 2 and 3). Only the
-    # object's flag (the first version) cost 2 + 2 + 6 strokes on m2103/m2101/mov1240: a
-    # proven hand's blob is a new object after a merge and strokes at once.
-    onset_rested: bool = True
+    # that piece's ``restless`` flag came; tuning seed 2103 clips 2 and 3). OFF: with
+    # ``onset_after_leave`` m2103 wrong 5 -> 0 but strokes 44 -> 43 of 116 and mov1240
+    # 86 -> 82 of 114 (a hand acquired mid-stroke by a challenge is on a blob born
+    # moving too: 4 such strokes); the object's flag alone cost 2 + 2 + 6 strokes on
+    # m2103/m2101/mov1240 (a proven hand's blob is a new object after a merge).
+    onset_rested: bool = False
+    # ... and the borders its blob touches to have stayed the same over the stroke's
+    # baseline (:mod:`.left_view`): a blob coming off the border (the hand's part of it
+    # leaving the view, a car piece staying) or onto it changes which of its parts are
+    # seen, and its centre moves with that (seed 2103 clip 3, a "left" as the hand left).
+    onset_border_steady: bool = True
+    # The seen size (``seen_area``, the identity while no proven hand is remembered) is
+    # taught only by a track within ``teach_band`` of it, whenever that track was
+    # acquired (:mod:`.left_view`'s companion rule): a track acquired with no proven hand
+    # on a growing car piece taught the seen size up from 100 to 230 px^2 as it grew
+    # and ``size_seen`` let its "stroke" through at 3.5 times the size seen before it
+    # (seed 2103 clip 2). Off: any track acquired with no proven hand teaches it.
+    seen_band: bool = True
     # ... and no onset from a track whose last stroke ran into a border it still touches
     # until it is wholly in view again (:mod:`.left_view`: the hand left the view and a
     # walker took its blob's place at the border; seed 2103 clip 0, three "left").
@@ -1092,7 +1112,9 @@ class RobustDetector:
         # real hand from being acquired for 3 s.
         clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
         clean = clean and t is not None and (not self.cfg.seen_may or self._may_start(t))
-        self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
+        self.seen_area, self.unseen = self._remembered(
+            self.seen_area, self.unseen, t, clean, own=self.cfg.seen_band
+        )
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:
             return
@@ -1101,14 +1123,18 @@ class RobustDetector:
         self.hand_area, self.untracked = self._remembered(self.hand_area, self.untracked, t, proven)
 
     def _remembered(
-        self, mem: float | None, idle: int, t: Track | None, ok: bool
+        self, mem: float | None, idle: int, t: Track | None, ok: bool, own: bool = False
     ) -> tuple[float | None, int]:
-        """One size memory after this frame: (area or None, frames without an update)."""
+        """One size memory after this frame: (area or None, frames without an update).
+
+        ``own``: the track must match this memory itself (``seen_band``), not only when
+        it was acquired while a proven hand was remembered."""
         lo, hi = self.cfg.teach_band
         # A track acquired with no hand in memory defines the hand; one acquired while a
         # hand was remembered must match it (a walker after a loss does not redefine it).
+        free = t is not None and t.ref is None and not own
         consistent = t is not None and (
-            t.ref is None or mem is None or (not t.alien and lo * mem <= t.area <= hi * mem)
+            free or mem is None or (not t.alien and lo * mem <= t.area <= hi * mem)
         )
         if ok and consistent and t is not None:
             return (t.area if mem is None else 0.9 * mem + 0.1 * t.area), 0
@@ -1125,6 +1151,7 @@ class RobustDetector:
             return t.direction
         t.left_view = still_out(t.left_view, t.last_dir, t.border_dirs)
         t.looks.append(self.looked)
+        t.borders.append(frozenset(t.border_dirs))
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
             # found by its template inside a merged blob, the glove's surroundings are
@@ -1321,6 +1348,8 @@ class RobustDetector:
             return False  # the hand went out there; whatever stays is not it (.left_view)
         if self.cfg.onset_crept and t.crept:
             return False  # crept along and never stood still since (.left_view)
+        if self.cfg.onset_border_steady and not same_borders(t.borders):
+            return False  # it came off (or onto) a border in the baseline (.left_view)
         return not (self.cfg.onset_suspect and t.suspect)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:

@@ -24,6 +24,10 @@
   inside a merged blob (:mod:`.appearance`), not both: the offset between the two fits
   is no motion of anything (a template first fitting on a walker's piece beside the
   glove read a "left").
+* **Steady borders** (``onset_border_steady``): over the baseline the blob touched the
+  same borders: coming off a border (the hand's part of a blob leaving the view, a car
+  piece beside it staying) or onto one changes which of its parts are seen, and its
+  centre moves with that whatever the object does.
 """
 
 from __future__ import annotations
@@ -73,3 +77,8 @@ def one_fit(looks: Iterable[bool]) -> bool:
     kind of measurement."""
     kinds = set(looks)
     return len(kinds) <= 1
+
+
+def same_borders(borders: Iterable[frozenset[Gesture]]) -> bool:
+    """Whether the blob touched the same borders in each frame of the baseline."""
+    return len(set(borders)) <= 1

@@ -82,6 +82,8 @@ class Track:
         self.crept = False  # it drifted steadily and has not stood still since (.left_view)
         # per measured frame over the baseline: found by the glove's template (.left_view)
         self.looks: deque[bool] = deque(maxlen=cfg.baseline + 1)
+        # ... and the borders its blob touched (.left_view)
+        self.borders: deque[frozenset[Gesture]] = deque(maxlen=cfg.baseline + 1)
 
     def predict(self) -> tuple[float, float]:
         return self.x + self.vx, self.y + self.vy
