@@ -14,6 +14,7 @@ from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.left_view import (
     born_moving,
     one_fit,
+    same_borders,
     still_crept,
     still_out,
     stroked_out,
@@ -55,7 +56,7 @@ def test_born_moving_only_when_judged_and_never_seen_at_rest() -> None:
 
 
 def test_may_start_refuses_an_object_never_at_rest_and_a_track_that_left() -> None:
-    det = RobustDetector()
+    det = RobustDetector(cfg=RobustConfig(onset_rested=True))  # (off by default)
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
     det.thing_age, det.thing_rested = 5, False  # born in view already moving
     assert not det._may_start(t, "left")
@@ -68,7 +69,7 @@ def test_may_start_refuses_an_object_never_at_rest_and_a_track_that_left() -> No
     assert det._may_start(t, "left")
     t.left_view = True
     assert not det._may_start(t, "left")
-    off = RobustDetector(cfg=RobustConfig(onset_rested=False, onset_after_leave=False))
+    off = RobustDetector(cfg=RobustConfig(onset_after_leave=False))
     off.thing_age, off.thing_rested = 5, False
     assert off._may_start(t, "left")
 
@@ -135,3 +136,40 @@ def test_may_start_refuses_a_track_that_crept() -> None:
     assert not det._may_start(t, "left")
     off = RobustDetector(cfg=RobustConfig(onset_crept=False))
     assert off._may_start(t, "left")
+
+
+def test_same_borders_over_the_baseline() -> None:
+    bottom = frozenset({"up"})
+    assert same_borders([bottom, bottom, bottom])
+    assert same_borders([frozenset(), frozenset(), frozenset()])
+    assert not same_borders([bottom, bottom, frozenset()])  # came off the bottom
+    assert not same_borders([frozenset(), bottom, bottom])  # onto it
+
+
+def test_may_start_refuses_a_blob_that_came_off_the_border() -> None:
+    det = RobustDetector()
+    t = Track(100.0, 100.0, 400.0, det.cfg.track)
+    t.borders.extend([frozenset({"up"}), frozenset({"up"}), frozenset()])
+    assert not det._may_start(t, "left")
+    t.borders.extend([frozenset(), frozenset(), frozenset()])
+    assert det._may_start(t, "left")
+    off = RobustDetector(cfg=RobustConfig(onset_border_steady=False))
+    t.borders.extend([frozenset({"up"}), frozenset()])
+    assert off._may_start(t, "left")
+
+
+def test_seen_size_is_taught_only_within_its_band() -> None:
+    """A track acquired with no proven hand (``ref`` None) at 3.5 times the seen size
+    does not teach it with ``seen_band``; without it, it does."""
+    det = RobustDetector()
+    t = Track(100.0, 100.0, 350.0, det.cfg.track)
+    assert t.ref is None
+    mem, idle = det._remembered(100.0, 0, t, True, own=True)
+    assert mem == 100.0 and idle == 1
+    mem, idle = det._remembered(100.0, 0, t, True, own=False)
+    assert mem is not None and mem > 100.0 and idle == 0
+    t.area = 150.0  # within the band: taught
+    mem, _ = det._remembered(100.0, 0, t, True, own=True)
+    assert mem is not None and mem > 100.0
+    mem, _ = det._remembered(None, 0, t, True, own=True)  # nothing seen yet: defines it
+    assert mem == 150.0
