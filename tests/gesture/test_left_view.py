@@ -14,10 +14,10 @@ from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.left_view import (
     born_moving,
     one_fit,
+    running_out,
     same_borders,
     still_crept,
     still_out,
-    stroked_out,
 )
 from fogpilot.services.gesture.track import Track
 
@@ -32,20 +32,21 @@ def _frame(x: float | None, y: float) -> np.ndarray:
     return img
 
 
-def test_stroked_out_only_through_the_border_the_stroke_points_to() -> None:
-    assert stroked_out("down", {"up"})  # a down stroke into the bottom border
-    assert stroked_out("left", {"right"})  # a left stroke into the left border
-    assert not stroked_out("down", {"down"})  # touching the top: it came from there
-    assert not stroked_out("left", {"up"})
-    assert not stroked_out("none", {"up", "down", "left", "right"})
+def test_running_out_only_through_a_touched_border_at_a_strokes_speed() -> None:
+    assert running_out(0.0, 10.0, 2.0, {"up"}, 4.0)  # down into the bottom border
+    assert running_out(-9.0, 0.0, 2.0, {"right"}, 4.0)  # left into the left border
+    assert not running_out(0.0, 10.0, 2.0, {"down"}, 4.0)  # touching the top: away
+    assert not running_out(0.0, 6.0, 2.0, {"up"}, 4.0)  # slowed down: ends in view
+    assert not running_out(10.0, 0.0, 2.0, {"up"}, 4.0)  # along the bottom border
+    assert not running_out(0.0, 10.0, 2.0, set(), 4.0)
 
 
 def test_left_view_is_kept_at_the_border_and_cleared_in_view() -> None:
-    out = still_out(False, "down", {"up"})
+    out = still_out(False, True, {"up"})
     assert out
-    assert still_out(out, "down", {"up", "left"})  # still at a border: kept
-    assert not still_out(out, "down", set())  # wholly in view again
-    assert not still_out(False, "right", {"up"})  # its stroke did not go out there
+    assert still_out(out, False, {"up", "left"})  # still at a border: kept
+    assert not still_out(out, False, set())  # wholly in view again
+    assert not still_out(False, False, {"up"})  # it did not run out there
 
 
 def test_born_moving_only_when_judged_and_never_seen_at_rest() -> None:
@@ -56,7 +57,7 @@ def test_born_moving_only_when_judged_and_never_seen_at_rest() -> None:
 
 
 def test_may_start_refuses_an_object_never_at_rest_and_a_track_that_left() -> None:
-    det = RobustDetector(cfg=RobustConfig(onset_rested=True))  # (off by default)
+    det = RobustDetector(cfg=RobustConfig(onset_rested=True, onset_after_leave=True))
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
     det.thing_age, det.thing_rested = 5, False  # born in view already moving
     assert not det._may_start(t, "left")
@@ -100,7 +101,7 @@ def _after_leaving(cfg: RobustConfig) -> set[str]:
 
 
 def test_no_onset_along_the_border_a_stroke_went_out_through() -> None:
-    cfg = RobustConfig()
+    cfg = RobustConfig(onset_after_leave=True)  # (off by default)
     assert _after_leaving(cfg) == {"none"}
     # without the rule the blob left at the border starts a "left" (the border is not
     # across that stroke's axis: ``onset_border_axis``)
@@ -115,24 +116,26 @@ def test_one_fit_needs_one_kind_of_measurement_over_the_baseline() -> None:
     assert one_fit([])
 
 
-def test_crept_is_kept_until_the_track_stood_still() -> None:
+def test_crept_holds_after_a_turn_until_a_rest() -> None:
     d = Drift(DriftConfig())
     for _ in range(7):  # creeping left, 1 px a frame, hand size 20 px
         d.update(-1.0, 0.0, 20.0, False, 2.0)
-    assert still_crept(False, d, 6)
+    left = still_crept(0, d, 6)
+    assert left == 6
     d.update(0.0, -1.0, 20.0, False, 2.0)  # a turn: the run starts again ...
     assert not d.drifting(6)
-    assert still_crept(True, d, 6)  # ... but it did not stand still
+    left = still_crept(left, d, 6)
+    assert left == 5  # ... but it did not stand still: the block holds
     for _ in range(3):
         d.update(0.0, 0.0, 20.0, False, 2.0)
-    assert not still_crept(True, d, 6)  # at rest: a stroke may start
-    assert not still_crept(True, d, 0) or d.drifting(0)
+    assert still_crept(left, d, 6) == 0  # at rest: a stroke may start
+    assert still_crept(0, Drift(DriftConfig()), 0) == 0  # off
 
 
 def test_may_start_refuses_a_track_that_crept() -> None:
-    det = RobustDetector()
+    det = RobustDetector(cfg=RobustConfig(onset_crept=True))  # (off by default)
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
-    t.crept = True
+    t.crept = 3
     assert not det._may_start(t, "left")
     off = RobustDetector(cfg=RobustConfig(onset_crept=False))
     assert off._may_start(t, "left")
@@ -161,7 +164,7 @@ def test_may_start_refuses_a_blob_that_came_off_the_border() -> None:
 def test_seen_size_is_taught_only_within_its_band() -> None:
     """A track acquired with no proven hand (``ref`` None) at 3.5 times the seen size
     does not teach it with ``seen_band``; without it, it does."""
-    det = RobustDetector()
+    det = RobustDetector(cfg=RobustConfig(seen_band=True))  # (off by default)
     t = Track(100.0, 100.0, 350.0, det.cfg.track)
     assert t.ref is None
     mem, idle = det._remembered(100.0, 0, t, True, own=True)

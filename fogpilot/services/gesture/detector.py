@@ -139,6 +139,7 @@ from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.left_view import (
     born_moving,
     one_fit,
+    running_out,
     same_borders,
     still_crept,
     still_out,
@@ -528,11 +529,12 @@ class RobustConfig:
     # on a growing car piece taught the seen size up from 100 to 230 px^2 as it grew
     # and ``size_seen`` let its "stroke" through at 3.5 times the size seen before it
     # (seed 2103 clip 2). Off: any track acquired with no proven hand teaches it.
-    seen_band: bool = True
+    seen_band: bool = False
     # ... and no onset from a track whose last stroke ran into a border it still touches
     # until it is wholly in view again (:mod:`.left_view`: the hand left the view and a
     # walker took its blob's place at the border; seed 2103 clip 0, three "left").
-    onset_after_leave: bool = True
+    onset_after_leave: bool = False
+    leave_fast: float = 4.0  # ... onset speeds outward at the border that make it "left"
     # ... nor from a track that drifted for ``onset_drift`` frames until it has stood
     # still (:mod:`.left_view`: a car fragment's wobble turned its drift run, which began
     # again, and the "stroke" came at once; moving_distractors seed 1240 clip 0).
@@ -1149,7 +1151,7 @@ class RobustDetector:
         if t.replay > 0:
             t.replay -= 1
             return t.direction
-        t.left_view = still_out(t.left_view, t.last_dir, t.border_dirs)
+        t.left_view = still_out(t.left_view, self._running_out(t), t.border_dirs)
         t.looks.append(self.looked)
         t.borders.append(frozenset(t.border_dirs))
         raw = t.classify(allow_onset=moved)
@@ -1178,6 +1180,18 @@ class RobustDetector:
         if raw != "none":
             t.last_dir = raw
         return raw
+
+    def _running_out(self, t: Track) -> bool:
+        """Whether the track's centre runs out through a border its blob touches, over
+        the baseline, at ``leave_fast`` onset speeds (:mod:`.left_view`)."""
+        n = self.cfg.track.baseline
+        if not self.cfg.onset_after_leave or not t.border_dirs or len(t.history) <= n:
+            return False
+        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
+        tc = self.cfg.track
+        onset = max(tc.on * t.size, tc.min_px, tc.jitter_k * t.jitter)  # Track.classify's
+        vx, vy = (x1 - x0) / n, (y1 - y0) / n
+        return running_out(vx, vy, onset, t.border_dirs, self.cfg.leave_fast)
 
     def _image_moved(self, t: Track) -> bool:
         """Whether the frames agree with the track's shift over the baseline: the glove's
@@ -1211,7 +1225,7 @@ class RobustDetector:
         border: a hand raised back into view comes in with its arm, from the edge."""
         if not self.cfg.reentry or t.deferred is not None or not t.via_border:
             return
-        crept = self.cfg.onset_crept and t.crept
+        crept = self.cfg.onset_crept and t.crept > 0
         if self.cfg.reentry_drift and (crept or self.drift.drifting(self.cfg.onset_drift)):
             return  # crept steadily into its "stroke": a walker coming in (.suspects)
         if self.cfg.reentry_sides and self.entry_dirs:
@@ -1346,7 +1360,7 @@ class RobustDetector:
             return False  # never seen at rest since acquired: not a hand (.left_view)
         if self.cfg.onset_after_leave and t.left_view:
             return False  # the hand went out there; whatever stays is not it (.left_view)
-        if self.cfg.onset_crept and t.crept:
+        if self.cfg.onset_crept and t.crept > 0:
             return False  # crept along and never stood still since (.left_view)
         if self.cfg.onset_border_steady and not same_borders(t.borders):
             return False  # it came off (or onto) a border in the baseline (.left_view)

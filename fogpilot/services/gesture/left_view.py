@@ -9,16 +9,19 @@
   "stroke" before that. (The glove's own blob becomes a new object after a merge and
   may stroke at once: the track saw it at rest before, so only the track's whole
   history, not the object's, tells.)
-* **Left the view** (``onset_after_leave``): a track whose last stroke carried it into
-  a border it then touched followed a hand leaving the view. What stays at that border
+* **Left the view** (``onset_after_leave``): a track that reached a border it then
+  touched still at a stroke's speed (``leave_fast`` onset speeds, outward) followed a
+  hand leaving the view (a hand that ends its stroke in view has slowed down by then:
+  raised to the top of the view it strokes along the border). What stays at that border
   is at best the cut-off hand and often another blue object that took its blob's place
   (a walker crossing where the hand went out keeps the hand's object identity); no
   onset comes from it until it is wholly in view again (a hand raised back in is the
   re-entry path, which reports only a track wholly in view anyway).
 * **Crept** (``onset_crept``): a track that drifted steadily for ``onset_drift`` frames
-  (:mod:`.drift`) gets no onset until it has stood still: a hand starts its strokes
-  from rest. The drift run itself starts again at a turn, and a car fragment's centre
-  wobbling across its travel turned it; the "stroke" came in the next frame.
+  (:mod:`.drift`) gets no onset for as many frames after, unless it stood still: a hand
+  starts its strokes from rest. The drift run itself starts again at a turn, and a car
+  fragment's centre wobbling across its travel turned it; the "stroke" came in the
+  next frame.
 * **One fit** (``onset_one_fit``): over the stroke's baseline the track's centre must
   come from one kind of measurement, its blob (mean shift) or the glove's template
   inside a merged blob (:mod:`.appearance`), not both: the offset between the two fits
@@ -37,9 +40,6 @@ from collections.abc import Iterable
 from fogpilot.schemas.messages import Gesture
 from fogpilot.services.gesture.drift import Drift
 
-# the direction pointing into the view from the border a stroke in ``d`` runs into
-_INWARD_OF: dict[str, Gesture] = {"up": "down", "down": "up", "left": "right", "right": "left"}
-
 
 def born_moving(rested: bool | None, saw_rest: bool) -> bool:
     """Whether the track's object (its ``rested`` flag; None: not judged this frame)
@@ -48,28 +48,46 @@ def born_moving(rested: bool | None, saw_rest: bool) -> bool:
     return rested is False and not saw_rest
 
 
-def stroked_out(last: Gesture, border_dirs: set[Gesture]) -> bool:
-    """Whether the stroke ``last`` points out through a border the blob touches
-    (``border_dirs``: inward directions of the touched borders, detector._inward)."""
-    inward = _INWARD_OF.get(last)
-    return inward is not None and inward in border_dirs
+# per inward direction of a touched border (detector._inward): the (x, y) unit vector
+# pointing out through it
+_OUT: dict[str, tuple[float, float]] = {
+    "up": (0.0, 1.0),  # the bottom border
+    "down": (0.0, -1.0),  # the top one
+    "left": (1.0, 0.0),  # the right one
+    "right": (-1.0, 0.0),  # the left one
+}
 
 
-def still_out(was_out: bool, last: Gesture, border_dirs: set[Gesture]) -> bool:
-    """The "left the view" state after this frame: set when the last stroke ran into a
-    border the blob touches, kept while it touches any border, cleared once it is
-    wholly in view."""
+def running_out(vx: float, vy: float, onset: float, border_dirs: set[Gesture], fast: float) -> bool:
+    """Whether the centre's velocity (px/frame) carries it out through a border the blob
+    touches at ``fast`` times the onset speed (``onset`` px/frame) or more: a stroke
+    that reaches the border still at such a speed does not end in view."""
+    for d in border_dirs:
+        ox, oy = _OUT[d]
+        if vx * ox + vy * oy >= fast * onset:
+            return True
+    return False
+
+
+def still_out(was_out: bool, out_now: bool, border_dirs: set[Gesture]) -> bool:
+    """The "left the view" state after this frame: set when the track ran into a border
+    the blob touches (``out_now``), kept while it touches any border, cleared once it
+    is wholly in view."""
     if not border_dirs:
         return False
-    return was_out or stroked_out(last, border_dirs)
+    return was_out or out_now
 
 
-def still_crept(was: bool, drift: Drift, frames: int) -> bool:
-    """The "crept" state after this frame: set once ``drift`` has run ``frames`` frames
-    (0: never), kept until it has stood still (``rest`` frames below its speed)."""
+def still_crept(left: int, drift: Drift, frames: int) -> int:
+    """Frames the "crept" block still holds after this frame: ``frames`` while
+    ``drift`` has run that long (0: never), then one fewer a frame (a turn starts the
+    run again without a rest; it needs as many frames to build up again), and none once
+    it has stood still (``rest`` frames below its speed)."""
     if drift.drifting(frames):
-        return True
-    return was and drift.still < drift.cfg.rest
+        return frames
+    if drift.still >= drift.cfg.rest:
+        return 0
+    return max(left - 1, 0)
 
 
 def one_fit(looks: Iterable[bool]) -> bool:
