@@ -176,3 +176,13 @@ def test_seen_size_is_taught_only_within_its_band() -> None:
     assert mem is not None and mem > 100.0
     mem, _ = det._remembered(None, 0, t, True, own=True)  # nothing seen yet: defines it
     assert mem == 150.0
+
+
+def test_size_seen_before_judges_a_track_by_the_size_seen_before_it() -> None:
+    det = RobustDetector(cfg=RobustConfig(size_seen_before=True))  # (off by default)
+    t = Track(100.0, 100.0, 350.0, det.cfg.track)
+    det.seen_before, det.seen_area = 100.0, 230.0  # the track taught it up as it grew
+    assert not det._hand_sized(t)
+    plain = RobustDetector()
+    plain.seen_before, plain.seen_area = 100.0, 230.0
+    assert plain._hand_sized(t)

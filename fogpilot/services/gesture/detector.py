@@ -521,27 +521,51 @@ class RobustConfig:
     # ... and the borders its blob touches to have stayed the same over the stroke's
     # baseline (:mod:`.left_view`): a blob coming off the border (the hand's part of it
     # leaving the view, a car piece staying) or onto it changes which of its parts are
-    # seen, and its centre moves with that (seed 2103 clip 3, a "left" as the hand left).
+    # seen, and its centre moves with that (seed 2103 clip 3, a "left" as the hand left
+    # and a car piece beside it stayed; clip 0, three "left" of a walker's piece that
+    # took the hand's place at the bottom border as it left). Measured (--jobs 1) with
+    # ``onset_one_fit`` and ``onset_crept``: see ``onset_crept``. Off alone: 2103 clip 0
+    # makes its three wrong "left" again (6 strokes either way).
     onset_border_steady: bool = True
     # The seen size (``seen_area``, the identity while no proven hand is remembered) is
     # taught only by a track within ``teach_band`` of it, whenever that track was
     # acquired (:mod:`.left_view`'s companion rule): a track acquired with no proven hand
     # on a growing car piece taught the seen size up from 100 to 230 px^2 as it grew
     # and ``size_seen`` let its "stroke" through at 3.5 times the size seen before it
-    # (seed 2103 clip 2). Off: any track acquired with no proven hand teaches it.
+    # (seed 2103 clip 2). OFF: it made 2 wrong commands on c157000 clip 26 and cost 2
+    # strokes each on all600 clip 7 and mov1240 clip 10, 1 each on c151000 clip 26 and
+    # 2101 clips 2 and 10 (a walker's or a speck's seen size then keeps the hand out).
     seen_band: bool = False
-    # ... and no onset from a track whose last stroke ran into a border it still touches
-    # until it is wholly in view again (:mod:`.left_view`: the hand left the view and a
-    # walker took its blob's place at the border; seed 2103 clip 0, three "left").
+    # ... or: ``size_seen`` judges a track by the seen size of before its acquisition,
+    # not by the one it teaches as it grows (a car piece growing from 2 to 4 times it).
+    # OFF: it removes 2103 clip 2's wrong "left" but makes 2 on mov1240 clip 10 (and
+    # costs 2 strokes there, 2 on all600 clip 7, 1 each on c151000 clip 26, 2101 clip 10).
+    size_seen_before: bool = False
+    # ... and no onset from a track that ran into a border it still touches at
+    # ``leave_fast`` onset speeds until it is wholly in view again (:mod:`.left_view`:
+    # the hand left the view and a walker took its blob's place at the border; seed 2103
+    # clip 0, three "left"). OFF: ``onset_border_steady`` already removes those; its
+    # first version (the last reported stroke into the border) cost 5 strokes on c157000
+    # clip 24 (a glove raised to the top border strokes along it).
     onset_after_leave: bool = False
     leave_fast: float = 4.0  # ... onset speeds outward at the border that make it "left"
     # ... nor from a track that drifted for ``onset_drift`` frames until it has stood
     # still (:mod:`.left_view`: a car fragment's wobble turned its drift run, which began
-    # again, and the "stroke" came at once; moving_distractors seed 1240 clip 0).
+    # again, and the "stroke" came at once; moving_distractors seed 1240 clip 0). The
+    # block lasts ``onset_drift`` frames after the run (as long as one takes to build
+    # up), or until the track stood still. Held until a rest instead, it cost a stroke
+    # each on 2101 clips 2 and 12, 2103 clip 12, all600 clip 2, mov1240 clip 12.
+    # Measured (--jobs 1) with ``onset_border_steady`` + ``onset_one_fit``, strokes and
+    # wrong commands before -> after: m2100 50 -> 49 of 112 (0 -> 0), m2101 50 -> 50 of
+    # 113 (1 -> 0), m2102 49 -> 49 of 112 (0), m2103 44 -> 45 of 116 (5 -> 1: clip 2
+    # left, a car piece acquired with no proven hand that taught the seen size as it
+    # grew), mix1200 49 -> 49 of 115, mix1201 34 -> 33 of 114 (0 -> 0), mov1240 86 -> 85 of 114 (1 -> 0), all600
+    # 214 -> 213 of 230, c151000 226 -> 226 of 236, c157000 218 -> 218 of 236 (0 -> 0).
     onset_crept: bool = True
     # ... nor from a centre measured partly by the glove's template and partly by its blob
     # over the stroke's baseline (:mod:`.left_view`: the jump between the two fits is no
-    # motion; mixed seed 2101 clip 12, a "left" as the template first fit on a walker).
+    # motion; mixed seed 2101 clip 12, a "left" as the template first fit on a walker;
+    # ``onset_border_steady`` removes it too). Off alone: all600 clip 2 7 strokes, not 6.
     onset_one_fit: bool = True
     # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
     # for blobs that moved too far for its first one, within this many object sizes
@@ -1418,6 +1442,8 @@ class RobustDetector:
         ref = self.hand_area
         if ref is None and self.cfg.size_seen:
             ref = self.seen_area
+            if self.cfg.size_seen_before and self.seen_before is not None:
+                ref = self.seen_before  # the track does not vouch for its own size
         if k <= 0 or ref is None:
             return True
         return self.cfg.size_floor * ref <= t.area <= k * ref
