@@ -559,8 +559,9 @@ class RobustConfig:
     # wrong commands before -> after: m2100 50 -> 49 of 112 (0 -> 0), m2101 50 -> 50 of
     # 113 (1 -> 0), m2102 49 -> 49 of 112 (0), m2103 44 -> 45 of 116 (5 -> 1: clip 2
     # left, a car piece acquired with no proven hand that taught the seen size as it
-    # grew), mix1200 49 -> 49 of 115, mix1201 34 -> 33 of 114 (0 -> 0), mov1240 86 -> 85 of 114 (1 -> 0), all600
-    # 214 -> 213 of 230, c151000 226 -> 226 of 236, c157000 218 -> 218 of 236 (0 -> 0).
+    # grew), mix1200 49 -> 49 of 115, mix1201 34 -> 33 of 114 (0 -> 0), mov1240
+    # 86 -> 85 of 114 (1 -> 0), all600 214 -> 213 of 230, c151000 226 -> 226 of 236,
+    # c157000 218 -> 218 of 236 (0 -> 0).
     onset_crept: bool = True
     # ... nor from a centre measured partly by the glove's template and partly by its blob
     # over the stroke's baseline (:mod:`.left_view`: the jump between the two fits is no
