@@ -91,7 +91,11 @@ its pixels leave the mask, so a glove in front of a walker or car stays a blob o
 (followed, acquired and judged as anywhere else), and a blob new where that was done is a
 piece of the object (suspect, ``mover_pieces``). An onset also needs the track's blob to
 have been one object for ``onset_identity`` frames (the speckled pieces of a car the
-background half learned are a new object every frame or two).
+background half learned are a new object every frame or two), the borders the blob
+touches to be the same over the baseline (``onset_border_steady``: a blob coming off the
+border changes which of its parts are seen), its centre measured one way over it, by its
+blob or by the template (``onset_one_fit``), and no drift run just before it
+(``onset_crept``: a turn restarts the run without a rest); :mod:`.left_view`.
 
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
