@@ -96,7 +96,11 @@ its pixels leave the mask, so a glove in front of a walker or car stays a blob o
 (followed, acquired and judged as anywhere else), and a blob new where that was done is a
 piece of the object (suspect, ``mover_pieces``). An onset also needs the track's blob to
 have been one object for ``onset_identity`` frames (the speckled pieces of a car the
-background half learned are a new object every frame or two).
+background half learned are a new object every frame or two), the borders the blob
+touches to be the same over the baseline (``onset_border_steady``: a blob coming off the
+border changes which of its parts are seen), its centre measured one way over it, by its
+blob or by the template (``onset_one_fit``), and no drift run just before it
+(``onset_crept``: a turn restarts the run without a rest); :mod:`.left_view`.
 
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
@@ -141,6 +145,14 @@ from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
+from fogpilot.services.gesture.left_view import (
+    born_moving,
+    one_fit,
+    running_out,
+    same_borders,
+    still_crept,
+    still_out,
+)
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.returning import ReturnConfig, returning
@@ -533,6 +545,65 @@ class RobustConfig:
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
     onset_identity: int = 3
+    # ... and a track to have been on an object at rest once since it was acquired, or
+    # its object now to have stood still since it appeared (:mod:`.left_view`: a track
+    # acquired on a car's piece born in view already moving made its "stroke" before
+    # that piece's ``restless`` flag came; tuning seed 2103 clips 2 and 3). OFF: with
+    # ``onset_after_leave`` m2103 wrong 5 -> 0 but strokes 44 -> 43 of 116 and mov1240
+    # 86 -> 82 of 114 (a hand acquired mid-stroke by a challenge is on a blob born
+    # moving too: 4 such strokes); the object's flag alone cost 2 + 2 + 6 strokes on
+    # m2103/m2101/mov1240 (a proven hand's blob is a new object after a merge).
+    onset_rested: bool = False
+    # ... and the borders its blob touches to have stayed the same over the stroke's
+    # baseline (:mod:`.left_view`): a blob coming off the border (the hand's part of it
+    # leaving the view, a car piece staying) or onto it changes which of its parts are
+    # seen, and its centre moves with that (seed 2103 clip 3, a "left" as the hand left
+    # and a car piece beside it stayed; clip 0, three "left" of a walker's piece that
+    # took the hand's place at the bottom border as it left). Measured (--jobs 1) with
+    # ``onset_one_fit`` and ``onset_crept``: see ``onset_crept``. Off alone: 2103 clip 0
+    # makes its three wrong "left" again (6 strokes either way).
+    onset_border_steady: bool = True
+    # The seen size (``seen_area``, the identity while no proven hand is remembered) is
+    # taught only by a track within ``teach_band`` of it, whenever that track was
+    # acquired (:mod:`.left_view`'s companion rule): a track acquired with no proven hand
+    # on a growing car piece taught the seen size up from 100 to 230 px^2 as it grew
+    # and ``size_seen`` let its "stroke" through at 3.5 times the size seen before it
+    # (seed 2103 clip 2). OFF: it made 2 wrong commands on c157000 clip 26 and cost 2
+    # strokes each on all600 clip 7 and mov1240 clip 10, 1 each on c151000 clip 26 and
+    # 2101 clips 2 and 10 (a walker's or a speck's seen size then keeps the hand out).
+    seen_band: bool = False
+    # ... or: ``size_seen`` judges a track by the seen size of before its acquisition,
+    # not by the one it teaches as it grows (a car piece growing from 2 to 4 times it).
+    # OFF: it removes 2103 clip 2's wrong "left" but makes 2 on mov1240 clip 10 (and
+    # costs 2 strokes there, 2 on all600 clip 7, 1 each on c151000 clip 26, 2101 clip 10).
+    size_seen_before: bool = False
+    # ... and no onset from a track that ran into a border it still touches at
+    # ``leave_fast`` onset speeds until it is wholly in view again (:mod:`.left_view`:
+    # the hand left the view and a walker took its blob's place at the border; seed 2103
+    # clip 0, three "left"). OFF: ``onset_border_steady`` already removes those; its
+    # first version (the last reported stroke into the border) cost 5 strokes on c157000
+    # clip 24 (a glove raised to the top border strokes along it).
+    onset_after_leave: bool = False
+    leave_fast: float = 4.0  # ... onset speeds outward at the border that make it "left"
+    # ... nor from a track that drifted for ``onset_drift`` frames until it has stood
+    # still (:mod:`.left_view`: a car fragment's wobble turned its drift run, which began
+    # again, and the "stroke" came at once; moving_distractors seed 1240 clip 0). The
+    # block lasts ``onset_drift`` frames after the run (as long as one takes to build
+    # up), or until the track stood still. Held until a rest instead, it cost a stroke
+    # each on 2101 clips 2 and 12, 2103 clip 12, all600 clip 2, mov1240 clip 12.
+    # Measured (--jobs 1) with ``onset_border_steady`` + ``onset_one_fit``, strokes and
+    # wrong commands before -> after: m2100 50 -> 49 of 112 (0 -> 0), m2101 50 -> 50 of
+    # 113 (1 -> 0), m2102 49 -> 49 of 112 (0), m2103 44 -> 45 of 116 (5 -> 1: clip 2
+    # left, a car piece acquired with no proven hand that taught the seen size as it
+    # grew), mix1200 49 -> 49 of 115, mix1201 34 -> 33 of 114 (0 -> 0), mov1240
+    # 86 -> 85 of 114 (1 -> 0), all600 214 -> 213 of 230, c151000 226 -> 226 of 236,
+    # c157000 218 -> 218 of 236 (0 -> 0).
+    onset_crept: bool = True
+    # ... nor from a centre measured partly by the glove's template and partly by its blob
+    # over the stroke's baseline (:mod:`.left_view`: the jump between the two fits is no
+    # motion; mixed seed 2101 clip 12, a "left" as the template first fit on a walker;
+    # ``onset_border_steady`` removes it too). Off alone: all600 clip 2 7 strokes, not 6.
+    onset_one_fit: bool = True
     # Fast strokes (:mod:`.fast_match`). The object registry's second association pass
     # for blobs that moved too far for its first one, within this many object sizes
     # (0: off): a glove stroking or raised back into view at a hand size per frame was a
@@ -831,6 +902,7 @@ class RobustDetector:
         self.bgr: Image | None = None  # this frame's corrected colour image
         self.drift = Drift(self.cfg.drift)  # the track's steady slow motion (drift.py)
         self.thing_age: int | None = None  # frames the track's blob has been one object
+        self.thing_rested: bool | None = None  # ... and whether it stood still since (.left_view)
         self.carved: list[Box] = []  # boxes of blobs a passing object's colour left (this frame)
         self.no_ghost: Image | None = None  # 0/255: those pixels and their reach (.carved_ghosts)
         self.carved_last: Image | None = None  # the same, whichever switch is on
@@ -1133,7 +1205,9 @@ class RobustDetector:
         # real hand from being acquired for 3 s.
         clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
         clean = clean and t is not None and (not self.cfg.seen_may or self._may_start(t))
-        self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
+        self.seen_area, self.unseen = self._remembered(
+            self.seen_area, self.unseen, t, clean, own=self.cfg.seen_band
+        )
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:
             return
@@ -1142,14 +1216,18 @@ class RobustDetector:
         self.hand_area, self.untracked = self._remembered(self.hand_area, self.untracked, t, proven)
 
     def _remembered(
-        self, mem: float | None, idle: int, t: Track | None, ok: bool
+        self, mem: float | None, idle: int, t: Track | None, ok: bool, own: bool = False
     ) -> tuple[float | None, int]:
-        """One size memory after this frame: (area or None, frames without an update)."""
+        """One size memory after this frame: (area or None, frames without an update).
+
+        ``own``: the track must match this memory itself (``seen_band``), not only when
+        it was acquired while a proven hand was remembered."""
         lo, hi = self.cfg.teach_band
         # A track acquired with no hand in memory defines the hand; one acquired while a
         # hand was remembered must match it (a walker after a loss does not redefine it).
+        free = t is not None and t.ref is None and not own
         consistent = t is not None and (
-            t.ref is None or mem is None or (not t.alien and lo * mem <= t.area <= hi * mem)
+            free or mem is None or (not t.alien and lo * mem <= t.area <= hi * mem)
         )
         if ok and consistent and t is not None:
             return (t.area if mem is None else 0.9 * mem + 0.1 * t.area), 0
@@ -1164,13 +1242,18 @@ class RobustDetector:
         if t.replay > 0:
             t.replay -= 1
             return t.direction
+        t.left_view = still_out(t.left_view, self._running_out(t), t.border_dirs)
+        t.looks.append(self.looked)
+        t.borders.append(frozenset(t.border_dirs))
         raw = t.classify(allow_onset=moved)
         if raw != "none" and before == "none":
             # found by its template inside a merged blob, the glove's surroundings are
             # the object it merged with, and its image fits where its centre moved to
             looked = self.looked
             blocked = not self._may_start(t, raw)
-            if (not looked and not self._isolated(mask, t, apart=True)) or blocked:
+            if self.cfg.onset_one_fit and not one_fit(t.looks):
+                t.direction = raw = "none"  # a jump between two fits, no motion (.left_view)
+            elif (not looked and not self._isolated(mask, t, apart=True)) or blocked:
                 self._defer(t, raw, mask.shape[:2])
                 t.direction = raw = "none"
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
@@ -1185,7 +1268,21 @@ class RobustDetector:
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
             self.replaying = True
+        if raw != "none":
+            t.last_dir = raw
         return raw
+
+    def _running_out(self, t: Track) -> bool:
+        """Whether the track's centre runs out through a border its blob touches, over
+        the baseline, at ``leave_fast`` onset speeds (:mod:`.left_view`)."""
+        n = self.cfg.track.baseline
+        if not self.cfg.onset_after_leave or not t.border_dirs or len(t.history) <= n:
+            return False
+        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
+        tc = self.cfg.track
+        onset = max(tc.on * t.size, tc.min_px, tc.jitter_k * t.jitter)  # Track.classify's
+        vx, vy = (x1 - x0) / n, (y1 - y0) / n
+        return running_out(vx, vy, onset, t.border_dirs, self.cfg.leave_fast)
 
     def _image_moved(self, t: Track) -> bool:
         """Whether the frames agree with the track's shift over the baseline: the glove's
@@ -1219,7 +1316,8 @@ class RobustDetector:
         border: a hand raised back into view comes in with its arm, from the edge."""
         if not self.cfg.reentry or t.deferred is not None or not t.via_border:
             return
-        if self.cfg.reentry_drift and self.drift.drifting(self.cfg.onset_drift):
+        crept = self.cfg.onset_crept and t.crept > 0
+        if self.cfg.reentry_drift and (crept or self.drift.drifting(self.cfg.onset_drift)):
             return  # crept steadily into its "stroke": a walker coming in (.suspects)
         if self.cfg.reentry_sides and self.entry_dirs:
             # the border its blob touched while followed (a hand raised back in near a
@@ -1294,6 +1392,7 @@ class RobustDetector:
         A glove merged with a walker is not judged (the merged blob may carry either's
         identity)."""
         self.thing_age = None
+        self.thing_rested = None
         if t.merged or t.missed or not t.ids:
             return False
         label = max(t.ids, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA]))
@@ -1309,6 +1408,8 @@ class RobustDetector:
             inherit(thing, prior)  # the glove out of the merge it was followed through (.heir)
         self.track_thing = thing
         self.thing_age = thing.age
+        self.thing_rested = thing.rested
+        t.saw_rest = t.saw_rest or thing.rested
         t.suspect = thing.suspect
         self.came_in = thing.suspect and (thing.entered or thing.passer)
         t.via_border = thing.via_border and not thing.passer
@@ -1348,6 +1449,14 @@ class RobustDetector:
         age = self.thing_age
         if not self.looked and age is not None and age < self.cfg.onset_identity:
             return False  # its blob is another object every frame or two: fragments
+        if self.cfg.onset_rested and not self.looked and born_moving(self.thing_rested, t.saw_rest):
+            return False  # never seen at rest since acquired: not a hand (.left_view)
+        if self.cfg.onset_after_leave and t.left_view:
+            return False  # the hand went out there; whatever stays is not it (.left_view)
+        if self.cfg.onset_crept and t.crept > 0:
+            return False  # crept along and never stood still since (.left_view)
+        if self.cfg.onset_border_steady and not same_borders(t.borders):
+            return False  # it came off (or onto) a border in the baseline (.left_view)
         return not (self.cfg.onset_suspect and t.suspect)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:
@@ -1402,6 +1511,8 @@ class RobustDetector:
         ref = self.hand_area
         if ref is None and self.cfg.size_seen:
             ref = self.seen_area
+            if self.cfg.size_seen_before and self.seen_before is not None:
+                ref = self.seen_before  # the track does not vouch for its own size
         if k <= 0 or ref is None:
             return True
         return self.cfg.size_floor * ref <= t.area <= k * ref
@@ -1981,6 +2092,7 @@ class RobustDetector:
             self.drift.lost_sight()
         else:
             self._note_drift(t)
+            t.crept = still_crept(t.crept, self.drift, self.cfg.onset_drift)
         raw = "none" if ambiguous else self._classify(mask, t, moved)
         if (
             raw != "none"
