@@ -10,8 +10,7 @@ import numpy as np
 
 from fogpilot.services.gesture.background import clear_gain, clear_noise
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
-
-CAR = (230, 40, 10)  # BGR, a saturated blue car
+from fogtest.car_scene import CAR, blue, car_foreground, wall
 
 # the rule is off by default (it lost strokes on unseen mixed clips): tested switched on
 ON = dataclasses.replace(RobustConfig(), bg_clear_stats=True)
@@ -19,22 +18,11 @@ ON = dataclasses.replace(RobustConfig(), bg_clear_stats=True)
 WHOLE = dataclasses.replace(RobustConfig(), bg_clear_stats=False, bg_clear_gain=False)
 
 
-def _wall(seed: int = 6) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    return np.clip(rng.normal((150, 140, 130), 20, (240, 320, 3)), 0, 255).astype(np.uint8)
-
-
-def _blue(img: np.ndarray) -> np.ndarray:
-    """0/255: the car's pixels (what the glove's colour model would call glove-coloured)."""
-    out: np.ndarray = cv2.inRange(img, (200, 0, 0), (255, 80, 40))
-    return out
-
-
 def test_the_gain_is_the_clear_pixels_scale_however_much_a_blue_car_covers() -> None:
-    bg = _wall()
+    bg = wall()
     frame = np.clip(bg.astype(np.float32) * 1.1, 0, 255).astype(np.uint8)  # 10 % brighter
     frame[:, :192] = CAR  # and a blue car over 60 % of the view
-    gain = clear_gain(frame, bg, cv2.bitwise_not(_blue(frame)))
+    gain = clear_gain(frame, bg, cv2.bitwise_not(blue(frame)))
     assert gain is not None and all(abs(g - 1.1) < 0.02 for g in gain)
     # the whole frame's means: the car lifts blue and drops red far off that
     mf, mb = cv2.mean(frame), cv2.mean(bg)
@@ -55,30 +43,12 @@ def test_the_noise_is_the_median_difference_of_the_clear_pixels() -> None:
     assert clear_noise(d1, np.zeros_like(clear)) is None
 
 
-def _car_foreground(cfg: RobustConfig) -> tuple[float, float]:
-    """Fractions (car, still wall beside it) the background calls foreground once a blue
-    car driving in from the left covers 60 % of the view, the colour mask handed over."""
-    det = RobustDetector(cfg=cfg)
-    scene = _wall()
-    for _ in range(30):  # the background is learned (known after ``bg_static`` frames)
-        det.background.foreground(scene.copy(), 0, colour=_blue(scene))
-    fg = None
-    for x in range(16, 193, 16):  # 16 px further in each frame
-        car = scene.copy()
-        car[:, :x] = CAR
-        fg = det.background.foreground(car, 0, colour=_blue(car))
-    assert fg is not None
-    on_car = float(np.count_nonzero(fg[:, :192])) / fg[:, :192].size
-    beside = float(np.count_nonzero(fg[:, 200:])) / fg[:, 200:].size
-    return on_car, beside
-
-
 def test_a_big_blue_car_stays_foreground_with_the_clear_statistics() -> None:
-    on_car, beside = _car_foreground(ON)
+    on_car, beside = car_foreground(ON, 192)
     assert on_car > 0.95 and beside < 0.02
     # from the whole frame (gain from its means, noise from its median) the car lifts
     # the threshold over its own difference: the car, and a glove on it, are gone
-    on_car, _ = _car_foreground(WHOLE)
+    on_car, _ = car_foreground(WHOLE, 192)
     assert on_car < 0.05
 
 
@@ -92,7 +62,7 @@ def _speckle(cfg: RobustConfig) -> float:
     fg = None
     for i in range(40):
         noisy = np.clip(base + rng.normal(0, 9, base.shape), 0, 255).astype(np.uint8)
-        fg = det.background.foreground(noisy, i, colour=_blue(noisy))
+        fg = det.background.foreground(noisy, i, colour=blue(noisy))
     assert fg is not None
     return float(np.count_nonzero(fg[:, 140:])) / fg[:, 140:].size
 
@@ -115,7 +85,7 @@ def test_a_small_blue_object_leaves_the_whole_frames_statistics() -> None:
         for i in range(30):
             noisy = np.clip(rng.normal(60, 9, (240, 320, 3)), 0, 255).astype(np.uint8)
             noisy[100:150, 100:150] = CAR  # 3 % of the view
-            fg = det.background.foreground(noisy, i, colour=_blue(noisy))
+            fg = det.background.foreground(noisy, i, colour=blue(noisy))
         fgs.append(fg)
     assert fgs[0] is not None and fgs[1] is not None
     assert np.array_equal(fgs[0], fgs[1])
