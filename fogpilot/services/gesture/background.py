@@ -235,35 +235,28 @@ class Background:
             # (only when the noise lifts the threshold: a tone curve, .tone)
             diff, d1, noise = self._toned(bgr, gain, colour, diff, d1, noise)
         if (
-            cfg.bg_clear_stats
+            (cfg.bg_clear_stats or cfg.bg_clear_gain)
             and cfg.bg_noise * noise > cfg.bg_thr  # (only then does the noise matter)
             and colour is not None
             and colour.shape == bgr.shape[:2]
-        ):
-            few = sample4(colour)
-            if cv2.countNonZero(few) >= _CLEAR_BIG * few.size:  # a big blue object
-                clear = cv2.bitwise_not(colour)
+            and cv2.countNonZero(few := sample4(colour)) >= _CLEAR_BIG * few.size
+        ):  # a big blue object in view: its colour biases the whole frame's statistics
+            clear = cv2.bitwise_not(colour)
+            if cfg.bg_clear_stats:
                 diff, noise = self._clear_stats(bgr, clear, gain, diff, d1, noise)
-        elif (
-            cfg.bg_clear_gain
-            and cfg.bg_noise * noise > cfg.bg_thr  # (only then does the noise matter)
-            and colour is not None
-            and colour.shape == bgr.shape[:2]
-        ):
-            few = sample4(colour)
-            if cv2.countNonZero(few) >= _CLEAR_BIG * few.size:  # a big blue object
+            else:
                 # the still scene's own gain when it fits that scene better (.bg_gain,
                 # which builds on this module's helpers: imported here)
                 from fogpilot.services.gesture.bg_gain import quieter_gain
 
-                better = quieter_gain(bgr, self.bg8, cv2.bitwise_not(colour), gain, d1)
+                better = quieter_gain(bgr, self.bg8, clear, gain, d1)
                 if better is not None:
                     _, diff, d1 = better
                     noise = self.noise(d1)
                     if cfg.bg_clear_gain_noise:
                         # the still scene quiet at its own gain: a whole-frame median
                         # many times its difference is the blue object's, not noise
-                        quiet = clear_noise(d1, sample4(cv2.bitwise_not(colour)))
+                        quiet = clear_noise(d1, sample4(clear))
                         if quiet is not None and noise > _CLEAR_GAP * quiet:
                             noise = quiet
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
