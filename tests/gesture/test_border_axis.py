@@ -6,21 +6,9 @@ from __future__ import annotations
 
 import dataclasses
 
-import cv2
-import numpy as np
-
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 from fogpilot.services.gesture.track import Track, TrackConfig
-
-BLUE = (170, 60, 20)  # BGR, a saturated blue
-
-
-def _frame(x: float | None, y: float) -> np.ndarray:
-    rng = np.random.default_rng(0)
-    img = np.clip(rng.normal(120, 6, (480, 640, 3)), 0, 255).astype(np.uint8)
-    if x is not None:
-        cv2.circle(img, (int(round(x)), int(round(y))), 30, BLUE, -1)
-    return img
+from fogtest.disc_scene import disc_frame
 
 
 def _last_stroke(cfg: RobustConfig, dx: float) -> set[str]:
@@ -40,11 +28,11 @@ def _last_stroke(cfg: RobustConfig, dx: float) -> set[str]:
         pts.append((x, y))
     pts += [(x, y)] * 30
     for p in pts:
-        det.process(_frame(*p))
+        det.process(disc_frame(*p))
     raws = set()
     for _ in range(8):
         x += dx
-        raws.add(det.process(_frame(x, y)).raw)
+        raws.add(det.process(disc_frame(x, y)).raw)
     return raws
 
 

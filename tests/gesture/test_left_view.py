@@ -6,9 +6,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import cv2
-import numpy as np
-
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.left_view import (
@@ -20,16 +17,7 @@ from fogpilot.services.gesture.left_view import (
     still_out,
 )
 from fogpilot.services.gesture.track import Track
-
-BLUE = (170, 60, 20)  # BGR, a saturated blue
-
-
-def _frame(x: float | None, y: float) -> np.ndarray:
-    rng = np.random.default_rng(0)
-    img = np.clip(rng.normal(120, 6, (480, 640, 3)), 0, 255).astype(np.uint8)
-    if x is not None:
-        cv2.circle(img, (int(round(x)), int(round(y))), 30, BLUE, -1)
-    return img
+from fogtest.disc_scene import disc_frame
 
 
 def test_running_out_only_through_a_touched_border_at_a_strokes_speed() -> None:
@@ -92,11 +80,11 @@ def _after_leaving(cfg: RobustConfig) -> set[str]:
         pts.append((x, y))
     pts += [(x, y)] * 30
     for p in pts:
-        det.process(_frame(*p))
+        det.process(disc_frame(*p))
     raws = set()
     for _ in range(8):
         x -= 10.0
-        raws.add(det.process(_frame(x, y)).raw)
+        raws.add(det.process(disc_frame(x, y)).raw)
     return raws
 
 
