@@ -1,21 +1,13 @@
-"""The background comparison's gain and noise from the pixels that are not
-glove-coloured (background.clear_gain / clear_noise, ``RobustConfig.bg_clear_stats``)."""
+"""The gain and noise of the pixels that are not glove-coloured (background.clear_gain /
+clear_noise, which ``bg_clear_gain`` and ``bg_clear_gain_noise`` build on: .bg_gain)."""
 
 from __future__ import annotations
-
-import dataclasses
 
 import cv2
 import numpy as np
 
 from fogpilot.services.gesture.background import clear_gain, clear_noise
-from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
-from fogtest.car_scene import CAR, blue, car_foreground, wall
-
-# the rule is off by default (it lost strokes on unseen mixed clips): tested switched on
-ON = dataclasses.replace(RobustConfig(), bg_clear_stats=True)
-# the whole frame's gain and noise (neither this rule nor bg_clear_gain, .bg_gain)
-WHOLE = dataclasses.replace(RobustConfig(), bg_clear_stats=False, bg_clear_gain=False)
+from fogtest.car_scene import CAR, blue, wall
 
 
 def test_the_gain_is_the_clear_pixels_scale_however_much_a_blue_car_covers() -> None:
@@ -41,51 +33,3 @@ def test_the_noise_is_the_median_difference_of_the_clear_pixels() -> None:
     assert quiet is not None and quiet < 6.0
     assert float(np.median(d1)) == 80.0
     assert clear_noise(d1, np.zeros_like(clear)) is None
-
-
-def test_a_big_blue_car_stays_foreground_with_the_clear_statistics() -> None:
-    on_car, beside = car_foreground(ON, 192)
-    assert on_car > 0.95 and beside < 0.02
-    # from the whole frame (gain from its means, noise from its median) the car lifts
-    # the threshold over its own difference: the car, and a glove on it, are gone
-    on_car, _ = car_foreground(WHOLE, 192)
-    assert on_car < 0.05
-
-
-def _speckle(cfg: RobustConfig) -> float:
-    """Fraction of a dark, noisy wall (its noise clipped at black) the background calls
-    foreground beside a noisy blue object over 40 % of the view."""
-    rng = np.random.default_rng(3)
-    base = np.full((240, 320, 3), 0.0)
-    base[:, :128] = CAR
-    det = RobustDetector(cfg=cfg)
-    fg = None
-    for i in range(40):
-        noisy = np.clip(base + rng.normal(0, 9, base.shape), 0, 255).astype(np.uint8)
-        fg = det.background.foreground(noisy, i, colour=blue(noisy))
-    assert fg is not None
-    return float(np.count_nonzero(fg[:, 140:])) / fg[:, 140:].size
-
-
-def test_in_a_dim_noisy_scene_the_noise_stays_the_whole_frames() -> None:
-    # the dark wall's noise, clipped at black, reads lower than the blue object's, but
-    # not several times lower: the whole frame's figure stays, and the speckle with it
-    # (taken from the clear pixels it let more speckle through: seed 600 clip 12)
-    plain = _speckle(WHOLE)
-    assert _speckle(ON) <= 1.2 * plain
-
-
-def test_a_small_blue_object_leaves_the_whole_frames_statistics() -> None:
-    # under a tenth of the view glove-coloured (a shirt, the hand): nothing is redone
-    fgs = []
-    for cfg in (ON, WHOLE):
-        rng = np.random.default_rng(4)  # the same frames for both
-        det = RobustDetector(cfg=cfg)
-        fg = None
-        for i in range(30):
-            noisy = np.clip(rng.normal(60, 9, (240, 320, 3)), 0, 255).astype(np.uint8)
-            noisy[100:150, 100:150] = CAR  # 3 % of the view
-            fg = det.background.foreground(noisy, i, colour=blue(noisy))
-        fgs.append(fg)
-    assert fgs[0] is not None and fgs[1] is not None
-    assert np.array_equal(fgs[0], fgs[1])

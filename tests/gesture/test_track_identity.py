@@ -3,8 +3,6 @@ and a track off that size gives way to a hand-sized mover (detector.py, track.py
 
 from __future__ import annotations
 
-import dataclasses
-
 import cv2
 import numpy as np
 
@@ -148,9 +146,9 @@ def _max3_noise(rng: np.random.Generator, shape: tuple[int, int], sigma: float) 
     return np.clip(np.round(n), 0, 255).astype(np.uint8)
 
 
-# The big-car rules are off by default (measured worse over whole clip sets, see
-# ``RobustConfig.bg_noise_q``); these tests keep them working for whoever takes them up.
-CAR_RULES = RobustConfig(bg_noise_q=0.25, bg_gain_matched=True)
+# The noise from a lower quantile is off by default (measured worse over whole clip
+# sets, see ``RobustConfig.bg_noise_q``); these tests keep it working.
+CAR_RULES = RobustConfig(bg_noise_q=0.25)
 
 
 def test_the_background_noise_estimate_is_the_median_on_plain_noise() -> None:
@@ -166,33 +164,3 @@ def test_a_car_covering_most_of_the_view_does_not_raise_the_background_noise() -
     d1[:, :48] = 80
     assert RobustDetector(cfg=CAR_RULES).background.noise(d1) < 10.0
     assert RobustDetector(cfg=RobustConfig(bg_noise_q=0.5)).background.noise(d1) == 80.0
-
-
-def _car_foreground(cfg: RobustConfig) -> tuple[float, float]:
-    """Fractions (car, still background beside it) that the background model calls
-    foreground once a blue car, driving in from the left, covers 60 % of the view."""
-    det = RobustDetector(cfg=cfg)
-    rng = np.random.default_rng(6)
-    scene = np.clip(rng.normal((150, 140, 130), 20, (240, 320, 3)), 0, 255).astype(np.uint8)
-    for _ in range(30):  # the background is learned (known after ``bg_static`` frames)
-        det._foreground(scene.copy())
-    for x in range(16, 193, 16):  # a saturated blue car, 16 px further in each frame
-        car = scene.copy()
-        car[:, :x] = (230, 40, 10)
-        fg = det._foreground(car)
-    assert fg is not None
-    return float(np.count_nonzero(fg[:, :192])) / fg[:, :192].size, float(
-        np.count_nonzero(fg[:, 200:])
-    ) / fg[:, 200:].size
-
-
-def test_a_big_blue_car_is_foreground_and_the_still_background_beside_it_is_not() -> None:
-    on_car, beside = _car_foreground(CAR_RULES)
-    assert on_car > 0.95 and beside < 0.02
-    # with the gain from the whole frame's means, or the threshold from the median, the
-    # car lifts it: nothing differs enough any more, the car (and a glove on it) is gone
-    for old in (
-        dataclasses.replace(CAR_RULES, bg_gain_matched=False),
-        dataclasses.replace(CAR_RULES, bg_noise_q=0.5),
-    ):
-        assert _car_foreground(old)[0] < 0.05

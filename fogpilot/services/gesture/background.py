@@ -26,13 +26,9 @@ from typing import TYPE_CHECKING
 import cv2
 import numpy as np
 
-from fogpilot.services.gesture.bg_level import at_reference
 from fogpilot.services.gesture.ghosts import covered_by
-from fogpilot.services.gesture.lifted import learnable
 from fogpilot.services.gesture.segment import median_u8, sample4
-from fogpilot.services.gesture.shade import shade_field, shaded
 from fogpilot.services.gesture.steady import matched_for, ones_where
-from fogpilot.services.gesture.tone import tone_lut, toned
 from fogpilot.services.gesture.types import Image
 
 if TYPE_CHECKING:
@@ -102,10 +98,8 @@ _CLEAR_MIN = 0.1
 _CLEAR_GAP = 2.0
 # ... looked at only when glove-coloured pixels cover this fraction of the view (a blue
 # car or shirt several times the hand; else they hardly move the whole frame's figures
-# and the clear pixels' cost nothing), and their gain used when it differs from the
-# whole frame's by more than this in a channel (else the difference is not redone)
+# and the clear pixels' cost nothing)
 _CLEAR_BIG = 0.1
-_GAIN_SAME = 0.01
 
 
 def _sample8(img: Image) -> Image:
@@ -168,12 +162,10 @@ class Background:
         self.stable: Image | None = None  # uint8 frames each pixel has matched the background
         self.known: Image | None = None  # 0/255: pixels whose background is known
         self.changed: Image | None = None  # uint8 frames each pixel has differed from it
-        self.matched: Image | None = None  # 0/255: pixels that matched it last frame
         self.ghost: Image | None = None  # uint8 frames a pixel has been still and changed
         # the freeze boxes (the tracked glove) of the last ``bg_ghost_recent`` frames
         self.covered: deque[Box | None] = deque(maxlen=max(cfg.bg_ghost_recent, 1))
         self.first: Image | None = None  # 0/255: background still from the first frame
-        self.unshaded = -1  # frames since an estimate found no shade (-1: it found one)
 
     def foreground(
         self,
@@ -214,16 +206,8 @@ class Background:
             self.first = np.full(bgr.shape[:2], 255, np.uint8)
             return None
         # compared in uint8 (a float comparison costs ~0.5 ms more at 320x240)
-        # The gain from the pixels that matched last frame: a blue car covering half the
-        # view would otherwise lift the blue gain by a third and every still pixel differ.
-        # (on a 1/64 sample: a masked mean of the whole image costs ~0.3 ms)
         gain = self._gain(bgr, self.bg8)
         ref = cv2.transform(self.bg8, np.diag(np.asarray(gain, np.float32)))
-        seen = self.matched
-        if cfg.bg_shade and seen is not None and seen.shape == bgr.shape[:2]:
-            ref = self._shaded(bgr, ref, seen, motion, colour)
-        # what is learned: the frame itself, or at the first frame's level (bg_level.py)
-        learn = at_reference(bgr, gain) if cfg.bg_level else bgr
         diff = cv2.absdiff(bgr, ref)
         # the largest of the B, G, R differences (``d1``) is needed whole only through
         # its threshold: its noise from the 1/16 sample alone, and a pixel matches when
@@ -231,38 +215,31 @@ class Background:
         # taking the maxima cost ~0.15 ms more at 320x240; same masks)
         d1 = channel_max(sample4(diff))
         noise = self.noise(d1)
-        if cfg.bg_tone and not cfg.bg_shade and cfg.bg_noise * noise > cfg.bg_thr:
-            # (only when the noise lifts the threshold: a tone curve, .tone)
-            diff, d1, noise = self._toned(bgr, gain, colour, diff, d1, noise)
         if (
-            (cfg.bg_clear_stats or cfg.bg_clear_gain)
+            cfg.bg_clear_gain
             and cfg.bg_noise * noise > cfg.bg_thr  # (only then does the noise matter)
             and colour is not None
             and colour.shape == bgr.shape[:2]
             and cv2.countNonZero(few := sample4(colour)) >= _CLEAR_BIG * few.size
         ):  # a big blue object in view: its colour biases the whole frame's statistics
             clear = cv2.bitwise_not(colour)
-            if cfg.bg_clear_stats:
-                diff, noise = self._clear_stats(bgr, clear, gain, diff, d1, noise)
-            else:
-                # the still scene's own gain when it fits that scene better (.bg_gain,
-                # which builds on this module's helpers: imported here)
-                from fogpilot.services.gesture.bg_gain import quieter_gain
+            # the still scene's own gain when it fits that scene better (.bg_gain,
+            # which builds on this module's helpers: imported here)
+            from fogpilot.services.gesture.bg_gain import quieter_gain
 
-                better = quieter_gain(bgr, self.bg8, clear, gain, d1)
-                if better is not None:
-                    _, diff, d1 = better
-                    noise = self.noise(d1)
-                    if cfg.bg_clear_gain_noise:
-                        # the still scene quiet at its own gain: a whole-frame median
-                        # many times its difference is the blue object's, not noise
-                        quiet = clear_noise(d1, sample4(clear))
-                        if quiet is not None and noise > _CLEAR_GAP * quiet:
-                            noise = quiet
+            better = quieter_gain(bgr, self.bg8, clear, gain, d1)
+            if better is not None:
+                _, diff, d1 = better
+                noise = self.noise(d1)
+                if cfg.bg_clear_gain_noise:
+                    # the still scene quiet at its own gain: a whole-frame median
+                    # many times its difference is the blue object's, not noise
+                    quiet = clear_noise(d1, sample4(clear))
+                    if quiet is not None and noise > _CLEAR_GAP * quiet:
+                        noise = quiet
         thr = max(cfg.bg_thr, cfg.bg_noise * noise)
         match = within(diff, thr)
         fg = cv2.bitwise_not(match)
-        self.matched = match
         if freeze is not None:
             x0, y0, x1, y1 = freeze
             free: Image = np.full(bgr.shape[:2], 255, np.uint8)
@@ -291,7 +268,7 @@ class Background:
         if 0 < cfg.bg_replace_unknown < cfg.bg_replace:
             lasting = cv2.bitwise_or(lasting, self._uncovered())
         if cv2.countNonZero(lasting):
-            set_where(self.bg, learn, lasting)
+            set_where(self.bg, bgr, lasting)
             self.known = cv2.bitwise_and(self.known, cv2.bitwise_not(lasting))
             self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(lasting))
             if self.first is not None:
@@ -306,16 +283,13 @@ class Background:
             if cv2.countNonZero(ghosts):
                 # still at their new value for as long as a first-frame pixel must match
                 # to be known: known background at that value
-                set_where(self.bg, learn, ghosts)
+                set_where(self.bg, bgr, ghosts)
                 self.known = cv2.bitwise_or(self.known, ghosts)
                 self.changed = cv2.bitwise_and(self.changed, cv2.bitwise_not(ghosts))
                 fg = cv2.bitwise_and(fg, cv2.bitwise_not(ghosts))
                 match = cv2.bitwise_not(fg)
         follow = cv2.bitwise_and(match, free)
-        if cfg.bg_lifted and thr > cfg.bg_thr and colour is not None:
-            if colour.shape == follow.shape:  # (.lifted: no glove colour taught by it)
-                follow = learnable(follow, diff, colour, cfg.bg_thr)
-        cv2.accumulateWeighted(learn, self.bg, cfg.bg_rate, follow)
+        cv2.accumulateWeighted(bgr, self.bg, cfg.bg_rate, follow)
         self.bg8 = cv2.convertScaleAbs(self.bg)
         background = cv2.bitwise_and(self.known, match)
         out: Image = cv2.bitwise_not(background)
@@ -323,88 +297,8 @@ class Background:
 
     def _gain(self, bgr: Image, bg8: Image) -> list[float]:
         """Per-channel brightness gain of this frame over the background."""
-        seen = self.matched
-        if self.cfg.bg_gain_matched and seen is not None and seen.shape == bgr.shape[:2]:
-            sub = seen[::8, ::8]
-            if cv2.countNonZero(sub) >= 0.1 * sub.size:
-                mf, mb = cv2.mean(bgr[::8, ::8], sub), cv2.mean(bg8[::8, ::8], sub)
-            else:  # hardly anything matched (a cut, the camera moved): the whole frame
-                mf, mb = cv2.mean(bgr), cv2.mean(bg8)
-        else:
-            mf, mb = cv2.mean(bgr), cv2.mean(bg8)
+        mf, mb = cv2.mean(bgr), cv2.mean(bg8)
         return [(mf[i] + 1.0) / (mb[i] + 1.0) for i in range(3)]
-
-    def _toned(
-        self,
-        bgr: Image,
-        gain: list[float],
-        colour: Image | None,
-        diff: Image,
-        d1: Image,
-        noise: float,
-    ) -> tuple[Image, Image, float]:
-        """The difference image, its sample and the noise again after a per-channel tone
-        curve (:mod:`.tone`) instead of the plain ``gain``, when that leaves less noise;
-        glove-coloured pixels (``colour``) do not set the curve."""
-        assert self.bg8 is not None
-        keep = None
-        if colour is not None and colour.shape == bgr.shape[:2]:
-            keep = cv2.bitwise_not(colour)
-        ref = toned(self.bg8, tone_lut(bgr, self.bg8, keep, gain))
-        diff2 = cv2.absdiff(bgr, ref)
-        d2 = channel_max(sample4(diff2))
-        noise2 = self.noise(d2)
-        if noise2 < noise:
-            return diff2, d2, noise2
-        return diff, d1, noise
-
-    def _clear_stats(
-        self, bgr: Image, clear: Image, gain: list[float], diff: Image, d1: Image, noise: float
-    ) -> tuple[Image, float]:
-        """The difference image and noise again from the ``clear`` pixels (0/255: not
-        glove-coloured), called when the noise lifts the threshold (a noisy scene, or a
-        big blue object that the whole frame's ``gain`` and median take for part of the
-        background): the gain from their median ratio (:func:`clear_gain`; kept when
-        too few are clear or it is within ``_GAIN_SAME``), and the noise from their
-        median difference when the whole frame's is ``_CLEAR_GAP`` times that (a blue
-        object's difference, not noise)."""
-        assert self.bg8 is not None
-        robust = clear_gain(bgr, self.bg8, clear)
-        if (
-            robust is not None
-            and max(abs(a - b) for a, b in zip(robust, gain, strict=True)) > _GAIN_SAME
-        ):
-            ref = cv2.transform(self.bg8, np.diag(np.asarray(robust, np.float32)))
-            diff = cv2.absdiff(bgr, ref)
-            d1 = channel_max(sample4(diff))
-            noise = self.noise(d1)
-        quiet = clear_noise(d1, sample4(clear))
-        if quiet is not None and noise > _CLEAR_GAP * quiet:
-            noise = quiet
-        return diff, noise
-
-    def _shaded(
-        self, bgr: Image, ref: Image, seen: Image, motion: Image | None, colour: Image | None
-    ) -> Image:
-        """``ref`` times the local gain field (:mod:`.shade`: cloud shadows), estimated
-        from the pixels that matched last frame (``seen``), do not move now and are not
-        glove-coloured (``colour``: what is being decided on; a blue car or shirt learned
-        into the background is no shade of it)."""
-        cfg = self.cfg.bg_shade_cfg
-        self.unshaded += 1
-        if 0 < self.unshaded < cfg.every:
-            return ref  # no shade at the last estimate: look again every few frames
-        usable = seen
-        if motion is not None and motion.shape == seen.shape:
-            usable = cv2.bitwise_and(usable, cv2.bitwise_not(motion))
-        if colour is not None and colour.shape == seen.shape:
-            usable = cv2.bitwise_and(usable, cv2.bitwise_not(colour))
-        field = shade_field(bgr, ref, usable, cfg)
-        if field is None:
-            self.unshaded = 0
-            return ref
-        self.unshaded = -1  # shaded: estimated again next frame
-        return shaded(ref, field)
 
     def _ghosts(
         self,

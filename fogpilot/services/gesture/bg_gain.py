@@ -19,8 +19,8 @@ not a big object's bias but the spread of the estimate itself (a median ratio co
 every pixel alike, a difference weighs the bright ones more; dim speckle, clouds), and
 there the noise sets the threshold rightly. Only the gain is replaced: the noise is
 estimated from the whole frame, as before, on the difference the better gain leaves
-(the clear pixels' noise in its place, ``bg_clear_stats``, lost strokes on unseen
-mixed clips).
+(the clear pixels' noise in its place, tried as ``bg_clear_stats``, lost strokes on unseen
+mixed clips; docs/gesture-experiments.md).
 """
 
 from __future__ import annotations
@@ -34,8 +34,7 @@ from fogpilot.services.gesture.background import channel_max, clear_gain, clear_
 from fogpilot.services.gesture.segment import sample4
 from fogpilot.services.gesture.types import Image
 
-# a gain within this of the whole frame's in every channel is not redone (as
-# ``background._GAIN_SAME``)
+# a gain within this of the whole frame's in every channel is not redone
 _GAIN_SAME = 0.01
 # The clear pixels' gain is taken only when the whole frame's leaves them this many
 # times its difference: a big blue object's bias leaves the still scene several times

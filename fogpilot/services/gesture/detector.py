@@ -157,7 +157,6 @@ from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.returning import ReturnConfig, returning
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
-from fogpilot.services.gesture.shade import ShadeConfig
 from fogpilot.services.gesture.speck import outgrown
 from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -223,30 +222,16 @@ class RobustConfig:
     # Two rules for a blue car covering most of the view (which lifts the median
     # difference and the whole-frame gain, so a glove on the car drops out): the noise
     # from a lower quantile (``bg_noise_q`` < 0.5) and the gain from last frame's matching
-    # pixels only (``bg_gain_matched``). Both off: on the lead's unseen seeds 101000/
-    # 107000/113000 they cost 14 strokes (a dim clip 5 -> 0 of 8, a still-distractors clip
-    # 7 -> 2) and removed 1 wrong command; on fresh seeds 119000/127000 (56 clips) recall
-    # with both on 369/423 and 1 wrong, both off 373/423 and 0 wrong.
+    # pixels only (``bg_gain_matched``, since removed: docs/gesture-experiments.md).
+    # Both off: on the lead's unseen seeds 101000/107000/113000 they cost 14 strokes
+    # (a dim clip 5 -> 0 of 8, a still-distractors clip 7 -> 2) and removed 1 wrong
+    # command; on fresh seeds 119000/127000 (56 clips) recall with both on 369/423 and 1
+    # wrong, both off 373/423 and 0 wrong.
     bg_noise_q: float = 0.5  # ... estimated from this quantile (0.5: the plain median)
-    bg_gain_matched: bool = False  # brightness gain from last frame's matching pixels only
-    # The comparison's brightness gain and noise from the pixels that are not
-    # glove-coloured (:func:`.background.clear_gain`, ``clear_noise``; whole-frame
-    # figures when too few are): a blue car over a third of the view lifted the
-    # whole-frame blue gain by a third and, with a walker, covered over half of it: every
-    # still pixel differed by ~30 levels, the noise threshold (3 x the median
-    # difference) rose to ~90 and the glove on the car matched the car
-    # (tuning seed 157000 clip 2, moving_distractors: 3 strokes lost). The noise only
-    # where the whole frame's is twice theirs (``background._CLEAR_GAP``). OFF: on the
-    # tuning sets it gained 5 strokes (151000 + 157000 + 600 + 24 mixed clips of seeds
-    # 980-983), but on the lead's unseen seeds 163000 + 167000 it lost 6 (moving
-    # distractors +3, mixed -9: its gain part, from the not-glove-coloured pixels of
-    # a mixed scene's lighting, emptied two clips' mask of the glove; 0 -> 0 wrong
-    # commands only because one of them then made no command at all).
-    bg_clear_stats: bool = False
-    # ... its gain part alone, and only when it leaves the clear pixels' median
-    # difference lower than the whole frame's gain does (:mod:`.bg_gain`; same trigger:
-    # the noise lifts the threshold and glove-coloured pixels cover a tenth of the view;
-    # ignored while ``bg_clear_stats`` is on). A blue walker or car over a third of the
+    # The comparison's brightness gain from the pixels that are not glove-coloured, only
+    # when it leaves their median difference lower than the whole frame's gain does
+    # (:mod:`.bg_gain`; only when the noise lifts the threshold and glove-coloured pixels
+    # cover a tenth of the view). A blue walker or car over a third of the
     # view made every still pixel differ by ~30 levels and the glove match its background
     # (tuning seed 1240 clip 10: 2 of 9 strokes). Measured (--jobs 1), off -> on:
     # mov1240 86 -> 90 of 114 strokes, wrong commands 1 -> 0 (clip 0); mix1200 49 -> 63 of
@@ -262,49 +247,13 @@ class RobustConfig:
     # 10). Measured (--jobs 1, with bg_clear_gain), off -> on: mov1240 90 -> 100 of 114,
     # mix1200 63 -> 62 of 115, mix1201 33 -> 36 of 114, all600 199 -> 201 of 213, c151000
     # 211 -> 211 of 218, c157000 204 -> 208 of 219; 0 wrong commands on all six.
-    # (bg_clear_stats, the clear pixels' gain and noise taken without these gaps: mov1240
-    # 100 but a wrong command on clip 9, mix1200 55, mix1201 31.) Both rules against
+    # (the removed bg_clear_stats, the clear pixels' gain and noise taken without these
+    # gaps: mov1240 100 but a wrong command on clip 9, mix1200 55, mix1201 31.) Both rules against
     # neither on fresh tuning seeds, generated after the choice: 2311 (moving) 80 -> 108
     # of 118, wrong 1 -> 0; 2310 (mixed) 61 -> 55 of 114, wrong 3 -> 0 (gain rule alone
     # 58): the lower threshold lets a big blue blob merge with the glove and mover_colour
     # carves the glove out with it (2310 clip 2: 7 -> 4).
     bg_clear_gain_noise: bool = True
-    # A tone curve per channel (:mod:`.tone`): the background brought to the frame by
-    # the median frame level of each band of background levels, not one gain, when the
-    # plain gain's noise lifts the threshold (strong sun clipping the channels of a
-    # wandering white balance: one gain fits only the bright or the dark pixels; seed
-    # 1200 clip 8, threshold 66 -> 114 and the glove gone from the mask). OFF: with
-    # ``freeze_idle`` on, mixed seeds 1200/1201/1220/1221 (36 clips) 102 -> 101 of 295
-    # strokes and wrong commands 2 -> 5 (new: 1201 clip 4 three, 1220 clip 4 one, 1221
-    # clip 3 one; 1220 clip 2 lost its two): the lower threshold lets speckle and half-
-    # learned distractors back into the mask, which the lifted one had kept out. It also
-    # costs ~10 % of a mixed frame's time while active.
-    bg_tone: bool = False
-    # No glove colour learned through a lifted threshold (:mod:`.lifted`): glove-coloured
-    # pixels that match the background only because the noise lifted the threshold
-    # above ``bg_thr`` are not followed by it (a walker over a wall taught the wall its
-    # blue, and the glove passing there later matched it). OFF: with ``freeze_idle`` on,
-    # mixed seeds 1200/1201/1220/1221 (36 clips) 102 -> 95 of 295 strokes, wrong
-    # commands 2 -> 3 (1200 and 1201 lost strokes and gained a wrong command; 1220/1221
-    # gained 2 + 0 strokes): following glove-coloured pixels also keeps speckled still
-    # distractors learned, which the census's 2 "mover taught the colour" strokes do not
-    # repay.
-    bg_lifted: bool = False
-    # Cloud shadows (:mod:`.shade`): the background is compared after a smooth local
-    # gain field estimated from last frame's matching, still, not glove-coloured pixels,
-    # not only after the frame's one gain per channel, so a still blue object under a
-    # drifting shadow is learned and drops out of the mask like any other. OFF: it fixes
-    # that cause (seed 151000 clip 12: a blue book under a 0.58-deep cloud field, 5 -> 6
-    # of 8 strokes) but pooled it is neutral (seeds 980/981 mixed 37 -> 35 of 98, clouds
-    # 92 -> 92 of 99, 151000 + 157000 401 -> 402 of 437, 600 198 -> 198 of 213; 0 wrong
-    # commands everywhere): the other causes of those clips dominate and move strokes
-    # either way.
-    bg_shade: bool = False
-    bg_shade_cfg: ShadeConfig = field(default_factory=ShadeConfig)
-    # The background kept at the first frame's level (:mod:`.bg_level`): learned divided
-    # by the frame's per-channel gain, so pixels learned at different moments (or frozen
-    # under the glove) of a flickering, white-balance-swinging scene stay comparable.
-    bg_level: bool = False
     bg_static: int = 20  # frames a pixel must have matched the background to be background
     # ... counted with a lone miss halving the count, not clearing it (:mod:`.steady`)
     bg_leak: bool = True
