@@ -189,36 +189,6 @@ def test_a_hand_raised_back_in_fast_stays_the_object_that_came_through_the_borde
     assert isinstance(last, Thing) and not last.via_border
 
 
-def _breaking_walker(cfg: ObjectsConfig) -> tuple[Thing, dict[int, Thing]]:
-    """A big suspect walker (a car the background half learned) walks right, then its
-    blob is gone and three pieces of it lie on its moved box (a speckle cloud): the
-    walker's object, and the registry's objects for the pieces."""
-    objs = Objects(cfg)
-    for i in range(8):
-        walker = objs.update([_view(1, 100.0 + 4 * i, area=3600.0)])[1]
-    pieces = [_view(2, 140.0, area=900.0), _view(3, 120.0, y=115.0, area=150.0)]
-    pieces.append(_view(4, 150.0, y=88.0, area=100.0))
-    return walker, objs.update(pieces)
-
-
-def test_a_walker_broken_into_pieces_gives_its_identity_to_none_of_them() -> None:
-    walker, got = _breaking_walker(ObjectsConfig(fast_reach=1.5, fast_alone=True))
-    assert all(th is not walker for th in got.values())
-    assert all(th.suspect for th in got.values())  # pieces off a mover
-    # without the guard its largest piece (a quarter of its area, on its box) takes it
-    walker, got = _breaking_walker(ObjectsConfig(fast_reach=1.5))
-    assert got[2] is walker
-
-
-def test_far_pairs_alone_skips_an_object_with_two_leftover_blobs_in_reach() -> None:
-    th = Objects().update([_view(1, 100.0)])[1]
-    one = [_view(5, 130.0)]
-    two = [_view(5, 130.0), _view(6, 110.0, area=60.0)]  # a speck beside it
-    assert far_pairs([th], one, 1.5, lambda t, b: True, alone=True) == [(0, 0)]
-    assert far_pairs([th], two, 1.5, lambda t, b: True, alone=True) == []
-    assert far_pairs([th], two, 1.5, lambda t, b: True) == [(0, 1)]  # nearest
-
-
 def _fading(cfg: ObjectsConfig) -> tuple[Thing, Thing]:
     """A blob born in view already moving (seed 1201 clip 7: a 900 px^2 object from
     nowhere, 3-4 px a frame), then its mask shrinks to 0.4 of it on its moved box: the

@@ -148,17 +148,3 @@ def test_a_held_back_stroke_is_reported_only_the_way_the_track_went() -> None:
     assert not moved_along("up", 146.0, 3.0, 9.0, 1.4)  # went right: no "up"
     assert not moved_along("up", 0.0, -5.0, 9.0, 1.4)  # hardly moved
     assert not moved_along("left", 20.0, 0.0, 9.0, 1.4)  # the other way
-
-
-def test_a_restless_suspect_ends_its_stroke_when_acquired_while_a_hand_was_known() -> None:
-    t = Track(100.0, 100.0, 400.0, TrackConfig())
-    t.suspect = True  # moving since it appeared, never at rest
-    det = RobustDetector(cfg=RobustConfig(suspect_ends_known=True))  # (off by default)
-    assert not det._known_restless(t)  # the first glove seen may be first seen moving
-    det.hand_area = 420.0
-    assert not det._known_restless(t)  # (the hand it taught by this very stroke)
-    t.ref = 420.0  # acquired while a hand was remembered: after it was lost
-    assert det._known_restless(t)
-    assert not RobustDetector()._known_restless(t)
-    t.suspect = False
-    assert not det._known_restless(t)

@@ -176,7 +176,6 @@ class Background:
         motion: Image | None = None,
         colour: Image | None = None,
         on_still_objects: Callable[[Image], Image] | None = None,
-        no_ghost: Image | None = None,
     ) -> Image | None:
         """Pixels (0/255) that may be the glove: all but the known, still background
         (None on the first frame, which only seeds it).
@@ -185,8 +184,7 @@ class Background:
         the track's own window within it; ``frames``: frames the detector has seen (ghosts
         form only in the first ``bg_ghost_until``); ``motion``/``colour``: this frame's
         motion and colour masks (ghosts); ``on_still_objects``: keeps the ghost candidates
-        that lie on objects the tracker saw stand still; ``no_ghost`` (0/255): pixels that
-        are no ghost candidates this frame (their count starts again: .carved_ghosts).
+        that lie on objects the tracker saw stand still.
         """
         cfg = self.cfg
         if (
@@ -279,7 +277,7 @@ class Background:
             and motion is not None
             and motion.shape == fg.shape
         ):
-            ghosts = self._ghosts(fg, motion, free, colour, on_still_objects, no_ghost)
+            ghosts = self._ghosts(fg, motion, free, colour, on_still_objects)
             if cv2.countNonZero(ghosts):
                 # still at their new value for as long as a first-frame pixel must match
                 # to be known: known background at that value
@@ -307,7 +305,6 @@ class Background:
         free: Image,
         colour: Image | None,
         on_still_objects: Callable[[Image], Image] | None,
-        no_ghost: Image | None = None,
     ) -> Image:
         """Pixels (0/255) that have been glove-coloured, different from their background
         and still for ``bg_ghost`` frames in a row, outside the tracked glove (``free``):
@@ -337,8 +334,6 @@ class Background:
             still = cv2.bitwise_and(still, colour)
         if cfg.bg_ghost_first and self.first is not None:
             still = cv2.bitwise_and(still, self.first)
-        if no_ghost is not None and no_ghost.shape == still.shape:
-            still = cv2.bitwise_and(still, cv2.bitwise_not(no_ghost))
         self.ghost = cv2.bitwise_and(cv2.add(self.ghost, 1), still)
         out: Image = cv2.threshold(self.ghost, cfg.bg_ghost - 1, 255, cv2.THRESH_BINARY)[1]
         if cv2.countNonZero(out):

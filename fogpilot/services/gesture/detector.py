@@ -87,8 +87,7 @@ the re-entry rules above.
 Evidence of the hand (:mod:`.evidence`, ``evidence``): every followed object counts its
 strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a track whose
 own object made none gives way at once to one that did lately (whatever its suspect
-flag, and its size unless a proven hand is remembered), and the stroke that gave the
-evidence, just ended, can be reported then (``evidence_replay``, off).
+flag, and its size unless a proven hand is remembered).
 
 A blob several times the hand's area is searched for a passing object's one flat colour
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
@@ -137,22 +136,12 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.blur import blurred_stroke
-from fogpilot.services.gesture.carved_ghosts import carved_reach, on_mask, taken_out
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
-from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
-from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
-from fogpilot.services.gesture.left_view import (
-    born_moving,
-    one_fit,
-    running_out,
-    same_borders,
-    still_crept,
-    still_out,
-)
+from fogpilot.services.gesture.left_view import one_fit, same_borders, still_crept
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.returning import ReturnConfig, returning
@@ -278,22 +267,6 @@ class RobustConfig:
     # ... only where the tracked glove was (its freeze box) in the last this many frames
     # (0: anywhere; :mod:`.ghosts`): the glove moved off it
     bg_ghost_recent: int = 30
-    # ... and not on the pixels a passing object's colour was taken out of last frame
-    # (:mod:`.carved_ghosts`; their count starts again): a walker taken out of the mask
-    # lies on no followed object, and its unchanging inside was learned as a ghost, the
-    # glove resting in front of it with it. OFF. Measured (--jobs 1, one process) with
-    # ``carved_pieces`` and ``onset_even=0.25``: tuning seeds 151000 + 157000 (56 clips)
-    # 401 -> 404 of 437 strokes, 0 wrong commands; seeds 982/983 (12 mixed clips) 39 -> 39
-    # of 99, wrong commands 2 -> 0; seed 600 (28 clips) 198 -> 197 of 213, 0 wrong. Without
-    # ``onset_even`` seed 600 clip_002 made a wrong "up" (a resting glove a walker's colour
-    # had been carved out of filling out again); without ``carved_pieces`` also clip_012 (a
-    # walker piece's "right")
-    ghost_not_carved: bool = False
-    # ... and a blob new where they were last frame is a piece of that object (suspect):
-    # a walker kept out of the ghosts reappeared as a new, calm object when it was not
-    # taken out for a frame, and made a stroke (seed 600 clip_012)
-    carved_pieces: bool = False
-    carved_reach: int = 3  # px around those pixels (a walker's motion in a frame)
     # A hand-sized object in through the border whose inward stroke ends: its stroke,
     # reported as it ends (``reentry_prompt``: from the track's own deceleration, not
     # once the object stood still, which came late: on fresh seed 97000 that report fell
@@ -355,43 +328,14 @@ class RobustConfig:
     # a wrong command.
     challenge_same: bool = True
     challenge_keep: bool = True
-    # The glove coming out of a merge it was followed through by its template
-    # (:mod:`.heir`): the new blob the track is measured on takes over the standing of
-    # the object the track stood on before (not a new object off a mover: suspect).
-    # OFF. Measured with challenge_same/keep on (--jobs 1): with ``look_heir_blind`` 2,
-    # seeds 1240-1243 276 -> 277 of 294 (seed 1241 clip 3), 151000 + 157000 416 -> 416,
-    # 600 199 -> 199, mixed 1200/1201 38 -> 38 and 22 -> 22, wrong commands unchanged
-    # clip by clip; with 0, no stroke moved on the 6 clips it was aimed at. One stroke
-    # is thin evidence for a rule that lifts two onset guards (suspect, onset_identity)
-    # from a blob that came out of a merge after blind frames.
-    look_heir: bool = False
-    # ... also after up to this many ambiguous frames since the template's last fit (the
-    # glove's fit not distinct for a frame or two as it leaves the object)
-    look_heir_blind: int = 0
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
-    # ... and only a track that could start a stroke now (``_may_start``: wholly in view,
-    # not suspect, not creeping, one object for a few frames) teaches that seen size: a
-    # walker coming in through the border (or joined to a still blue object never
-    # learned, whose identity it took) taught 5000-8000 px^2 and then kept the real
-    # hand, a tenth of it, from any direction (tuning seeds 151000 clip 26, 980 clip 1).
-    # OFF: it gives that clip 26 stroke back (down 69-81), but pooled seeds 980/981 mixed
-    # 37 -> 36 of 98, clouds 92 -> 92, 151000 + 157000 401 -> 401 of 437, and on seed 600
-    # clip 12 (mixed) it made a wrong command (with no seen size known a track of any
-    # size gives directions)
-    seen_may: bool = False
     # An onset needs the glove's blob to have moved as a whole (both edges across the
     # stroke by this fraction of its centre's shift; 0: off): a blob that only grows or
     # shrinks moves its centre too (a resting glove fading into the background and
     # filling out again, a fragment of a passing car joining it).
     onset_translate: float = 0.25
-    # ... and the edge that moved less by at least this fraction of the other (0: off;
-    # :mod:`.even_edges`): a resting glove filling out at one edge passed the check above
-    # on the other edge's one-pixel jitter. OFF: alone (0.25) identical to it off on seed
-    # 600, 151000, 157000 and 982/983 (recall and wrong commands); needed with
-    # ``ghost_not_carved`` (see there).
-    onset_even: float = 0.0
     # An onset needs the image to agree: the glove's pixels of ``baseline`` frames ago,
     # moved by its centre's shift, must match the frame now better than left in place
     # (their mean colour difference at most this fraction of the unmoved one; 0: off).
@@ -453,11 +397,6 @@ class RobustConfig:
     # A stroke ends when its object turns suspect (:mod:`.suspects`): no onset on a
     # suspect object was the rule, a stroke begun a frame before it turned went on.
     suspect_ends: bool = True
-    # ... and one suspect only for moving since it appeared, acquired while a hand was
-    # remembered. OFF: it removed the 4 wrong commands of seed 960 clip 12 with
-    # ``clutter_apart`` off, but with every default on (none there then) it cost a
-    # stroke on the 20 mixed tuning clips and one on seed 600 (moving_distractors)
-    suspect_ends_known: bool = False
     # An object apart from the glove (:mod:`.apart`): a blob at least the glove's size,
     # clear of its window, is not counted as clutter for an onset or a re-entry report.
     clutter_apart: bool = True
@@ -477,32 +416,10 @@ class RobustConfig:
     # becomes the seen hand's (a proven hand's size is kept: it is the identity).
     evidence: bool = True
     evidence_min_frac: float = 0.001  # ... of a blob this image fraction at least (~77 px^2)
-    # ... and the stroke that gave the evidence, just ended (the switch comes as it
-    # settles), is reported then like a re-entry's held-back one (``reentry_frames``
-    # frames), when no direction was reported since its object's rest before it and it
-    # went one way (``dominance``). OFF: merged with the second association pass
-    # (objects_fast_reach) it made 2 wrong commands on the tuning sets (seed 1201 clip 6,
-    # 157000 clip 26: the evidence of a piece kept one identity by that pass); with this
-    # off and that pass on, 1139 strokes of the 1360 in mix1200/1201, all600, 151000,
-    # 157000, the fast/leave seeds 1230-1233 and 1250-1252, as many as with this on and
-    # that pass off, and 0 wrong commands (one already there in 1250 clip 2).
-    evidence_replay: bool = False
-    # ... only when its stroke proper (its speed above 0.3 of its top) ended at most this
-    # many frames ago: reported later, it would fall outside the stroke's 0.5 s grace
-    evidence_replay_within: int = 8
     # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
     # many frames (0: off): the speckled pieces of a passing car that the background
     # half learned are a new object every frame or two, and their suspect flag with them.
     onset_identity: int = 3
-    # ... and a track to have been on an object at rest once since it was acquired, or
-    # its object now to have stood still since it appeared (:mod:`.left_view`: a track
-    # acquired on a car's piece born in view already moving made its "stroke" before
-    # that piece's ``restless`` flag came; tuning seed 2103 clips 2 and 3). OFF: with
-    # ``onset_after_leave`` m2103 wrong 5 -> 0 but strokes 44 -> 43 of 116 and mov1240
-    # 86 -> 82 of 114 (a hand acquired mid-stroke by a challenge is on a blob born
-    # moving too: 4 such strokes); the object's flag alone cost 2 + 2 + 6 strokes on
-    # m2103/m2101/mov1240 (a proven hand's blob is a new object after a merge).
-    onset_rested: bool = False
     # ... and the borders its blob touches to have stayed the same over the stroke's
     # baseline (:mod:`.left_view`): a blob coming off the border (the hand's part of it
     # leaving the view, a car piece staying) or onto it changes which of its parts are
@@ -512,28 +429,6 @@ class RobustConfig:
     # ``onset_one_fit`` and ``onset_crept``: see ``onset_crept``. Off alone: 2103 clip 0
     # makes its three wrong "left" again (6 strokes either way).
     onset_border_steady: bool = True
-    # The seen size (``seen_area``, the identity while no proven hand is remembered) is
-    # taught only by a track within ``teach_band`` of it, whenever that track was
-    # acquired (:mod:`.left_view`'s companion rule): a track acquired with no proven hand
-    # on a growing car piece taught the seen size up from 100 to 230 px^2 as it grew
-    # and ``size_seen`` let its "stroke" through at 3.5 times the size seen before it
-    # (seed 2103 clip 2). OFF: it made 2 wrong commands on c157000 clip 26 and cost 2
-    # strokes each on all600 clip 7 and mov1240 clip 10, 1 each on c151000 clip 26 and
-    # 2101 clips 2 and 10 (a walker's or a speck's seen size then keeps the hand out).
-    seen_band: bool = False
-    # ... or: ``size_seen`` judges a track by the seen size of before its acquisition,
-    # not by the one it teaches as it grows (a car piece growing from 2 to 4 times it).
-    # OFF: it removes 2103 clip 2's wrong "left" but makes 2 on mov1240 clip 10 (and
-    # costs 2 strokes there, 2 on all600 clip 7, 1 each on c151000 clip 26, 2101 clip 10).
-    size_seen_before: bool = False
-    # ... and no onset from a track that ran into a border it still touches at
-    # ``leave_fast`` onset speeds until it is wholly in view again (:mod:`.left_view`:
-    # the hand left the view and a walker took its blob's place at the border; seed 2103
-    # clip 0, three "left"). OFF: ``onset_border_steady`` already removes those; its
-    # first version (the last reported stroke into the border) cost 5 strokes on c157000
-    # clip 24 (a glove raised to the top border strokes along it).
-    onset_after_leave: bool = False
-    leave_fast: float = 4.0  # ... onset speeds outward at the border that make it "left"
     # ... nor from a track that drifted for ``onset_drift`` frames until it has stood
     # still (:mod:`.left_view`: a car fragment's wobble turned its drift run, which began
     # again, and the "stroke" came at once; moving_distractors seed 1240 clip 0). The
@@ -576,10 +471,6 @@ class RobustConfig:
     # c157000 clip 12 and 173000 clip 12 (an "up" each) come from ``reentry_proven``, not
     # from the pass; it stays on: without it 179000 clip 26 makes its wrong command again.
     fast_known: bool = True
-    # ... only for an object whose reach holds one leftover blob (ObjectsConfig.fast_alone).
-    # OFF: alone it kept the gains but still made the wrong "right" of mix1201 clip 7,
-    # and 3 in c157000 clip 26 and 1 more in seed 1250 clip 2.
-    fast_alone: bool = False
     # ... and then a re-entry is reported only against a proven hand's remembered size
     reentry_proven: bool = True
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
@@ -838,7 +729,6 @@ class RobustDetector:
         self.objects = Objects(
             ObjectsConfig(
                 fast_reach=self.cfg.objects_fast_reach,
-                fast_alone=self.cfg.fast_alone,
                 fast_known=self.cfg.fast_known,
             )
         )
@@ -851,19 +741,13 @@ class RobustDetector:
         self.bgr: Image | None = None  # this frame's corrected colour image
         self.drift = Drift(self.cfg.drift)  # the track's steady slow motion (drift.py)
         self.thing_age: int | None = None  # frames the track's blob has been one object
-        self.thing_rested: bool | None = None  # ... and whether it stood still since (.left_view)
         self.carved: list[Box] = []  # boxes of blobs a passing object's colour left (this frame)
-        self.no_ghost: Image | None = None  # 0/255: those pixels and their reach (.carved_ghosts)
-        self.carved_last: Image | None = None  # the same, whichever switch is on
-        self.was_carved: Image | None = None  # ... the last frame's (carved_pieces)
         self.seen_before: float | None = None  # seen_area when the track was acquired
         self.replaying = False  # this frame's direction is a re-entry's held-back stroke
         self.came_in = False  # the track's object is suspect as one that came in (suspects.py)
         self.prev_stats: Image | None = None  # their cv2 stats (apart.py)
         self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
-        self.track_thing: Thing | None = None  # the object the track last stood on alone (.heir)
-        self.after_look: int | None = None  # ambiguous frames since the last template fit
-        self.last_direction = -(10**9)  # frame (objects' clock) of the last direction out
+        self.track_thing: Thing | None = None  # the object the track last stood on alone
         self.dropped: Track | None = None  # the track given up this frame (.returning)
 
     @property
@@ -1062,7 +946,6 @@ class RobustDetector:
             motion,
             colour,
             self._on_still_objects,
-            self.no_ghost,
         )
 
     def _on_still_objects(self, cand: Image) -> Image:
@@ -1153,10 +1036,7 @@ class RobustDetector:
         # ones; it taught a size a tenth of the hand's, and the size gate then kept the
         # real hand from being acquired for 3 s.
         clean = ok and t is not None and not (self.cfg.seen_clean and t.was_ambiguous)
-        clean = clean and t is not None and (not self.cfg.seen_may or self._may_start(t))
-        self.seen_area, self.unseen = self._remembered(
-            self.seen_area, self.unseen, t, clean, own=self.cfg.seen_band
-        )
+        self.seen_area, self.unseen = self._remembered(self.seen_area, self.unseen, t, clean)
         proven = ok and t is not None and t.proven
         if proven and not alone and self.cfg.teach_alone:
             return
@@ -1165,16 +1045,13 @@ class RobustDetector:
         self.hand_area, self.untracked = self._remembered(self.hand_area, self.untracked, t, proven)
 
     def _remembered(
-        self, mem: float | None, idle: int, t: Track | None, ok: bool, own: bool = False
+        self, mem: float | None, idle: int, t: Track | None, ok: bool
     ) -> tuple[float | None, int]:
-        """One size memory after this frame: (area or None, frames without an update).
-
-        ``own``: the track must match this memory itself (``seen_band``), not only when
-        it was acquired while a proven hand was remembered."""
+        """One size memory after this frame: (area or None, frames without an update)."""
         lo, hi = self.cfg.teach_band
         # A track acquired with no hand in memory defines the hand; one acquired while a
         # hand was remembered must match it (a walker after a loss does not redefine it).
-        free = t is not None and t.ref is None and not own
+        free = t is not None and t.ref is None
         consistent = t is not None and (
             free or mem is None or (not t.alien and lo * mem <= t.area <= hi * mem)
         )
@@ -1191,7 +1068,6 @@ class RobustDetector:
         if t.replay > 0:
             t.replay -= 1
             return t.direction
-        t.left_view = still_out(t.left_view, self._running_out(t), t.border_dirs)
         t.looks.append(self.looked)
         t.borders.append(frozenset(t.border_dirs))
         raw = t.classify(allow_onset=moved)
@@ -1208,30 +1084,12 @@ class RobustDetector:
                 self.reentry_slow = 0  # still at an onset's speed: the stroke goes on
             elif self.cfg.onset_translate > 0 and not t.translated(raw, self.cfg.onset_translate):
                 t.direction = raw = "none"
-            elif len(t.boxes) >= len(t.history) and not moved_evenly(
-                list(t.boxes), raw, self.cfg.onset_even
-            ):
-                t.direction = raw = "none"  # one edge only: a blob filling out (.even_edges)
             elif not looked and self.cfg.onset_image > 0 and not self._image_moved(t):
                 t.direction = raw = "none"
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
             self.replaying = True
-        if raw != "none":
-            t.last_dir = raw
         return raw
-
-    def _running_out(self, t: Track) -> bool:
-        """Whether the track's centre runs out through a border its blob touches, over
-        the baseline, at ``leave_fast`` onset speeds (:mod:`.left_view`)."""
-        n = self.cfg.track.baseline
-        if not self.cfg.onset_after_leave or not t.border_dirs or len(t.history) <= n:
-            return False
-        (x0, y0), (x1, y1) = t.history[0], t.history[-1]
-        tc = self.cfg.track
-        onset = max(tc.on * t.size, tc.min_px, tc.jitter_k * t.jitter)  # Track.classify's
-        vx, vy = (x1 - x0) / n, (y1 - y0) / n
-        return running_out(vx, vy, onset, t.border_dirs, self.cfg.leave_fast)
 
     def _image_moved(self, t: Track) -> bool:
         """Whether the frames agree with the track's shift over the baseline: the glove's
@@ -1341,33 +1199,18 @@ class RobustDetector:
         A glove merged with a walker is not judged (the merged blob may carry either's
         identity)."""
         self.thing_age = None
-        self.thing_rested = None
         if t.merged or t.missed or not t.ids:
             return False
         label = max(t.ids, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA]))
         thing = self.things.get(label)
         if thing is None or thing.area > self.cfg.grow * t.area:
             return False
-        prior = self.track_thing
-        blind = self.after_look is not None and self.after_look <= self.cfg.look_heir_blind
-        heir = self.cfg.look_heir and (self.was_looked or blind)
-        # (new since the template's last fit: it may have come apart in the blind frames)
-        since = 1 + (self.after_look or 0)
-        if heir and prior is not None and is_heir(thing, prior, since):
-            inherit(thing, prior)  # the glove out of the merge it was followed through (.heir)
         self.track_thing = thing
         self.thing_age = thing.age
-        self.thing_rested = thing.rested
-        t.saw_rest = t.saw_rest or thing.rested
         t.suspect = thing.suspect
         self.came_in = thing.suspect and (thing.entered or thing.passer)
         t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
-
-    def _known_restless(self, t: Track) -> bool:
-        """A suspect track acquired while a hand was remembered (.suspects:
-        ``suspect_ends_known``; not one that taught the first hand by this stroke)."""
-        return self.cfg.suspect_ends_known and t.ref is not None and t.suspect
 
     def _note_drift(self, t: Track) -> None:
         """Feed the track's measured velocity over the baseline (only across unbroken
@@ -1398,10 +1241,6 @@ class RobustDetector:
         age = self.thing_age
         if not self.looked and age is not None and age < self.cfg.onset_identity:
             return False  # its blob is another object every frame or two: fragments
-        if self.cfg.onset_rested and not self.looked and born_moving(self.thing_rested, t.saw_rest):
-            return False  # never seen at rest since acquired: not a hand (.left_view)
-        if self.cfg.onset_after_leave and t.left_view:
-            return False  # the hand went out there; whatever stays is not it (.left_view)
         if self.cfg.onset_crept and t.crept > 0:
             return False  # crept along and never stood still since (.left_view)
         if self.cfg.onset_border_steady and not same_borders(t.borders):
@@ -1460,8 +1299,6 @@ class RobustDetector:
         ref = self.hand_area
         if ref is None and self.cfg.size_seen:
             ref = self.seen_area
-            if self.cfg.size_seen_before and self.seen_before is not None:
-                ref = self.seen_before  # the track does not vouch for its own size
         if k <= 0 or ref is None:
             return True
         return self.cfg.size_floor * ref <= t.area <= k * ref
@@ -1722,8 +1559,7 @@ class RobustDetector:
                     b.area,
                     b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
                     (b.x0, b.y0, b.x0 + b.w, b.y0 + b.h),
-                    self.cfg.mover_pieces
-                    and (self._in_carved(b.x, b.y) or on_mask(self.was_carved, b.x, b.y)),
+                    self.cfg.mover_pieces and self._in_carved(b.x, b.y),
                 )
                 for b in blobs
             ]
@@ -1904,9 +1740,7 @@ class RobustDetector:
         if evidence and self.hand_area is None:
             self.seen_area, self.unseen = best.area, 0
         self.track = Track(best.x, best.y, best.area, self.cfg.track)
-        self.track_thing = None  # (.heir: a new track inherits from no object before it)
-        if evidence:
-            self._replay_evidence(self.track, self.things.get(best.label))
+        self.track_thing = None  # (a new track stood on no object yet)
         self.seen_before = self.seen_area
         self.drift = Drift(self.cfg.drift)
         self.track.ref = self.hand_area
@@ -1928,23 +1762,6 @@ class RobustDetector:
             entry = thing.entry_box if thing is not None else None
             self.entry_dirs = _window_inward(entry, shape[1], shape[0]) if entry else set()
         return win, False
-
-    def _replay_evidence(self, t: Track, thing: Thing | None) -> None:
-        """Report the stroke a new track's object just made (``evidence_replay``): the
-        track was elsewhere meanwhile, and it ended a few frames ago."""
-        if not self.cfg.evidence_replay or thing is None:
-            return
-        ev = thing.ev
-        if self.objects.frame - ev.last > 1 or self.last_direction >= ev.start:
-            return  # not just ended, or something was reported since it began
-        if self.objects.frame - ev.ended > self.cfg.evidence_replay_within:
-            return  # settled long after it slowed: too late to report
-        dx, dy = ev.shift
-        direction = ev.direction()
-        if not moved_along(direction, dx, dy, 0.0, self.cfg.track.dominance):
-            return
-        t.direction = direction
-        t.replay = self.cfg.reentry_frames
 
     def _in_carved(self, x: float, y: float) -> bool:
         """Whether (x, y) lies in a box a passing object's colour was taken out of."""
@@ -1996,25 +1813,10 @@ class RobustDetector:
                 mask = cv2.bitwise_and(mask, fg)
         self.carved = []
         if self.cfg.mover_colour:
-            before = mask
             mask = self._without_movers(mask, seg.bgr)
-            # no ghost candidates next frame (.carved_ghosts), and a blob new there then
-            # is a piece of the object (``carved_pieces``)
-            on = self.cfg.ghost_not_carved or self.cfg.carved_pieces
-            carved = taken_out(before, mask) if self.carved and on else None
-            grown = carved_reach(carved, self.cfg.carved_reach)
-            self.was_carved = self.carved_last if self.cfg.carved_pieces else None
-            self.carved_last = grown
-            self.no_ghost = grown if self.cfg.ghost_not_carved else None
         self.past.append((seg.bgr, mask))
         self.bgr, self.was_looked, self.looked = seg.bgr, self.looked, False
         win, ambiguous = self._step_track(mask, motion)
-        if self.looked:
-            self.after_look = 0
-        elif ambiguous and self.after_look is not None:
-            self.after_look += 1
-        else:
-            self.after_look = None
         self._freeze_window(win, ambiguous, seg.mask)
         self.background.covered.append(self.freeze)
         self.frames += 1
@@ -2046,7 +1848,7 @@ class RobustDetector:
         if (
             raw != "none"
             and self.cfg.suspect_ends
-            and ends_on_suspect(self.came_in or self._known_restless(t), self.replaying)
+            and ends_on_suspect(self.came_in, self.replaying)
         ):
             t.direction = raw = "none"  # its object turned suspect mid-stroke (.suspects)
         if raw != "none" and self.looked and not self._moved_alone(t):
@@ -2078,8 +1880,6 @@ class RobustDetector:
                 trusted=trusted,
                 gains=self.seg.gains,
             )
-        if raw != "none":
-            self.last_direction = self.objects.frame
         score = float(np.clip(cv2.mean(seg.like[roi])[0] / 200.0 + 0.3, 0.0, 1.0))
         return FrameResult(
             True,

@@ -24,18 +24,14 @@ made no stroke give way at once to an object that made one within ``recent`` fra
 the next stroke of the real hand is then tracked from its start. A proven hand's
 remembered size still bounds who may take the track (it is the identity), and a rest
 before the background was known (``bg_static``: any blue pixel was foreground) counts
-for nothing. With ``evidence_replay`` the stroke that gave the evidence is reported at
-the switch, like a re-entry's held-back stroke, when its stroke proper (speed above
-``fast_frac`` of its top) ended at most ``evidence_replay_within`` frames before and
-nothing was reported since its object's rest before it.
+for nothing. (Reporting the stroke that gave the evidence at the switch,
+``evidence_replay``, made wrong commands: docs/gesture-experiments.md.)
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-from fogpilot.schemas.messages import Gesture
 
 Box = tuple[int, int, int, int]  # x0, y0, x1, y1 (px, end exclusive)
 
@@ -53,7 +49,6 @@ class EvidenceConfig:
     edges: float = 0.5
     area_ratio: float = 1.6  # ... and its area at the two rests within this factor
     recent: int = 60  # frames a stroke counts as evidence for a switch
-    fast_frac: float = 0.3  # a run's speed above this of its top one is its stroke proper
 
 
 class Evidence:
@@ -69,10 +64,6 @@ class Evidence:
         "strokes",
         "last",
         "start",
-        "shift",
-        "peak",
-        "fast",
-        "ended",
     )
 
     def __init__(self) -> None:
@@ -85,10 +76,6 @@ class Evidence:
         self.last = -(10**9)  # frame of the last one
         self.since = 0  # frame it came to that rest (or was first seen)
         self.start = 0  # ... that of the last stroke's start
-        self.shift = (0.0, 0.0)  # the last stroke's displacement (px)
-        self.peak = 0.0  # the run's top speed (px/frame) ...
-        self.fast = 0  # ... the last frame it went at least ``fast_frac`` of it
-        self.ended = 0  # ... that frame of the last stroke (about where its label ends)
 
     def step(
         self,
@@ -99,26 +86,20 @@ class Evidence:
         still: int,
         frame: int,
         cfg: EvidenceConfig,
-        speed: float = 0.0,
     ) -> None:
-        """One frame of the object: centre (px), area (px^2), box, the frames in a row
-        it has been still (``settle`` of them count as a rest) and its speed (px/frame)."""
+        """One frame of the object: centre (px), area (px^2), box and the frames in a
+        row it has been still (``settle`` of them count as a rest)."""
         if still < cfg.settle:
             if self.home is not None:
                 self.run += 1
-                self.peak = max(self.peak, speed)
-                if speed >= cfg.fast_frac * self.peak:
-                    self.fast = frame
             return
         if self.run > 0 and self.home is not None and self.run <= cfg.max_run:
             if self._stroked(x, y, area, box, cfg):
                 self.strokes += 1
                 self.last, self.start = frame, self.since
-                self.shift = (x - self.home[0], y - self.home[1])
-                self.ended = self.fast
         if self.run > 0 or self.home is None:
             self.since = frame
-        self.run, self.peak = 0, 0.0
+        self.run = 0
         self.home, self.box, self.area, self.border = (x, y), box, area, False
 
     def _stroked(self, x: float, y: float, area: float, box: Box, cfg: EvidenceConfig) -> bool:
@@ -146,13 +127,6 @@ class Evidence:
         if self.home is None:
             self.home, self.box, self.area, self.border = (x, y), box, area, border
             self.since = frame
-
-    def direction(self) -> Gesture:
-        """The last stroke's direction in image coordinates ("up": toward y = 0)."""
-        dx, dy = self.shift
-        if abs(dx) >= abs(dy):
-            return "left" if dx < 0 else "right"
-        return "up" if dy < 0 else "down"
 
     def recent(self, frame: int, cfg: EvidenceConfig) -> bool:
         """Whether it made a stroke within ``recent`` frames of ``frame``."""

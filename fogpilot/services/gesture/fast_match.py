@@ -68,14 +68,11 @@ def far_pairs(
     blobs: Sequence[S],
     reach: float,
     admit: Callable[[F, S], bool],
-    alone: bool = False,
 ) -> list[tuple[int, int]]:
     """(object index, blob index) pairs among these leftovers, each used once, nearest
     (in object sizes) first, within ``reach`` object sizes plus twice the object's
     speed of its prediction. An object must have been seen last frame (``missed`` 0) and
-    the pair ``admit``-ted (areas, where the blob lies: the registry's rules). With
-    ``alone``, an object whose reach holds more than one leftover blob (of any size) is
-    paired with none: it broke into pieces, and which piece is it would be a guess."""
+    the pair ``admit``-ted (areas, where the blob lies: the registry's rules)."""
     if reach <= 0:
         return []
     pairs: list[tuple[float, int, int]] = []
@@ -86,8 +83,6 @@ def far_pairs(
         far = reach * th.size + 2.0 * (abs(th.vx) + abs(th.vy))
         near = [(abs(b.x - px) + abs(b.y - py), j) for j, b in enumerate(blobs)]
         near = [(d, j) for d, j in near if d <= far]
-        if alone and len(near) > 1:
-            continue
         for d, j in near:
             if admit(th, blobs[j]):
                 pairs.append((d / max(th.size, 1.0), i, j))

@@ -53,8 +53,6 @@ class ObjectsConfig:
     # ... and a blob on a moving object's moved box may be this many times smaller than
     # it there (a fast glove's smear: its mask shrinks)
     fast_shrink: float = 5.0
-    # ... and only an object with one leftover blob in that reach (not a cloud of pieces)
-    fast_alone: bool = False
     # ... and only for an object with a history: it stood still since it appeared (a
     # glove that rested, then stroked) or came in through the border (a hand raised back
     # in); one born in view already moving (a fading ghost, a piece of a cloud) may not
@@ -161,7 +159,7 @@ class Objects:
         th.rested = th.rested or th.still >= cfg.rest_frames
         th.passer = th.passer or th.moving > cfg.stroke_max
         th.restless = th.restless or th.moving >= cfg.restless
-        th.ev.step(th.x, th.y, b.area, b.box, th.still, self.frame, cfg.evidence, speed)
+        th.ev.step(th.x, th.y, b.area, b.box, th.still, self.frame, cfg.evidence)
 
     def _on_mover(self, b: BlobView, matched: set[int] | None = None) -> bool:
         """Whether ``b``'s centre lies on (the predicted box of) an object in motion, or
@@ -212,7 +210,7 @@ class Objects:
                 return True  # the mover itself, moved on (smeared: smaller)
             return k >= 1.0 / ratio and not spawned[b.label]
 
-        for i, j in far_pairs(things, free, self.cfg.fast_reach, admit, self.cfg.fast_alone):
+        for i, j in far_pairs(things, free, self.cfg.fast_reach, admit):
             matched[free[j].label] = things[i]
             del spawned[free[j].label]
 

@@ -15,10 +15,9 @@ track a hand, and nothing kept the glove out of the background as it rested next
 hand's object stood still between its strokes (a rested object is never suspect again,
 bar a passer-by), so a hand's stroke is cut only when its blob has just become a new
 object off a moving one and kept moving since: by then its command is usually out.
-A track acquired while a hand was remembered (``suspect_ends_known``) on an object
-suspect only for moving since it appeared ends its stroke too: the hand was seen, so
-this track was acquired after it was lost, on something in motion (seed 960 clip 12:
-a walker's piece acquired as the hand left the view, four wrong commands).
+(Ending the stroke also of a track acquired while a hand was remembered on an object
+suspect only for moving since it appeared, ``suspect_ends_known``, cost strokes once
+``clutter_apart`` was on: docs/gesture-experiments.md.)
 
 The held-back stroke of a hand raised back into view (``reentry``) is reported as
 before: it is a suspect object's by construction. But not one whose onset was held back

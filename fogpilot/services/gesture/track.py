@@ -77,9 +77,6 @@ class Track:
         self.deferred: tuple[Gesture, int] | None = None  # (inward stroke held back, frame)
         self.replay = 0  # frames the deferred stroke is still reported
         self.returned = False  # acquired as the proven hand coming back into view (.returning)
-        self.last_dir: Gesture = "none"  # its last stroke's direction (.left_view)
-        self.left_view = False  # that stroke ran into a border it still touches (.left_view)
-        self.saw_rest = False  # one of its objects had stood still, since acquired (.left_view)
         self.crept = 0  # frames the drift block still holds after a run (.left_view)
         # per measured frame over the baseline: found by the glove's template (.left_view)
         self.looks: deque[bool] = deque(maxlen=cfg.baseline + 1)
