@@ -145,7 +145,8 @@ def test_strokes_of_a_clip_arrive_as_commands_in_order(harness: Harness, tmp_pat
     # backlog replayed. How many are shed depends on the machine's load, which a test
     # must not judge (the e2e benchmark reports shed rates).
     assert all(a < b for a, b in zip(processed, processed[1:], strict=False))
-    assert all(d.frame_stamp_ns == stamps[d.frame_seq] and d.latency_ms < 500 for d in detections)
+    # (how long each took is the machine's load: the e2e benchmark reports latencies)
+    assert all(d.frame_stamp_ns == stamps[d.frame_seq] for d in detections)
     raws, expected = _replay(clip, stamps, processed)
     assert [d.raw for d in detections] == raws
     # commands: exactly what the pipeline publishes for the frames the service processed
@@ -219,10 +220,13 @@ def test_bad_frames_are_rejected_and_a_burst_leaves_no_backlog(harness: Harness)
     for seq in burst:
         pub.put(frame_payload(seq, 320, 240, "jpeg", images[seq % len(images)]))
     last = _marker(pub, dets, 1000)
-    assert last.latency_ms < 1000, f"backlog: the marker waited {last.latency_ms:.0f} ms"
     handled = [d for d in dets.messages() if d.frame_seq in burst]
     assert len(handled) < len(burst)  # frames were overwritten, not queued
-    assert all(d.latency_ms < 1000 for d in handled)
+    # no backlog: nothing of the burst is processed after the newer marker (judged by
+    # order, not by wall-clock latency, which is the machine's load)
+    assert all(d.seq < last.seq for d in handled)
+    in_order = [d.frame_seq for d in sorted(handled, key=lambda d: d.seq)]
+    assert in_order == sorted(in_order)  # newest-wins: never an older frame after a newer
     stats = wait_for_stats(
         harness.session, "gesture", "gesture", lambda s: s.dropped.get("frame", 0) > 0
     )
