@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _components
-from fogpilot.services.gesture.returning import ReturnConfig, returning
+from fogpilot.services.gesture.returning import ReturnConfig, returning, still_the_hand
 from fogpilot.services.gesture.track import Track
 
 BLUE = (170, 60, 20)  # BGR, a saturated blue
@@ -53,14 +53,14 @@ def _tremble(p: tuple[float, float], n: int) -> list[tuple[float, float]]:
     return [(p[0] + 2.0 * np.sin(i * 2.1), p[1] + 2.0 * np.cos(i * 1.7)) for i in range(n)]
 
 
-def _return_past_a_book(cfg: RobustConfig) -> tuple[list[str], int]:
-    """Stroke right, drop out through the bottom; a blue book is uncovered (appears) at
-    the top left while the hand is away and the track takes it (it moved: it appeared);
-    the hand comes back up from the bottom at the right. Returns the raw directions
-    and the first frame of the return stroke."""
+def _return_past_a_book(cfg: RobustConfig, away: int = 20) -> tuple[list[str], int]:
+    """Stroke right, drop out through the bottom for ``away`` frames; a blue book is
+    uncovered (appears) at the top left while the hand is away and the track takes it
+    (it moved: it appeared); the hand comes back up from the bottom at the right.
+    Returns the raw directions and the first frame of the return stroke."""
     path: list[tuple[float, float] | None] = list(_tremble((200.0, 240.0), 30))
     path += [(x, 240.0) for x in _min_jerk(200.0, 300.0, 12)] + _tremble((300.0, 240.0), 25)
-    path += [(300.0, y) for y in _min_jerk(240.0, 560.0, 12)] + [None] * 20
+    path += [(300.0, y) for y in _min_jerk(240.0, 560.0, 12)] + [None] * away
     book_from = len(path) - 12
     back = len(path)
     path += [(460.0, y) for y in _min_jerk(560.0, 300.0, 14)] + _tremble((460.0, 300.0), 30)
@@ -134,3 +134,53 @@ def test_a_track_restarted_on_a_dropped_ones_object_keeps_its_held_back_stroke()
         new = det.track
         assert new is not None and new is not old and new.returned
         assert (new.deferred == old.deferred) == (keep and same)
+
+
+def test_a_returned_track_of_the_hand_size_is_still_the_hand() -> None:
+    band = (0.4, 2.0)
+    assert still_the_hand(True, False, 900.0, 1000.0, band)
+    assert not still_the_hand(False, False, 900.0, 1000.0, band)  # not taken as the hand
+    assert not still_the_hand(True, True, 900.0, 1000.0, band)  # "not the hand" since
+    assert not still_the_hand(True, False, 2500.0, 1000.0, band)  # grown into a bag
+    assert not still_the_hand(True, False, 300.0, 1000.0, band)  # shrunk to a fragment
+    assert not still_the_hand(True, False, 900.0, None, band)  # no hand remembered
+
+
+def _memory_after(refresh: bool, returned: bool, area: float) -> float | None:
+    """The proven hand's size memory after ``forget_size + 5`` settled frames of an
+    unproven track (``returned`` or not) of ``area`` px^2, 1000 px^2 remembered."""
+    det = RobustDetector(cfg=RobustConfig(hand_return=True, hand_return_refresh=refresh))
+    det.frames = det.cfg.bg_static + 1
+    det.hand_area, det.untracked = 1000.0, 0
+    t = Track(100.0, 100.0, area, det.cfg.track)
+    t.age = det.cfg.track.warmup + 1
+    t.returned = returned
+    for _ in range(det.cfg.forget_size + 5):
+        det._remember_size(t, False)
+    return det.hand_area
+
+
+def test_the_hand_followed_back_in_view_keeps_its_size_remembered() -> None:
+    """``hand_return_refresh``: without it the memory of the proven hand lapses after
+    ``forget_size`` frames while the returned hand is followed (it made no counted
+    stroke), and a fragment of a passing car or a ghost is then judged with no hand
+    size at all."""
+    assert _memory_after(True, True, 900.0) == 1000.0
+    assert _memory_after(False, True, 900.0) is None
+    assert _memory_after(True, False, 900.0) is None  # any other unproven track: lapses
+    assert _memory_after(True, True, 3000.0) is None  # a returned track grown into a bag
+
+
+def test_a_hand_away_longer_than_its_size_is_remembered_is_still_taken_back() -> None:
+    """``hand_return_last``: out of view for longer than ``forget_size`` frames, the
+    proven hand's size memory lapsed; the last proven size still tells the hand
+    rising back in (the glove did not change size while away), and its up stroke comes
+    through. Without it nothing takes the track from the book."""
+    away = RobustConfig().forget_size + 20
+    cfg = RobustConfig(hand_return=True, hand_return_last=True)
+    raws, back = _return_past_a_book(cfg, away)
+    assert "right" in raws[:back] and "down" in raws[:back]
+    late = raws[back:]
+    assert "up" in late and not {"left", "right", "down"} & set(late)
+    raws, back = _return_past_a_book(RobustConfig(hand_return=True, hand_return_last=False), away)
+    assert "up" not in raws[back:]

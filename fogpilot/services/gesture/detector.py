@@ -82,7 +82,8 @@ Background and identity (the glove among other blue things):
 The proven hand raised back into view (:mod:`.returning`, ``hand_return``): a blob in
 through the bottom border a moment ago, of the remembered proven hand's size, moving and
 no passer, takes the track from one that never made a stroke; its stroke is judged by
-the re-entry rules above.
+the re-entry rules above, and while it stays that size it keeps the proven hand's size
+remembered (``hand_return_refresh``: it is that hand, back in view).
 
 Evidence of the hand (:mod:`.evidence`, ``evidence``): every followed object counts its
 strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a track whose
@@ -155,7 +156,7 @@ from fogpilot.services.gesture.left_view import (
 )
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
-from fogpilot.services.gesture.returning import ReturnConfig, returning
+from fogpilot.services.gesture.returning import ReturnConfig, returning, still_the_hand
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.shade import ShadeConfig
 from fogpilot.services.gesture.speck import outgrown
@@ -669,12 +670,41 @@ class RobustConfig:
     # in 2100 clip 11; ``bg_shade`` on makes 2 in mix1201). Seeds 2102 + 2103 (28 more
     # mixed clips): 93 -> 101 of 228, wrong 5 -> 6 (2102 clip 2, frame 321: a track on
     # a piece beside a walker, 150 frames after the one switch there, right).
-    hand_return: bool = False
+    # Session 11: both of those came from the hand's size memory lapsing while the
+    # returned hand was followed (``hand_return_refresh`` below); with it, ON.
+    hand_return: bool = True
     hand_return_cfg: ReturnConfig = field(default_factory=ReturnConfig)
     # ... and a track so acquired, challenged (it is suspect: in through the border), goes
     # on when the acquisition picks its own blob again, as a resting hand's does
     # (``challenge_keep``): a fresh track forgot the stroke it was holding back
     hand_return_keep: bool = True
+    # ... and a track so acquired keeps the proven hand's size memory from lapsing while
+    # it stays that size (:func:`.returning.still_the_hand`): it is that hand, back in
+    # view. Its inward stroke is held back and, when the report fails, never counted as
+    # a stroke, so nothing refreshed the memory, which lapsed ``forget_size`` frames
+    # after the hand's last counted stroke with the hand still followed; the next track,
+    # acquired after a passer carried this one off, was judged with no hand size at all:
+    # the latent wrong commands of 2100 clip 11 (a car fragment a seventh of the hand,
+    # gated out once the size is remembered) and 2102 clip 2 (a fading ghost of a still
+    # object uncovered by a walker) both came that way. Measured (--jobs 1) against
+    # main (hand_return off), with hand_return on: mix1200 60 -> 60 of 115, mix1201
+    # 33 -> 40 of 114, m2100 43 -> 43 of 112 (wrong 4 -> 4, clip 4, as on main), m2101
+    # 56 -> 58 of 113, m2102 48 -> 51 of 112, m2103 45 -> 49 of 116, mix2310 54 -> 53 of
+    # 114 (clip 7: with the size remembered longer, a later track's "up" onset was held
+    # back and never reported), 339 -> 354 of 796 on the seven; wrong 4 -> 4 (hand_return without
+    # it: 4 -> 8). mov1240/2311/2320/2321, all600, c151000 identical clip by clip;
+    # c157000 +1 (clip 12); wrong 0 -> 0 on each. Mixed seeds 3000 + 3001 (generated
+    # after the choice): 86 -> 88 of 226, 0 -> 0 wrong.
+    hand_return_refresh: bool = True
+    # ... and with no proven hand remembered, the last proven hand's size (never
+    # forgotten) still tells the hand rising back in, and taking it restores that memory:
+    # the glove did not change size while out of view. The size memory lapses
+    # ``forget_size`` frames (3 s) after the last counted stroke so that a stale size
+    # gates no direction, but in ``mixed`` clips the track is rarely on the hand before
+    # it leaves: of 19 re-entry "up" strokes of mix1200 + mix1201 + m2101 whose hand no
+    # track ever reached (hand_return + hand_return_refresh on), most rose in through
+    # the bottom, moving up, hand-sized and no passer, with no size remembered.
+    hand_return_last: bool = False
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -877,6 +907,7 @@ class RobustDetector:
         self.blue_age: Image | None = None  # frames each pixel has been glove-coloured (sat.)
         self.frames = 0
         self.hand_area: float | None = None  # px^2 (analysis) of the last proven hand
+        self.last_hand: float | None = None  # ... never forgotten (``hand_return_last``)
         self.seen_area: float | None = None  # px^2 of the last settled track, any
         self.unseen = 0  # frames since a settled track was last measured
         self.background = Background(self.cfg)  # the known, still background
@@ -1214,6 +1245,11 @@ class RobustDetector:
         if t is not None and t.proof_area is not None:
             proven = proven and t.area <= self.cfg.teach_band[1] * t.proof_area
         self.hand_area, self.untracked = self._remembered(self.hand_area, self.untracked, t, proven)
+        if self.hand_area is not None:
+            self.last_hand = self.hand_area
+        if self.cfg.hand_return_refresh and ok and t is not None:
+            if still_the_hand(t.returned, t.alien, t.area, self.hand_area, self.cfg.teach_band):
+                self.untracked = 0  # the proven hand itself, back in view (.returning)
 
     def _remembered(
         self, mem: float | None, idle: int, t: Track | None, ok: bool, own: bool = False
@@ -1850,7 +1886,10 @@ class RobustDetector:
         to track instead of ``t`` (None: no track): only when ``t`` never made a stroke,
         is in none now, holds back no re-entry and was not itself acquired this way.
         Of several, the one most like a moving hand (:meth:`_acquire_score`)."""
-        if not self.cfg.hand_return or self.hand_area is None:
+        hand = self.hand_area
+        if hand is None and self.cfg.hand_return_last:
+            hand = self.last_hand
+        if not self.cfg.hand_return or hand is None:
             return None
         own: set[int] = set()
         if t is not None:
@@ -1866,9 +1905,7 @@ class RobustDetector:
             below = th.entry_box is not None and th.entry_box[3] >= shape[0]
             rc = self.cfg.hand_return_cfg
             v = (th.vx, th.vy)
-            if not returning(
-                self.hand_area, b.area, th.via_border, th.passer, th.age, below, rc, v
-            ):
+            if not returning(hand, b.area, th.via_border, th.passer, th.age, below, rc, v):
                 continue
             score = self._acquire_score(b, shape, motion)
             if score > top:
@@ -1888,6 +1925,9 @@ class RobustDetector:
         it was holding back (``hand_return_keep``): the same object rising on, its track
         restarted (a growth past the size bound, a challenge)."""
         prior, dropped = self.track_thing, self.dropped
+        if self.hand_area is None and self.cfg.hand_return_last and self.last_hand is not None:
+            # the proven hand back in view: its size is remembered again (.returning)
+            self.hand_area, self.untracked = self.last_hand, 0
         out = self._acquire(best, mask, motion, comps, shape)
         t = self.track
         if t is None:

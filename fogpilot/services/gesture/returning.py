@@ -29,6 +29,13 @@ goes on (``hand_return_keep``, as ``challenge_keep`` does for a resting hand), a
 track restarted on the very object a dropped track stood on takes over the stroke that
 one held back: a fresh track forgot it, and the hand's up stroke with it (mix1200
 clip 1, mix1201 clip 8). A restarted track reports nothing before it measured a speed.
+
+While such a track stays the remembered size it keeps that memory from lapsing
+(``hand_return_refresh``, :func:`still_the_hand`): its held-back stroke, when the report
+fails, is never counted, so the hand followed back in view was forgotten 3 s after its
+last counted stroke, and the next track (after a passer carried this one off) was judged
+with no hand size: a car fragment a seventh of the hand and a fading ghost each made a
+wrong command that way (session 11, mixed seeds 2100 clip 11 and 2102 clip 2).
 """
 
 from __future__ import annotations
@@ -74,4 +81,19 @@ def returning(
     if cfg.upward and not -vy > abs(vx):
         return False
     lo, hi = cfg.band
+    return lo * hand_area <= area <= hi * hand_area
+
+
+def still_the_hand(
+    returned: bool, alien: bool, area: float, hand_area: float | None, band: tuple[float, float]
+) -> bool:
+    """Whether a settled track keeps the proven hand's size memory from lapsing
+    (``hand_return_refresh``): it was taken as that hand coming back (``returned``), is
+    not "not the hand" (``alien``) and is still of its size (``band``, fractions of
+    ``hand_area`` px^2). Such a track is the proven hand followed back in view; a hand
+    back in view is not a hand gone, even before it makes a stroke the detector counts
+    (its inward stroke is held back, and a report that fails proves nothing)."""
+    if not returned or alien or hand_area is None:
+        return False
+    lo, hi = band
     return lo * hand_area <= area <= hi * hand_area
