@@ -83,7 +83,9 @@ The proven hand raised back into view (:mod:`.returning`, ``hand_return``): a bl
 through the bottom border a moment ago, of the remembered proven hand's size, moving and
 no passer, takes the track from one that never made a stroke; its stroke is judged by
 the re-entry rules above, and while it stays that size it keeps the proven hand's size
-remembered (``hand_return_refresh``: it is that hand, back in view).
+remembered (``hand_return_refresh``: it is that hand, back in view); with no size
+remembered any more, the last proven hand's size still tells it and is restored when it
+is taken (``hand_return_last``: the glove did not change size while out of view).
 
 Evidence of the hand (:mod:`.evidence`, ``evidence``): every followed object counts its
 strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a track whose

@@ -35,7 +35,9 @@ While such a track stays the remembered size it keeps that memory from lapsing
 fails, is never counted, so the hand followed back in view was forgotten 3 s after its
 last counted stroke, and the next track (after a passer carried this one off) was judged
 with no hand size: a car fragment a seventh of the hand and a fading ghost each made a
-wrong command that way (session 11, mixed seeds 2100 clip 11 and 2102 clip 2).
+wrong command that way (session 11, mixed seeds 2100 clip 11 and 2102 clip 2). A hand
+away for longer than that memory lasts is still told by the last proven size, which
+taking it restores (``hand_return_last``): the glove does not change size out of view.
 """
 
 from __future__ import annotations
