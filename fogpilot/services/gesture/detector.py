@@ -708,7 +708,7 @@ class RobustConfig:
     # the bottom, moving up, hand-sized and no passer, with no size remembered. ON.
     # Measured (--jobs 1) against hand_return + hand_return_refresh: mix1200 60 -> 60,
     # mix1201 40 -> 41, m2100 43 -> 47 (wrong 4 -> 4), m2101 58 -> 58, m2102 51 -> 51,
-    # m2103 49 -> 49, mix2310 53 -> 54: 354 -> 361 of 796 (main: 339); mixed seeds
+    # m2103 49 -> 49, mix2310 53 -> 54: 354 -> 360 of 796 (main: 339); mixed seeds
     # 3000 + 3001 88 -> 92 of 226 (main: 86); against main, all600, c151000, mov1240/
     # 2311/2320/2321 identical clip by clip, c157000 +1 (clip 12); no new wrong command
     # anywhere.
