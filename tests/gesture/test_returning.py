@@ -163,7 +163,7 @@ def _memory_after(refresh: bool, returned: bool, area: float) -> float | None:
 def test_the_hand_followed_back_in_view_keeps_its_size_remembered() -> None:
     """``hand_return_refresh``: without it the memory of the proven hand lapses after
     ``forget_size`` frames while the returned hand is followed (it made no counted
-    stroke), and a fragment of a passing car or a ghost is then judged with no hand
+    stroke), and the tracks after it (a ghost, a car's fragment) are judged with no hand
     size at all."""
     assert _memory_after(True, True, 900.0) == 1000.0
     assert _memory_after(False, True, 900.0) is None

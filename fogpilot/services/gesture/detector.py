@@ -672,8 +672,9 @@ class RobustConfig:
     # in 2100 clip 11; ``bg_shade`` on makes 2 in mix1201). Seeds 2102 + 2103 (28 more
     # mixed clips): 93 -> 101 of 228, wrong 5 -> 6 (2102 clip 2, frame 321: a track on
     # a piece beside a walker, 150 frames after the one switch there, right).
-    # Session 11: both of those came from the hand's size memory lapsing while the
-    # returned hand was followed (``hand_return_refresh`` below); with it, ON.
+    # Session 11: 2102 clip 2's came from the hand's size memory lapsing while the
+    # returned hand was followed (``hand_return_refresh`` below), and 2100 clip 11's
+    # goes with that rule too (a knock-on); with it, ON.
     hand_return: bool = True
     hand_return_cfg: ReturnConfig = field(default_factory=ReturnConfig)
     # ... and a track so acquired, challenged (it is suspect: in through the border), goes
@@ -684,11 +685,15 @@ class RobustConfig:
     # it stays that size (:func:`.returning.still_the_hand`): it is that hand, back in
     # view. Its inward stroke is held back and, when the report fails, never counted as
     # a stroke, so nothing refreshed the memory, which lapsed ``forget_size`` frames
-    # after the hand's last counted stroke with the hand still followed; the next track,
-    # acquired after a passer carried this one off, was judged with no hand size at all:
-    # the latent wrong commands of 2100 clip 11 (a car fragment a seventh of the hand,
-    # gated out once the size is remembered) and 2102 clip 2 (a fading ghost of a still
-    # object uncovered by a walker) both came that way. Measured (--jobs 1) against
+    # after the hand's last counted stroke with the hand still followed, and the tracks
+    # after it were judged with no hand size at all. The latent wrong command of 2102
+    # clip 2 came that way (the returned hand followed from frame 165, its size
+    # forgotten at 216, a bag carried the track off; at 319 a track on the fading ghost
+    # of a still object a walker uncovered made a "left"); with the memory kept, the
+    # hand's later strokes count again (921 -> 1331 px^2) and the ghost's track is
+    # suspect at 319. 2100 clip 11's (a car fragment at frame 343) goes too, but only as
+    # a knock-on: the memory lasts 45 frames longer there and the track is elsewhere at
+    # 343, so that fragment is no longer judged at all. Measured (--jobs 1) against
     # main (hand_return off), with hand_return on: mix1200 60 -> 60 of 115, mix1201
     # 33 -> 40 of 114, m2100 43 -> 43 of 112 (wrong 4 -> 4, clip 4, as on main), m2101
     # 56 -> 58 of 113, m2102 48 -> 51 of 112, m2103 45 -> 49 of 116, mix2310 54 -> 53 of

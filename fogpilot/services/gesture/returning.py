@@ -33,9 +33,9 @@ clip 1, mix1201 clip 8). A restarted track reports nothing before it measured a 
 While such a track stays the remembered size it keeps that memory from lapsing
 (``hand_return_refresh``, :func:`still_the_hand`): its held-back stroke, when the report
 fails, is never counted, so the hand followed back in view was forgotten 3 s after its
-last counted stroke, and the next track (after a passer carried this one off) was judged
-with no hand size: a car fragment a seventh of the hand and a fading ghost each made a
-wrong command that way (session 11, mixed seeds 2100 clip 11 and 2102 clip 2). A hand
+last counted stroke, and the tracks after it (once a passer carried this one off) were
+judged with no hand size: a fading ghost made a wrong command that way (session 11, mixed
+seed 2102 clip 2; 2100 clip 11's, a car fragment, went too, as a knock-on). A hand
 away for longer than that memory lasts is still told by the last proven size, which
 taking it restores (``hand_return_last``): the glove does not change size out of view.
 """
