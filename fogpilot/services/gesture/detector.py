@@ -708,9 +708,9 @@ class RobustConfig:
     # the glove did not change size while out of view. The size memory lapses
     # ``forget_size`` frames (3 s) after the last counted stroke so that a stale size
     # gates no direction, but in ``mixed`` clips the track is rarely on the hand before
-    # it leaves: of 19 re-entry "up" strokes of mix1200 + mix1201 + m2101 whose hand no
-    # track ever reached (hand_return + hand_return_refresh on), most rose in through
-    # the bottom, moving up, hand-sized and no passer, with no size remembered. ON.
+    # it leaves: of 20 re-entry "up" strokes of mix1200 + mix1201 + m2101 whose hand no
+    # track ever reached (hand_return + hand_return_refresh on), 11 had a blob in
+    # through the bottom on the hand with no size remembered (13 no size at all). ON.
     # Measured (--jobs 1) against hand_return + hand_return_refresh: mix1200 60 -> 60,
     # mix1201 40 -> 41, m2100 43 -> 47 (wrong 4 -> 4), m2101 58 -> 58, m2102 51 -> 51,
     # m2103 49 -> 49, mix2310 53 -> 54: 354 -> 360 of 796 (main: 339); mixed seeds
