@@ -102,6 +102,14 @@ border changes which of its parts are seen), its centre measured one way over it
 blob or by the template (``onset_one_fit``), and no drift run just before it
 (``onset_crept``: a turn restarts the run without a rest); :mod:`.left_view`.
 
+The proven hand dropping out of view (:mod:`.leaving`, ``leave_report``): a "down" onset
+of a track that came onto the bottom border within the baseline, its top edge going down
+with its centre, is reported past the border guards (a cut never moves a centre outward
+faster than its object), when it is the proven hand's size, not suspect, alone and its
+image moved. During a stroke the track's blob counts only the components under its
+window with a share of their area inside it (:mod:`.own_pieces`, ``own_share``): a
+separate blob whose edge the widened window reaches is no merge, and does not end it.
+
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
 background and still for ``bg_ghost`` frames outside the tracked glove, where the
@@ -145,6 +153,7 @@ from fogpilot.services.gesture.even_edges import moved_evenly
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.heir import inherit, is_heir
 from fogpilot.services.gesture.idle import went_nowhere
+from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
 from fogpilot.services.gesture.left_view import (
     born_moving,
     one_fit,
@@ -155,6 +164,7 @@ from fogpilot.services.gesture.left_view import (
 )
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
+from fogpilot.services.gesture.own_pieces import own_ids
 from fogpilot.services.gesture.returning import ReturnConfig, returning
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.shade import ShadeConfig
@@ -675,6 +685,28 @@ class RobustConfig:
     # on when the acquisition picks its own blob again, as a resting hand's does
     # (``challenge_keep``): a fresh track forgot the stroke it was holding back
     hand_return_keep: bool = True
+    # The proven hand dropping out of view through the bottom border (:mod:`.leaving`):
+    # a "down" onset of a track that came onto the bottom border within the baseline,
+    # its top edge going down with its centre by ``leave_edge`` of its shift, is
+    # reported (``reentry_frames`` frames) past the border guards, when it is the
+    # remembered proven hand's size (``reentry_band``), not suspect, alone, its pixels
+    # and image moved. ON. Measured (--jobs 1, against it off = the session-10 main,
+    # clip by clip): mix1200 60 -> 61 of 115 (clip 13), mix2310 54 -> 55 of 114 (clip
+    # 10), mix1201 33, m2100 43, m2101 56, m2102 48, m2103 45, mov1240 100, mov2311 108,
+    # mov2320 102, mov2321 95, all600 201/213, c151000 211/218, c157000 208/219 the same
+    # clip by clip; wrong commands unchanged everywhere (the 4 of m2100 clip 4). Of the
+    # 98 missed "down" strokes out of view on the 7 mixed sets (session-11 census) it
+    # can reach only those with the track on the hand (about 40): the rest had the track
+    # on another object (39), no mask (13), or a suspect blob (re-entered, or off a
+    # walker: ~10), which it does not touch. ``leave_edge`` 1.0: no stroke (motion blur
+    # stretches the leading edge: the top edge moves ~0.8 of the centre's shift).
+    leave_report: bool = True
+    leave_edge: float = 0.5
+    # During a stroke, the track's blob counts only the components under its window with
+    # at least this share of their area inside it (0: all it reaches; :mod:`.own_pieces`):
+    # a separate blob beside the glove, reached by the window's corner, made the glove
+    # "merged" and ended its stroke. Measured: below.
+    own_share: float = 0.0
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -1246,6 +1278,11 @@ class RobustDetector:
         t.looks.append(self.looked)
         t.borders.append(frozenset(t.border_dirs))
         raw = t.classify(allow_onset=moved)
+        if raw != "none" and before == "none" and self._leaving(mask, t, raw):
+            t.replay = self.cfg.reentry_frames - 1  # reported as a re-entry's (.leaving)
+            self.replaying = True
+            t.last_dir = raw
+            return raw
         if raw != "none" and before == "none":
             # found by its template inside a merged blob, the glove's surroundings are
             # the object it merged with, and its image fits where its centre moved to
@@ -1271,6 +1308,25 @@ class RobustDetector:
         if raw != "none":
             t.last_dir = raw
         return raw
+
+    def _leaving(self, mask: Image, t: Track, raw: Gesture) -> bool:
+        """Whether the onset ``raw`` is the proven hand going out through the bottom
+        border (:mod:`.leaving`): reported past the border guards."""
+        cfg = self.cfg
+        if not cfg.leave_report or not came_onto_bottom(raw, list(t.borders)):
+            return False
+        if self.looked or t.merged or t.alien or t.suspect or self.hand_area is None:
+            return False
+        lo, hi = cfg.reentry_band
+        if not lo * self.hand_area <= t.area <= hi * self.hand_area:
+            return False  # not the remembered proven hand's size (the identity)
+        if not top_edge_moved(list(t.boxes), list(t.history), cfg.leave_edge):
+            return False
+        if not self._may_start(t, raw, borders=False):
+            return False
+        if not self._isolated(mask, t, apart=True):
+            return False
+        return cfg.onset_image <= 0 or self._image_moved(t)
 
     def _running_out(self, t: Track) -> bool:
         """Whether the track's centre runs out through a border its blob touches, over
@@ -1435,14 +1491,15 @@ class RobustDetector:
             # place, drift.py; a track held inside a merged mass stands still too)
             self.drift.settle_at(list(t.recent), t.size)
 
-    def _may_start(self, t: Track, raw: Gesture | None = None) -> bool:
+    def _may_start(self, t: Track, raw: Gesture | None = None, borders: bool = True) -> bool:
         """A stroke (``raw``; None: in any direction) starts from a glove wholly in view
         (the centre of a blob the border cuts off moves as it enters or leaves, whatever
         the object does; with ``onset_border_axis`` only across a border on the
         stroke's axis) that is not a suspect object (:mod:`.objects`: in through the
         border or off a walker, and not stood still since: a hand rests between strokes,
-        a walker never does)."""
-        if self.cfg.onset_border and t.at_border and self._border_across(t, raw):
+        a walker never does). ``borders``: False skips the two border guards (a hand
+        leaving the view, :mod:`.leaving`)."""
+        if borders and self.cfg.onset_border and t.at_border and self._border_across(t, raw):
             return False
         if self.drift.blocked(self.cfg.onset_drift, self.cfg.onset_after_blind and not t.proven):
             return False  # crept along steadily, never at rest: not a stroke's start
@@ -1455,7 +1512,7 @@ class RobustDetector:
             return False  # the hand went out there; whatever stays is not it (.left_view)
         if self.cfg.onset_crept and t.crept > 0:
             return False  # crept along and never stood still since (.left_view)
-        if self.cfg.onset_border_steady and not same_borders(t.borders):
+        if borders and self.cfg.onset_border_steady and not same_borders(t.borders):
             return False  # it came off (or onto) a border in the baseline (.left_view)
         return not (self.cfg.onset_suspect and t.suspect)
 
@@ -1609,6 +1666,11 @@ class RobustDetector:
             blurred = True  # a stroke's motion-blurred glove (.blur): no new size from it
         ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
+        if self.cfg.own_share > 0 and t.direction != "none":
+            # (only during a stroke: at rest a speckle cloud's pieces beside the track
+            # count, so it stays merged, ambiguous, and starts no stroke)
+            box = (win.x0, win.y0, win.x1, win.y1)
+            ids = own_ids(comps.labels, comps.stats, ids, box, self.cfg.own_share)
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         if blurred and area > self.cfg.grow * t.area:
             t.coast()  # a small mass on a big blob is no smeared glove
