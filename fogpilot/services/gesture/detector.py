@@ -106,9 +106,9 @@ The proven hand dropping out of view (:mod:`.leaving`, ``leave_report``): a "dow
 of a track that came onto the bottom border within the baseline, its top edge going down
 with its centre, is reported past the border guards (a cut never moves a centre outward
 faster than its object), when it is the proven hand's size, not suspect, alone and its
-image moved. During a stroke the track's blob counts only the components under its
-window with a share of their area inside it (:mod:`.own_pieces`, ``own_share``): a
-separate blob whose edge the widened window reaches is no merge, and does not end it.
+image moved. Built and off: during a stroke the track's blob counts only the components
+under its window with a share of their area inside it (:mod:`.own_pieces`,
+``own_share``): a separate blob whose edge the widened window reaches is no merge.
 
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
@@ -694,7 +694,9 @@ class RobustConfig:
     # clip by clip): mix1200 60 -> 61 of 115 (clip 13), mix2310 54 -> 55 of 114 (clip
     # 10), mix1201 33, m2100 43, m2101 56, m2102 48, m2103 45, mov1240 100, mov2311 108,
     # mov2320 102, mov2321 95, all600 201/213, c151000 211/218, c157000 208/219 the same
-    # clip by clip; wrong commands unchanged everywhere (the 4 of m2100 clip 4). Of the
+    # clip by clip; wrong commands unchanged everywhere (the 4 of m2100 clip 4). Fresh
+    # tuning seeds generated after the choice: 3731 (mixed) 53 -> 54 of 113 (clip 6),
+    # 3732 (moving) 106 -> 106 of 113, wrong 3 -> 3 (the same clips). Of the
     # 98 missed "down" strokes out of view on the 7 mixed sets (session-11 census) it
     # can reach only those with the track on the hand (about 40): the rest had the track
     # on another object (39), no mask (13), or a suspect blob (re-entered, or off a
@@ -705,7 +707,18 @@ class RobustConfig:
     # During a stroke, the track's blob counts only the components under its window with
     # at least this share of their area inside it (0: all it reaches; :mod:`.own_pieces`):
     # a separate blob beside the glove, reached by the window's corner, made the glove
-    # "merged" and ended its stroke. Measured: below.
+    # "merged" and ended its stroke (census: 24 strokes reported 1-2 frames, then ended
+    # at such a merge). OFF. Measured at 0.3 (--jobs 1, with leave_report, against the
+    # session-10 main): mix1200 60 -> 62, mix1201 33 -> 34, m2100 43 -> 50, m2101 56 -> 54,
+    # m2102 48 -> 49, m2103 45 -> 43, mix2310 54 -> 56 (7 mixed sets 339 -> 348 of 796),
+    # mov1240 100 -> 99, mov2311 108, mov2320 102 -> 103, mov2321 95 -> 96, all600 201,
+    # c151000 211, c157000 208 -> 207; wrong commands unchanged (the 4 of m2100 clip 4).
+    # But on fresh tuning seeds generated after that (3731 mixed, 3732 moving, 28 clips)
+    # identical to it off clip by clip (54/113, 106/113), and the per-set losses (m2101
+    # clip 6, 6 -> 3) are knock-ons of a blob's box, borders and identity changing.
+    # Applied at rest too: mix1201 39 but 2 wrong "left" on m2101 clip 2 (a track on the
+    # edge of a dim speckle cloud, no longer "merged"); to the area only (the box,
+    # borders and identity from all components): m2101 54, m2103 44, mov1240 98.
     own_share: float = 0.0
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
