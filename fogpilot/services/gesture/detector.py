@@ -1330,6 +1330,8 @@ class RobustDetector:
             return False
         if self.looked or t.merged or t.alien or t.suspect or self.hand_area is None:
             return False
+        if cfg.onset_one_fit and not one_fit(t.looks):
+            return False  # a jump between the template's fit and the blob's (.left_view)
         lo, hi = cfg.reentry_band
         if not lo * self.hand_area <= t.area <= hi * self.hand_area:
             return False  # not the remembered proven hand's size (the identity)
