@@ -108,9 +108,7 @@ The proven hand dropping out of view (:mod:`.leaving`, ``leave_report``): a "dow
 of a track that came onto the bottom border within the baseline, its top edge going down
 with its centre, is reported past the border guards (a cut never moves a centre outward
 faster than its object), when it is the proven hand's size, not suspect, alone and its
-image moved. Built and off: during a stroke the track's blob counts only the components
-under its window with a share of their area inside it (:mod:`.own_pieces`,
-``own_share``): a separate blob whose edge the widened window reaches is no merge.
+image moved.
 
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
@@ -156,7 +154,6 @@ from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
 from fogpilot.services.gesture.left_view import one_fit, same_borders, still_crept
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
-from fogpilot.services.gesture.own_pieces import own_ids
 from fogpilot.services.gesture.returning import ReturnConfig, returning, still_the_hand
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.speck import outgrown
@@ -587,22 +584,6 @@ class RobustConfig:
     # stretches the leading edge: the top edge moves ~0.8 of the centre's shift).
     leave_report: bool = True
     leave_edge: float = 0.5
-    # During a stroke, the track's blob counts only the components under its window with
-    # at least this share of their area inside it (0: all it reaches; :mod:`.own_pieces`):
-    # a separate blob beside the glove, reached by the window's corner, made the glove
-    # "merged" and ended its stroke (census: 24 strokes reported 1-2 frames, then ended
-    # at such a merge). OFF. Measured at 0.3 (--jobs 1, with leave_report, against the
-    # session-10 main): mix1200 60 -> 62, mix1201 33 -> 34, m2100 43 -> 50, m2101 56 -> 54,
-    # m2102 48 -> 49, m2103 45 -> 43, mix2310 54 -> 56 (7 mixed sets 339 -> 348 of 796),
-    # mov1240 100 -> 99, mov2311 108, mov2320 102 -> 103, mov2321 95 -> 96, all600 201,
-    # c151000 211, c157000 208 -> 207; wrong commands unchanged (the 4 of m2100 clip 4).
-    # But on fresh tuning seeds generated after that (3731 mixed, 3732 moving, 28 clips)
-    # identical to it off clip by clip (54/113, 106/113), and the per-set losses (m2101
-    # clip 6, 6 -> 3) are knock-ons of a blob's box, borders and identity changing.
-    # Applied at rest too: mix1201 39 but 2 wrong "left" on m2101 clip 2 (a track on the
-    # edge of a dim speckle cloud, no longer "merged"); to the area only (the box,
-    # borders and identity from all components): m2101 54, m2103 44, mov1240 98.
-    own_share: float = 0.0
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -1516,11 +1497,6 @@ class RobustDetector:
             blurred = True  # a stroke's motion-blurred glove (.blur): no new size from it
         ids = labels_in(comps.labels[win.y0 : win.y1, win.x0 : win.x1])
         ids = ids[ids > 0]
-        if self.cfg.own_share > 0 and t.direction != "none":
-            # (only during a stroke: at rest a speckle cloud's pieces beside the track
-            # count, so it stays merged, ambiguous, and starts no stroke)
-            box = (win.x0, win.y0, win.x1, win.y1)
-            ids = own_ids(comps.labels, comps.stats, ids, box, self.cfg.own_share)
         area = float(comps.stats[ids, cv2.CC_STAT_AREA].sum())
         if blurred and area > self.cfg.grow * t.area:
             t.coast()  # a small mass on a big blob is no smeared glove
