@@ -63,6 +63,10 @@ class FlightConfig:
     # beyond +-0.02 s on the nine heavy runs probed (seeds 7/43/91/93: 7:97 2.06 -> 2.08,
     # 43:97, 93:71, 93:74, 91:84, 7:31/32/84/99 unchanged), so a candidate to drop.
     z_approach_while_braking: bool = True
+    # Flying an up step, the target's acceleration is fed forward this far (s) ahead of
+    # the profile (``flight.profile_accel_ahead``; 0: as it happens): the drone answers a
+    # thrust change ~60 ms late, so the brake into the goal came late and it overshot.
+    z_brake_lead_s: float = 0.06
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
     hover_thrust: float = 36500.0  # initial estimate (stock 27 g: 55 % of 65535), learnt

@@ -82,6 +82,29 @@ def profile(
     return target + step, rate
 
 
+def profile_accel_ahead(
+    target: float,
+    rate: float,
+    limits: tuple[float, float, float, float, float],
+    lead_s: float,
+) -> float:
+    """The acceleration (units/s^2) ``profile`` will give the target ``lead_s`` from now,
+    stepping it forward from (``target``, ``rate``) with ``limits`` = (goal, max_rate,
+    max_accel, dt, max_brake), no new goal assumed. Why (``FlightConfig.z_brake_lead_s``):
+    the drone answers a change of the thrust sent ~60 ms late (half a fog tick, the link,
+    the telemetry, the motors' 30 ms lag and the envelope's thrust slew), so a target brake
+    fed forward as it happens is flown late, at the climb speed: the drone overshot an up
+    step by 2.7 cm at 0.26 m/s (10 g near full motors) and 2.8 cm at 0.54 m/s (bare drone),
+    beyond the step's 2 cm band."""
+    dt = limits[3]
+    steps = max(1, int(round(lead_s / dt)))
+    previous = rate
+    for _ in range(steps):
+        previous = rate
+        target, rate = profile(target, rate, *limits)
+    return (rate - previous) / dt
+
+
 def approach_rate(error: float, lag: float, brake: float, max_rate: float) -> float:
     """The climb rate (m/s) from which braking at ``brake`` (m/s^2) stops the drone ``lag``
     (m) short of a target ``error`` (m) above it, at most ``max_rate``; 0 within ``lag``,
@@ -165,6 +188,8 @@ class FlightLogic:
         self._target_z_rate = 0.0  # m/s, feed-forward of the slew
         self._target_yaw_rate = 0.0  # deg/s
         self._last_z_rate = 0.0  # m/s, the target rate one tick ago
+        # m/s^2, the target's acceleration ``z_brake_lead_s`` ahead (flying up), else None
+        self._lead_z_accel: float | None = None
         self._land_rate: float | None = None  # m/s, a failsafe landing's faster descent
         self._spooled = False  # this take-off's thrust ramp already lifted the drone
         self._low_since: float | None = None  # s, flying and resting on the floor since
@@ -430,6 +455,7 @@ class FlightLogic:
     def update_targets(self, est: Estimate, dt: float) -> None:
         """Slew the targets toward their goals; advance take-off and landing."""
         cfg = self.config
+        self._lead_z_accel = None
         if self.z_target is None or self.z_goal is None:
             return
         if self.state == "landing":
@@ -445,15 +471,14 @@ class FlightLogic:
                 headroom = min(cfg.z_accel_ms2, headroom / max(cfg.z_headroom_use, 1e-3))
             easy = max(headroom, cfg.z_brake_ms2)
             up = self.z_goal >= self.z_target
+            limits = (self.z_goal, z_rate, headroom if up else easy, dt, easy if up else headroom)
             self.z_target, self._target_z_rate = profile(
-                self.z_target,
-                self._target_z_rate,
-                self.z_goal,
-                z_rate,
-                headroom if up else easy,
-                dt,
-                easy if up else headroom,
+                self.z_target, self._target_z_rate, *limits
             )
+            if self.state == "flying" and up and cfg.z_brake_lead_s > 0.0 and dt > 0.0:
+                self._lead_z_accel = profile_accel_ahead(
+                    self.z_target, self._target_z_rate, limits, cfg.z_brake_lead_s
+                )
         else:  # take-off from the floor and landing: constant rate (lift-off keys on it)
             previous = self.z_target
             self.z_target = slew(self.z_target, self.z_goal, z_rate * dt)
@@ -607,6 +632,8 @@ class FlightLogic:
         error = z_target - z
         accel = (self._target_z_rate - self._last_z_rate) / dt if dt > 0 else 0.0
         self._last_z_rate = self._target_z_rate
+        if self._lead_z_accel is not None:  # flying up: the brake fed forward early
+            accel = self._lead_z_accel
         lagging = accel < 0.0 and self._lagging_climb(error)
         if lagging:
             accel = 0.0  # the target's brake is not the drone's (``_lagging_climb``)
