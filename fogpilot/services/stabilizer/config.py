@@ -61,11 +61,26 @@ class FlightConfig:
     # brake not fed forward either). False: only once the target is at rest. Measured:
     # the capped climb of ``test_lagging_climb`` 1.58 -> 1.40 s; in the sim eval no effect
     # beyond +-0.02 s on the nine heavy runs probed (seeds 7/43/91/93: 7:97 2.06 -> 2.08,
-    # 43:97, 93:71, 93:74, 91:84, 7:31/32/84/99 unchanged), so a candidate to drop.
+    # 43:97, 93:71, 93:74, 91:84, 7:31/32/84/99 unchanged). Session 11, off alone over
+    # 100 runs: seed 101 no run changed, but seed 97's 10 g attach runs 87 / 35 climbed
+    # 1.62 -> 1.78 / 1.89 -> 1.94 s without it (counts equal), and with the brake lead
+    # below (which feeds the brake 60 ms early, a lagging climb's too, without it) it is
+    # what keeps that brake off a lagging climb: kept.
     z_approach_while_braking: bool = True
     # Flying an up step, the target's acceleration is fed forward this far (s) ahead of
     # the profile (``flight.profile_accel_ahead``; 0: as it happens): the drone answers a
-    # thrust change ~60 ms late, so the brake into the goal came late and it overshot.
+    # thrust change ~60 ms late (half a tick, link, telemetry, the motors' 30 ms lag), so
+    # the brake into the goal came late and it overshot the 2 cm band (bare drone 2.8 cm,
+    # 10 g near full motors 2.7 cm: seed 101 run 84 2.04 s). 60 ms is that delay, not
+    # tuned. Measured (``eval stabilization --runs 100 --modes off trim``; seed 101 all
+    # runs, other seeds the runs near full motors, >= 86 % busiest motor, rerun, the rest
+    # unchanged): altitude steps met 101 63/64 -> 64/64 (run 84 1.62 s), every other
+    # count equal on seeds 1/7/23/43/89/91/93/95/97/99 (7:97 2.07 s, 97:71 2.11 s still
+    # missed); 14-61 steps per seed 0.2-0.4 s faster (bare drone 0.88 -> 0.62 s), the
+    # slowest change +0.06 s (91:74 1.53 -> 1.59 s; 43:97 1.92 -> 1.96 s); every heading
+    # step; no flip; in-air heavy-end reduction 0.330/0.335/0.341/0.341/0.384/0.366/0.306/
+    # 0.374/0.366/0.318/0.359 -> 0.331/0.344/0.347/0.350/0.388/0.374/0.310/0.381/0.370/
+    # 0.327/0.369 (seeds in that order), no run's peak tilt up by more than 0.53 deg.
     z_brake_lead_s: float = 0.06
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
@@ -261,7 +276,12 @@ class TrimConfig:
     # 2.02 / 2.20 / 2.10 -> 2.15 / 2.45 / 1.16 / 2.02 / 1.73 s (43:97 had climbed on the
     # drift the brake-time damping gave it by accident); with everything else of this
     # session on, off instead made 7:32 1.64 -> 1.47 s and 7:99 1.26 -> 1.07 s (met
-    # either way). Seed totals: see ``relief_when_climbing``.
+    # either way). Seed totals: see ``relief_when_climbing``. Session 11, off alone (100
+    # runs, near-full-motor runs rerun): seed 1 lost run 84 (1.96 -> 2.02 s), in-air
+    # heavy-end reduction 0.330 -> 0.316; seed 101 gained run 84 (2.04 -> 1.59 s: the
+    # brake-time tilt leaned it into relieving air by accident) and seed 97 run 19 (2.89 s,
+    # not judged -> 1.69 s judged); seed 93 lost run 74 (1.73 -> 2.08 s); the other eight
+    # equal; in-air reduction within +-0.005 elsewhere. Kept.
     priority_hover_margin: bool = True
     # Air-relative damping (``airspeed``): the tilt the thrust priority takes away from the
     # station keeping goes to damping the air-relative velocity the accelerometer
@@ -338,7 +358,12 @@ class TrimConfig:
     # by > 5 cm: 7:97 2.08, 43:97 2.43 s (it comes too late to build the air speed).
     # Everything else on, this off (seeds 1/7/43/93): 63/63, 66/67 (7:97 2.20 s), 67/67
     # (43:97 then not judged: its true-air bound 2.08 s), 65/66 (93:71 2.02 s); in-air
-    # reduction 0.374/0.355/0.371/0.359 -- the lean costs 0.02-0.045 of it.
+    # reduction 0.374/0.355/0.371/0.359 -- the lean costs 0.02-0.045 of it. Session 11,
+    # off alone over the 11 tuning seeds: 43:97 1.92 -> 2.38 s (then out of the judged set,
+    # true-air bound 2.08 s), 7:97 2.07 -> 2.18 s, 101:84 2.04 -> 1.78 s; other counts
+    # equal; in-air reduction 0.330/0.335/0.341/0.341/0.384/0.366/0.306/0.374/0.366/0.318/
+    # 0.359 -> 0.376/0.355/0.368/0.371/0.423/0.360/0.338/0.397/0.388/0.361/0.366 (seeds
+    # 1/7/23/43/89/91/93/95/97/99/101). Kept: a step lost outweighs the tilt margin.
     relief_when_climbing: bool = True
     relief_climb_max_deg: float = 4.0  # ... that lean (no catch) at most this tilt
     # The air damping plus the relief lean: their sum's magnitude at most the larger of
