@@ -72,15 +72,15 @@ class FlightConfig:
     # thrust change ~60 ms late (half a tick, link, telemetry, the motors' 30 ms lag), so
     # the brake into the goal came late and it overshot the 2 cm band (bare drone 2.8 cm,
     # 10 g near full motors 2.7 cm: seed 101 run 84 2.04 s). 60 ms is that delay, not
-    # tuned. Measured (``eval stabilization --runs 100 --modes off trim``; seed 101 all
-    # runs, other seeds the runs near full motors, >= 86 % busiest motor, rerun, the rest
-    # unchanged): altitude steps met 101 63/64 -> 64/64 (run 84 1.62 s), every other
-    # count equal on seeds 1/7/23/43/89/91/93/95/97/99 (7:97 2.07 s, 97:71 2.11 s still
-    # missed); 14-61 steps per seed 0.2-0.4 s faster (bare drone 0.88 -> 0.62 s), the
-    # slowest change +0.06 s (91:74 1.53 -> 1.59 s; 43:97 1.92 -> 1.96 s); every heading
-    # step; no flip; in-air heavy-end reduction 0.330/0.335/0.341/0.341/0.384/0.366/0.306/
-    # 0.374/0.366/0.318/0.359 -> 0.331/0.344/0.347/0.350/0.388/0.374/0.310/0.381/0.370/
-    # 0.327/0.369 (seeds in that order), no run's peak tilt up by more than 0.53 deg.
+    # tuned. Measured (``eval stabilization --runs 100 --modes off trim``, seeds 1/7/23/43/
+    # 89/91/93/95/97/99/101; off flies the same flight logic, so it gains too): altitude
+    # steps met 63/63, 66/67, 67/67, 68/68, 64/64, 64/64, 66/66, 66/66, 61/62, 67/67, 64/64
+    # (before: equal but 101 63/64; run 84 2.04 -> 1.62 s; 7:97 2.07 s and 97:71 2.11 s
+    # still missed); most steps 0.2-0.4 s faster (bare drone 0.88 -> 0.62 s), the slowest
+    # change +0.06 s (91:74 1.53 -> 1.59 s; 43:97 1.92 -> 1.96 s); every heading step; no
+    # flip; in-air heavy-end reduction 0.330/0.335/0.341/0.341/0.384/0.366/0.306/0.374/
+    # 0.366/0.318/0.359 -> 0.329/0.344/0.347/0.350/0.386/0.374/0.310/0.381/0.370/0.326/
+    # 0.366, whole flight 0.48-0.54 as before; no run's trim peak tilt up > 0.53 deg.
     z_brake_lead_s: float = 0.06
     land_rate_ms: float = 0.3  # descent of the target while landing, m/s
     landed_height_m: float = 0.06  # below this (while landing) the motors stop
