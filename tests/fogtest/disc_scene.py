@@ -15,3 +15,16 @@ def disc_frame(x: float | None, y: float) -> np.ndarray:
     if x is not None:
         cv2.circle(img, (int(round(x)), int(round(y))), 30, BLUE, -1)
     return img
+
+
+def proven_at(x: float, y: float) -> tuple[list[tuple[float | None, float]], float]:
+    """The disc's path to a proven glove resting at (x', y), x' = ``x`` + 80: 10 empty
+    frames, a rest, a stroke right wholly in view (its size then remembered), a rest.
+    Returns the path (``disc_frame`` arguments per frame) and x'."""
+    pts: list[tuple[float | None, float]] = [(None, 0.0)] * 10
+    pts += [(x, y)] * 30
+    for _ in range(8):  # a stroke to the right, wholly in view
+        x += 10.0
+        pts.append((x, y))
+    pts += [(x, y)] * 30
+    return pts, x

@@ -8,7 +8,7 @@ import dataclasses
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 from fogpilot.services.gesture.track import Track, TrackConfig
-from fogtest.disc_scene import disc_frame
+from fogtest.disc_scene import disc_frame, proven_at
 
 
 def _last_stroke(cfg: RobustConfig, dx: float) -> set[str]:
@@ -16,13 +16,8 @@ def _last_stroke(cfg: RobustConfig, dx: float) -> set[str]:
     rests, rises to the top border (its top 10 px cut off there), rests, and strokes
     ``dx`` px/frame sideways: the directions of that last stroke's frames."""
     det = RobustDetector(cfg=cfg)
-    pts: list[tuple[float | None, float]] = [(None, 0.0)] * 10
-    x, y = 200.0, 200.0
-    pts += [(x, y)] * 30
-    for _ in range(8):  # a stroke to the right, wholly in view
-        x += 10.0
-        pts.append((x, y))
-    pts += [(x, y)] * 30
+    y = 200.0
+    pts, x = proven_at(200.0, y)
     while y > 20.0:  # up to the top border, slowly
         y = max(y - 10.0, 20.0)
         pts.append((x, y))

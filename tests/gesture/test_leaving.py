@@ -7,7 +7,7 @@ import dataclasses
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
-from fogtest.disc_scene import disc_frame
+from fogtest.disc_scene import disc_frame, proven_at
 
 NONE: frozenset[str] = frozenset()
 BOTTOM = frozenset({"up"})
@@ -39,13 +39,8 @@ def _leave_low(cfg: RobustConfig) -> list[str]:
     drops out through the bottom border, touching it from the stroke's second frame:
     the directions of that stroke's frames."""
     det = RobustDetector(cfg=cfg)
-    pts: list[tuple[float | None, float]] = [(None, 0.0)] * 10
-    x, y = 200.0, 440.0
-    pts += [(x, y)] * 30
-    for _ in range(8):  # a stroke to the right, wholly in view
-        x += 10.0
-        pts.append((x, y))
-    pts += [(x, y)] * 30
+    y = 440.0
+    pts, x = proven_at(200.0, y)
     for p in pts:
         det.process(disc_frame(*p))
     raws = []

@@ -9,19 +9,12 @@ import dataclasses
 import pytest
 
 from fogpilot.services.stabilizer.config import FlightConfig
-from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.flight import FlightLogic, profile, profile_accel_ahead
 from fogpilot.services.stabilizer.hover import GRAVITY_MS2
+from fogtest.estimates import level
 
 WEIGHT = 36500.0  # thrust units that hold the drone
 DELAY_TICKS = 3  # 60 ms at the fog's 50 Hz: the thrust sent acts this late
-
-
-def est(t: float, z: float, vz: float, thrust: float) -> Estimate:
-    return Estimate(
-        t=t, roll=0.0, pitch=0.0, yaw=0.0, roll_rate=0.0, pitch_rate=0.0, yaw_rate=0.0,
-        roll_raw=0.0, pitch_raw=0.0, yaw_raw=0.0, thrust=thrust, z=z, vz=vz,
-    )  # fmt: skip
 
 
 def test_the_accel_ahead_is_the_brake_the_profile_has_not_begun() -> None:
@@ -46,12 +39,12 @@ def step(config: FlightConfig) -> tuple[float, float]:
     flight.hover_thrust = WEIGHT
     z, vz, dt = 0.5, 0.0, 0.02
     sent = [WEIGHT] * (DELAY_TICKS + 1)
-    flight.command(est(0.0, z, vz, WEIGHT), 0.0)
+    flight.command(level(0.0, z, vz, WEIGHT), 0.0)
     flight.z_goal = 0.7
     peak, inside_since = z, None
     for k in range(1, 150):
         t = k * dt
-        sent.append(flight.command(est(t, z, vz, sent[-1]), t).thrust)
+        sent.append(flight.command(level(t, z, vz, sent[-1]), t).thrust)
         vz += GRAVITY_MS2 * (sent[-1 - DELAY_TICKS] / WEIGHT - 1.0) * dt
         z += vz * dt
         peak = max(peak, z)

@@ -9,19 +9,12 @@ import dataclasses
 import pytest
 
 from fogpilot.services.stabilizer.config import FlightConfig
-from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.flight import FlightLogic, approach_rate
 from fogpilot.services.stabilizer.hover import GRAVITY_MS2
+from fogtest.estimates import level
 
 WEIGHT = 50000.0  # thrust units that hold the loaded drone
 MOST = 51000.0  # the collective the busiest motor still allows: ~0.2 m/s^2 of climb
-
-
-def est(t: float, z: float, vz: float, thrust: float) -> Estimate:
-    return Estimate(
-        t=t, roll=0.0, pitch=0.0, yaw=0.0, roll_rate=0.0, pitch_rate=0.0, yaw_rate=0.0,
-        roll_raw=0.0, pitch_raw=0.0, yaw_raw=0.0, thrust=thrust, z=z, vz=vz,
-    )  # fmt: skip
 
 
 def test_approach_rate_is_zero_within_the_lag_continuous_and_capped() -> None:
@@ -45,9 +38,9 @@ def test_far_below_a_target_at_rest_a_climb_is_not_braked() -> None:
     """0.17 m below, climbing 0.45 m/s: the thrust stays above the hover (the damping
     toward rest took it 2,000+ units below); within the lag both damp toward rest."""
     on, off = FlightConfig(), dataclasses.replace(FlightConfig(), z_approach_lag_m=0.0)
-    far = [flying_at(c, 0.7, 0.53).command(est(5.0, 0.53, 0.45, WEIGHT), 5.0) for c in (on, off)]
+    far = [flying_at(c, 0.7, 0.53).command(level(5.0, 0.53, 0.45, WEIGHT), 5.0) for c in (on, off)]
     assert far[0].thrust > WEIGHT > far[1].thrust + 2000.0
-    near = [flying_at(c, 0.7, 0.67).command(est(5.0, 0.67, 0.3, WEIGHT), 5.0) for c in (on, off)]
+    near = [flying_at(c, 0.7, 0.67).command(level(5.0, 0.67, 0.3, WEIGHT), 5.0) for c in (on, off)]
     assert near[0].thrust == pytest.approx(near[1].thrust)
     assert near[0].thrust < WEIGHT
 
@@ -58,12 +51,12 @@ def climb(config: FlightConfig) -> tuple[float, float]:
     step and the peak height."""
     flight = flying_at(config, 0.5, 0.5)
     z, vz, dt, sent = 0.5, 0.0, 0.02, [WEIGHT, WEIGHT]
-    flight.command(est(0.0, z, vz, WEIGHT), 0.0)
+    flight.command(level(0.0, z, vz, WEIGHT), 0.0)
     flight.z_goal = 0.7
     reached, peak = None, z
     for k in range(1, 400):
         t = k * dt
-        thrust = min(flight.command(est(t, z, vz, sent[-1]), t).thrust, MOST)
+        thrust = min(flight.command(level(t, z, vz, sent[-1]), t).thrust, MOST)
         sent.append(thrust)
         vz += GRAVITY_MS2 * (sent[-3] / WEIGHT - 1.0) * dt  # link and motor lag
         z += vz * dt
@@ -90,10 +83,10 @@ def test_a_target_braking_ahead_of_a_lagging_climb_does_not_cut_its_thrust() -> 
     def thrust_at(config: FlightConfig, z: float, vz: float) -> float:
         flight = flying_at(config, 0.7, z)
         flight.z_target, flight._target_z_rate = 0.69, 0.19
-        flight.command(est(6.0, z, vz, WEIGHT), 6.0)
+        flight.command(level(6.0, z, vz, WEIGHT), 6.0)
         flight._target_z_rate = 0.1  # braking: 0.19 -> 0.1 in one 20 ms tick
         flight._last_t = 6.0
-        return flight.command(est(6.02, z, vz, WEIGHT), 6.02).thrust
+        return flight.command(level(6.02, z, vz, WEIGHT), 6.02).thrust
 
     on = FlightConfig()
     off = dataclasses.replace(on, z_approach_while_braking=False)

@@ -15,15 +15,13 @@ from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.evalsuite import ATTACH_AT_S, UP_AT_S, draw, fly, metrics
 from fogpilot.services.stabilizer.flight import FlightLogic, acting_collective
 from fogpilot.services.stabilizer.hover import GRAVITY_MS2, HoverObserver
+from fogtest.estimates import level
 
 OLD, NEW = 36500.0, 47300.0  # 27 g, then 8 g more: the weight in thrust units
 
 
 def est(t: float, z: float = 0.5, vz: float = 0.0, thrust: float = 40000.0) -> Estimate:
-    return Estimate(
-        t=t, roll=0.0, pitch=0.0, yaw=0.0, roll_rate=0.0, pitch_rate=0.0, yaw_rate=0.0,
-        roll_raw=0.0, pitch_raw=0.0, yaw_raw=0.0, thrust=thrust, z=z, vz=vz,
-    )  # fmt: skip
+    return level(t, z, vz, thrust)
 
 
 def learnt_after(seconds: float, catching: bool, noise_ms: float = 0.0) -> tuple[float, int]:

@@ -21,13 +21,11 @@ from fogpilot.services.stabilizer.evalsuite import (
 )
 from fogpilot.services.stabilizer.flight import FlightLogic
 from fogpilot.services.stabilizer.simloop import Run, simulate
+from fogtest.estimates import level
 
 
 def est(t: float, z: float, vz: float = 0.0, yaw: float = 0.0) -> Estimate:
-    return Estimate(
-        t=t, roll=0.0, pitch=0.0, yaw=yaw, roll_rate=0.0, pitch_rate=0.0, yaw_rate=0.0,
-        roll_raw=0.0, pitch_raw=0.0, yaw_raw=yaw, thrust=40000.0, z=z, vz=vz,
-    )  # fmt: skip
+    return level(t, z, vz, yaw=yaw)
 
 
 def flying(z_goal: float = 0.5) -> FlightLogic:
