@@ -1149,7 +1149,6 @@ class RobustDetector:
         if raw != "none" and before == "none" and self._leaving(mask, t, raw):
             t.replay = self.cfg.reentry_frames - 1  # reported as a re-entry's (.leaving)
             self.replaying = True
-            t.last_dir = raw
             return raw
         if raw != "none" and before == "none":
             # found by its template inside a merged blob, the glove's surroundings are
