@@ -159,7 +159,7 @@ from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u
 from fogpilot.services.gesture.speck import outgrown
 from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
-from fogpilot.services.gesture.types import FrameResult, Image
+from fogpilot.services.gesture.types import FrameResult, Image, in_band
 
 _DILATE = np.ones((3, 3), np.uint8)  # one px of slack around the frame difference
 
@@ -1123,12 +1123,11 @@ class RobustDetector:
         self, mem: float | None, idle: int, t: Track | None, ok: bool
     ) -> tuple[float | None, int]:
         """One size memory after this frame: (area or None, frames without an update)."""
-        lo, hi = self.cfg.teach_band
         # A track acquired with no hand in memory defines the hand; one acquired while a
         # hand was remembered must match it (a walker after a loss does not redefine it).
         free = t is not None and t.ref is None
         consistent = t is not None and (
-            free or mem is None or (not t.alien and lo * mem <= t.area <= hi * mem)
+            free or mem is None or (not t.alien and in_band(t.area, mem, self.cfg.teach_band))
         )
         if ok and consistent and t is not None:
             return (t.area if mem is None else 0.9 * mem + 0.1 * t.area), 0
@@ -1180,8 +1179,7 @@ class RobustDetector:
             return False
         if cfg.onset_one_fit and not one_fit(t.looks):
             return False  # a jump between the template's fit and the blob's (.left_view)
-        lo, hi = cfg.reentry_band
-        if not lo * self.hand_area <= t.area <= hi * self.hand_area:
+        if not in_band(t.area, self.hand_area, cfg.reentry_band):
             return False  # not the remembered proven hand's size (the identity)
         if not top_edge_moved(list(t.boxes), list(t.history), cfg.leave_edge):
             return False
@@ -1279,8 +1277,7 @@ class RobustDetector:
             # held-back strokes are many more, and only a hand proven before it left
             # comes back (a walker's seen size made a wrong "left", seed 1201 clip 0)
             mem = self.hand_area
-        lo, hi = self.cfg.reentry_band
-        if mem is None or not lo * mem <= t.area <= hi * mem:
+        if mem is None or not in_band(t.area, mem, self.cfg.reentry_band):
             return False
         if not self._isolated(mask, t, apart=True):
             return False
@@ -1810,14 +1807,13 @@ class RobustDetector:
         limit = self.cfg.max_area_frac * shape[0] * shape[1]
         least = self.cfg.evidence_min_frac * shape[0] * shape[1]
         frame, ecfg = self.objects.frame, self.objects.cfg.evidence
-        lo, hi = self.cfg.teach_band
         hand = self.hand_area
         best: _Blob | None = None
         latest = -(10**9)
         for b in blobs:
             if b.label in own or not least <= b.area <= limit:
                 continue
-            if hand is not None and not lo * hand <= b.area <= hi * hand:
+            if hand is not None and not in_band(b.area, hand, self.cfg.teach_band):
                 continue  # not the proven hand's size (the identity it keeps)
             th = self.things.get(b.label)
             if th is None or th.passer or not th.ev.recent(frame, ecfg):

@@ -44,6 +44,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from fogpilot.services.gesture.types import in_band
+
 
 @dataclass(frozen=True)
 class ReturnConfig:
@@ -82,8 +84,7 @@ def returning(
     vx, vy = velocity
     if cfg.upward and not -vy > abs(vx):
         return False
-    lo, hi = cfg.band
-    return lo * hand_area <= area <= hi * hand_area
+    return in_band(area, hand_area, cfg.band)
 
 
 def still_the_hand(
@@ -97,5 +98,4 @@ def still_the_hand(
     (its inward stroke is held back, and a report that fails proves nothing)."""
     if not returned or alien or hand_area is None:
         return False
-    lo, hi = band
-    return lo * hand_area <= area <= hi * hand_area
+    return in_band(area, hand_area, band)

@@ -50,3 +50,10 @@ class Debouncer(Protocol):
     """Raw per-frame labels -> commands; ``t_s`` is the frame's time in s (any origin)."""
 
     def update(self, result: FrameResult, t_s: float) -> Publish | None: ...
+
+
+def in_band(area: float, ref: float, band: tuple[float, float]) -> bool:
+    """Whether ``area`` lies within ``band`` (low, high fractions) of ``ref``: the size
+    test of the identity rules (a hand the remembered hand's size)."""
+    lo, hi = band
+    return lo * ref <= area <= hi * ref
