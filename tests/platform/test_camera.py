@@ -46,12 +46,14 @@ def test_plain_client_sees_valid_jpeg_frames_paced_at_30_fps(harness: Harness) -
     for fields in frames:
         assert {"cam", "seq", "stamp_ns", "width", "height", "encoding", "data", "v"} <= set(fields)
         assert fields["cam"] == "cam0" and fields["encoding"] == "jpeg" and fields["v"] == 1
-    # Paced at 30 fps on absolute deadlines: the typical period is 1/30 s. A machine too
-    # busy to render every frame sheds some (a period of 2/30 s), so the median is what
-    # is checked, not the count, which would make the test depend on the CPU's speed.
+    # Paced at 30 fps on absolute deadlines, not free-running: no frame is stamped before
+    # its deadline, so 90 frames span at least 88 periods (the first may itself be up to a
+    # period late). A machine too busy to render every frame can only make them later and
+    # sheds some; the schedule and the shedding are unit-tested on a fake clock
+    # (tests/platform/test_pacing.py), so this check does not depend on the CPU's speed.
     stamps = np.array([int(f["stamp_ns"]) for f in frames]) / 1e9  # type: ignore[call-overload]
-    period_ms = float(np.median(np.diff(stamps))) * 1e3
-    assert abs(period_ms - 1e3 / 30) < 2.0, f"median period {period_ms:.2f} ms"
+    span_s = float(stamps[-1] - stamps[0])
+    assert span_s >= (len(frames) - 2) / 30 - 0.002, f"{len(frames)} frames in {span_s:.3f} s"
     seqs = [int(f["seq"]) for f in frames]  # type: ignore[call-overload]
     assert seqs == sorted(seqs)
     image = cv2.imdecode(np.frombuffer(frames[-1]["data"], np.uint8), cv2.IMREAD_COLOR)  # type: ignore[call-overload]

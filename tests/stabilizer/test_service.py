@@ -58,9 +58,13 @@ def test_setpoints_at_50hz_takeoff_and_garbage_counted(harness) -> None:  # type
     control = matched_publisher(session, KEYS.control("cf1"))
     # Before any telemetry: idle, stop setpoints at ~50 Hz.
     first = [setpoints.get(timeout=5.0) for _ in range(51)]
-    # The stabilizer's own stamps: its schedule, not when this (loaded) process got them.
-    period = (first[-1][1].stamp_ns - first[0][1].stamp_ns) / 50 / 1e9
-    assert 0.015 < period < 0.03
+    # Paced, not free-running: on the stabilizer's own stamps, no tick runs before its
+    # deadline, so 51 setpoints span at least 49 periods (the first may itself run up to
+    # a period late). A loaded machine can only make them later, which sheds ticks (the
+    # schedule and the shedding are unit-tested in tests/platform/test_pacing.py); this
+    # check does not depend on the machine's speed.
+    span_s = (first[-1][1].stamp_ns - first[0][1].stamp_ns) / 1e9
+    assert span_s >= 49 * 0.02 - 0.002, span_s
     assert all(sp.kind == "stop" for _, sp in first)
     telemetry.put(_telemetry(1))
     control.put(encode(Control(uav="cf1", seq=1, stamp_ns=1, action="arm")))

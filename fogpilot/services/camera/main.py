@@ -24,9 +24,9 @@ from typing import Literal, cast
 import cv2
 
 from fogpilot.core.config import add_bus_arguments, bus_options, default_instance
+from fogpilot.core.pacing import Pacer
 from fogpilot.core.runtime import Service, run_service
 from fogpilot.schemas import Frame
-from fogpilot.services.camera.pacing import Pacer
 from fogpilot.services.camera.sources import FrameSource, Image, SourceError, open_source
 
 

@@ -54,6 +54,7 @@ import time
 
 from fogpilot.core.bus import AliveWatcher
 from fogpilot.core.config import add_bus_arguments, bus_options, default_instance
+from fogpilot.core.pacing import Pacer
 from fogpilot.core.runtime import Service, run_service
 from fogpilot.schemas import (
     Control,
@@ -315,10 +316,19 @@ def serve(service: Service, nodes: list[StabilizerNode]) -> None:
 
 def _timer_loop(service: Service, nodes: list[StabilizerNode]) -> None:
     stats = service.bus.stats
-    deadline = time.monotonic()
+    pacer = Pacer(1.0 / SETPOINT_PERIOD_S, time.monotonic())
     last: float | None = None
     ticks = 0
     while not service.stop.is_set():
+        wait = pacer.due_s() - time.monotonic()
+        if wait > 0 and service.stop.wait(wait):
+            break
+        missed = pacer.frames_late(time.monotonic())
+        if missed:  # fell behind by a whole tick or more: skip, don't burst
+            pacer.advance(missed)
+            stats.dropped("setpoint", missed * len(nodes))
+            last = None
+        pacer.advance()
         for node in nodes:
             node.step()
         now = time.monotonic()
@@ -328,15 +338,6 @@ def _timer_loop(service: Service, nodes: list[StabilizerNode]) -> None:
         ticks += 1
         if ticks % HEARTBEAT_EVERY == 0:
             service.heartbeat()
-        deadline += SETPOINT_PERIOD_S
-        wait = deadline - time.monotonic()
-        if wait < -SETPOINT_PERIOD_S:  # fell behind by more than a tick: skip, don't burst
-            missed = int(-wait // SETPOINT_PERIOD_S)
-            deadline += missed * SETPOINT_PERIOD_S
-            stats.dropped("setpoint", missed * len(nodes))
-            last = None
-        elif wait > 0 and service.stop.wait(wait):
-            break
 
 
 def run(args: argparse.Namespace) -> int:
