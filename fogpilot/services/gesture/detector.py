@@ -145,6 +145,7 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.blur import blurred_stroke
+from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
@@ -378,6 +379,9 @@ class RobustConfig:
     # unshifted).
     look_rigid: float = 0.6
     look_jump: float = 0.5  # hand sizes the first unmerged measurement may jump by
+    # A stroke under way goes on when the glove merges with a passer and its template's
+    # first fit continues it (:mod:`.carry`); off, the merge ended and disarmed it.
+    look_carry: bool = True
     # A track whose blob grew past the known hand by itself (into pixels that were no
     # blob: not a merge) was dropped as a person or car entering; the glove may be in
     # it, joined by a still blue object uncovered behind it and not learned yet (a
@@ -1612,9 +1616,10 @@ class RobustDetector:
         )
         if m is None:
             return None
+        carried = not self.was_looked and t.direction != "none" and self._carries(t, m.x, m.y)
         t.update(m.x, m.y, t.area, size_ok=False)
         t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
-        if not self.was_looked and t.direction != "none":
+        if not self.was_looked and t.direction != "none" and not carried:
             t.direction, t.armed = "none", False
         self.looked = True
         hh, ww = self.bgr.shape[:2]
@@ -1625,6 +1630,17 @@ class RobustDetector:
         t.border_dirs = _window_inward((x0, y0, x1, y1), ww, hh)
         t.at_border = bool(t.border_dirs)
         return _Window(m.x, m.y, t.area, x0, y0, x1, y1)
+
+    def _carries(self, t: Track, x: float, y: float) -> bool:
+        """Whether the stroke under way goes on through the glove's first template fit
+        at (x, y) (:mod:`.carry`, ``look_carry``): a proven track not on a suspect
+        object, its onset measured on its own blob, the fit continuing the stroke."""
+        if not self.cfg.look_carry or not t.proven or t.suspect or t.alien or not t.history:
+            return False
+        if any(t.looks):
+            return False  # the stroke was measured by the template already
+        least = self.cfg.track.off * t.size
+        return continues(t.direction, t.history[-1], (x, y), least, self.cfg.track.dominance)
 
     def _entering(self, t: Track, area: float) -> bool:
         """Whether a track's blob that took in other blobs is the hand coming into view:
