@@ -7,7 +7,8 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.carry import continues
-from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _Window
+from fogpilot.services.gesture.track import Track
 
 GLOVE = (150, 40, 10)  # BGR, a dark saturated blue (as test_appearance.py's)
 WALKER = (190, 90, 70)  # a lighter, greyer blue shirt
@@ -39,10 +40,12 @@ def test_a_fit_continues_a_stroke_only_along_it_at_speed() -> None:
     assert not continues("none", last, (110.0, 100.0), 2.0, 1.4)
 
 
-def _frame(walker_x: float, glove: tuple[float, float]) -> np.ndarray:
+def _frame(
+    walker_x: float, glove: tuple[float, float], walker: tuple[int, int, int] = WALKER
+) -> np.ndarray:
     """640x480: a blue walker (drawn first, behind) and the glove."""
     img = cv2.resize(_background(), (640, 480), interpolation=cv2.INTER_NEAREST)
-    cv2.ellipse(img, (int(walker_x), 300), (40, 70), 0, 0, 360, WALKER, -1)
+    cv2.ellipse(img, (int(walker_x), 300), (40, 70), 0, 0, 360, walker, -1)
     big = np.zeros((240, 320, 3), np.uint8)
     _hand(big, glove[0] / 2, glove[1] / 2)
     up = cv2.resize(big, (640, 480), interpolation=cv2.INTER_NEAREST)
@@ -51,21 +54,27 @@ def _frame(walker_x: float, glove: tuple[float, float]) -> np.ndarray:
     return img
 
 
-def _run(cfg: RobustConfig) -> list[tuple[str, str]]:
+def _run(
+    cfg: RobustConfig,
+    start: float = 240.0,
+    step: float = 14.0,
+    walker: tuple[int, int, int] = WALKER,
+) -> list[tuple[str, str]]:
     """(what the glove does, raw) per frame: a stroke right (proven), a rest while a
-    walker comes in from the right at 4 px/frame, a second stroke right whose glove joins
-    the walker's blob at its third frame and goes on in front of it."""
+    walker comes in from the right at 4 px/frame, a second stroke right (``step`` px a
+    frame) whose glove joins the walker's blob at its third frame and goes on in front
+    of it."""
     det = RobustDetector(cfg=cfg)
-    gx, gy, wx = 240.0, 300.0, 900.0
+    gx, gy, wx = start, 300.0, 900.0
     rows = []
     for i in range(140):
         what = "rest"
         if 20 <= i < 30:
             gx, what = gx + 12.0, "first"
         elif 100 <= i < 112:
-            gx, what = gx + 14.0, "second"
+            gx, what = gx + step, "second"
         wx -= 4.0
-        rows.append((what, det.process(_frame(wx, (gx, gy))).raw))
+        rows.append((what, det.process(_frame(wx, (gx, gy), walker)).raw))
     return rows
 
 
@@ -80,3 +89,47 @@ def test_a_stroke_into_a_passer_s_blob_goes_on() -> None:
     # (3 frames) never confirmed it
     old = [raw for what, raw in _run(RobustConfig(mover_colour=False, look_carry=False))]
     assert old[100:112].count("right") < 3
+
+
+def test_a_stroke_into_a_walker_of_the_glove_s_shade_goes_on_a_few_frames() -> None:
+    # a walker of nearly the glove's shade: its template fits nowhere distinctly in the
+    # merged blob, which is measured by its moving pixels (merged_carry)
+    shade = (160, 60, 30)
+    cfg = RobustConfig(mover_colour=False, merged_carry=3)
+    rows = _run(cfg, 250.0, 16.0, shade)
+    assert {raw for _, raw in rows} == {"none", "right"}
+    assert [raw for what, raw in rows if what == "second"].count("right") >= 8
+    # without it the first moving frame of the merged mass ended the stroke's report
+    off = _run(RobustConfig(mover_colour=False, merged_carry=0), 250.0, 16.0, shade)
+    assert [raw for what, raw in off if what == "second"].count("right") <= 5
+
+
+def _stroking(det: RobustDetector) -> Track:
+    """A proven track of the remembered hand's size (400 px^2), stroking right."""
+    t = Track(100.0, 100.0, 400.0, det.cfg.track)
+    t.proven, t.direction = True, "right"
+    det.hand_area = 400.0
+    return t
+
+
+def test_a_merged_frame_carries_a_proven_hand_s_stroke_a_few_frames_at_most() -> None:
+    det = RobustDetector(cfg=RobustConfig(merged_carry=3))
+    t = _stroking(det)
+    ahead = _Window(108.0, 100.0, 400.0, 98, 90, 118, 110)  # 8 px on to the right
+    assert det._carries_merged(t, (100.0, 100.0), ahead)
+    t.carried = 3  # three merged frames carried already
+    assert not det._carries_merged(t, (100.0, 100.0), ahead)
+    t.carried = 0
+    back = _Window(96.0, 100.0, 400.0, 86, 90, 106, 110)
+    assert not det._carries_merged(t, (100.0, 100.0), back)  # the window went back
+    t.suspect = True  # on an object in through the border or off a walker
+    assert not det._carries_merged(t, (100.0, 100.0), ahead)
+    t.suspect, t.proven = False, False  # never made a stroke
+    assert not det._carries_merged(t, (100.0, 100.0), ahead)
+    t.proven = True
+    det.hand_area = 4000.0  # not the remembered proven hand's size
+    assert not det._carries_merged(t, (100.0, 100.0), ahead)
+    det.hand_area, t.direction = 400.0, "none"  # no stroke under way
+    assert not det._carries_merged(t, (100.0, 100.0), ahead)
+    off = RobustDetector(cfg=RobustConfig(merged_carry=0))
+    assert not off._carries_merged(_stroking(off), (100.0, 100.0), ahead)

@@ -17,7 +17,19 @@ direction by at least the release speed and along its axis mostly
 (:func:`continues`). A track on a piece of a passer that merges with the rest of it was
 never proven there (the guards on suspect objects and passers hold its onset back), and
 a template that moves with the object behind it still loses the direction to
-``_moved_alone``, which judges every frame found by the template.
+``_moved_alone``, which judges every frame found by the template (``look_carry``).
+
+When the template fits nowhere distinctly in the merged blob (an object of the glove's
+own shade), the glove is measured by the blob's moving pixels in a hand-sized window from
+the prediction, and the frame was ``ambiguous`` whenever the rest of the merged mass
+moves (a passer does): no direction, and the debouncer, which confirms after three
+unambiguous frames in a row, lost the stroke begun a frame or two before (3 more misses
+of mov3732 and mov2321 in the census). Such a frame carries the stroke under way instead
+(``merged_carry``) for at most a few frames in a row (enough for the debouncer, not
+enough to follow a passer's edge for long), when the track is proven, of the
+remembered proven hand's size (``teach_band``), not on a suspect object, and the
+window's centre continues the stroke (:func:`continues`); after one refused frame the
+merge carries nothing more until the glove stands on a blob of its own again.
 """
 
 from __future__ import annotations

@@ -382,6 +382,10 @@ class RobustConfig:
     # A stroke under way goes on when the glove merges with a passer and its template's
     # first fit continues it (:mod:`.carry`); off, the merge ended and disarmed it.
     look_carry: bool = True
+    # ... and through at most this many merged frames in a row measured by the moving
+    # pixels (no distinct template fit), when their centre continues it (0: off); off,
+    # such a frame was ambiguous and the stroke was lost before the debouncer confirmed
+    merged_carry: int = 3
     # A track whose blob grew past the known hand by itself (into pixels that were no
     # blob: not a merge) was dropped as a person or car entering; the glove may be in
     # it, joined by a still blue object uncovered behind it and not learned yet (a
@@ -1427,9 +1431,32 @@ class RobustDetector:
         if win.area < self.cfg.merged_min * t.area:
             t.hold()
             return None, True
+        last = t.history[-1] if t.history else None
         t.update(win.x, win.y, t.area, size_ok=False)
         t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
-        return win, not self._merged_is_still(moving, comps, win)
+        if self._merged_is_still(moving, comps, win):
+            t.carried = 0
+            return win, False
+        if last is not None and self._carries_merged(t, last, win):
+            t.carried += 1  # a stroke under way, carried on (.carry)
+            return win, False
+        t.carried = self.cfg.merged_carry  # (no carry once the stroke was interrupted)
+        return win, True
+
+    def _carries_merged(self, t: Track, last: tuple[float, float], win: _Window) -> bool:
+        """Whether the stroke under way goes on through a merged frame measured by the
+        moving pixels (:mod:`.carry`, ``merged_carry``): at most that many such frames in
+        a row, a proven track of the remembered hand's size not on a suspect object, the
+        window's centre continuing the stroke."""
+        cfg = self.cfg
+        if cfg.merged_carry <= 0 or t.carried >= cfg.merged_carry or t.direction == "none":
+            return False
+        if not t.proven or t.suspect or t.alien or self.hand_area is None:
+            return False
+        if not in_band(t.area, self.hand_area, cfg.teach_band):
+            return False
+        least = cfg.track.off * t.size
+        return continues(t.direction, last, (win.x, win.y), least, cfg.track.dominance)
 
     def _merged_is_still(self, moving: Image, comps: _Components, win: _Window) -> bool:
         """True when the merged components outside the hand's window hardly move now and
@@ -1510,7 +1537,7 @@ class RobustDetector:
         if grown and not t.merged:
             t.merged = self._absorbed(comps, ids, prev_ids, t) and not self._entering(t, area)
         elif not grown:
-            t.merged = False
+            t.merged, t.carried = False, 0
         if t.merged:
             looked = self._follow_look(t)
             if looked is not None:
