@@ -30,6 +30,10 @@ enough to follow a passer's edge for long), when the track is proven, of the
 remembered proven hand's size (``teach_band``), not on a suspect object, and the
 window's centre continues the stroke (:func:`continues`); after one refused frame the
 merge carries nothing more until the glove stands on a blob of its own again.
+
+Measured (``fogpilot eval gestures --jobs 1``, against main c69f8ff): the six moving
+tuning sets 618 -> 630 of 690 strokes with ``look_carry``, 633 with both; 0 wrong
+commands there and no new one on any of the 21 shared sets (figures in RobustConfig).
 """
 
 from __future__ import annotations

@@ -110,6 +110,13 @@ with its centre, is reported past the border guards (a cut never moves a centre 
 faster than its object), when it is the proven hand's size, not suspect, alone and its
 image moved.
 
+A stroke under way when the glove merges with a passer beside it goes on (:mod:`.carry`):
+through the template's first fit when that continues the stroke (``look_carry``; it was
+ended and the track disarmed there), and through up to ``merged_carry`` frames measured by
+the merged blob's moving pixels (no distinct fit) whose centre continues it, for a proven
+track of the remembered hand's size not on a suspect object (those frames were
+ambiguous, and the debouncer lost the stroke begun a frame or two before).
+
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
 background and still for ``bg_ghost`` frames outside the tracked glove, where the
@@ -380,11 +387,25 @@ class RobustConfig:
     look_rigid: float = 0.6
     look_jump: float = 0.5  # hand sizes the first unmerged measurement may jump by
     # A stroke under way goes on when the glove merges with a passer and its template's
-    # first fit continues it (:mod:`.carry`); off, the merge ended and disarmed it.
+    # first fit continues it (:mod:`.carry`); off, the merge ended and disarmed it (a
+    # hand in mid stroke never slows to re-arm: 8 misses of 4 moving sets in a census).
+    # Measured (--jobs 1, session 12, against main c69f8ff, merged_carry off): moving
+    # sets mov1240 100 -> 103 of 114, mov2311 108 -> 109 of 118, mov2320 102 -> 104 of
+    # 115, mov2321 95 -> 98 of 111, mov3732 106 -> 108 of 113, mov4020 107 -> 108 of
+    # 119 (618 -> 630 of 690), 0 wrong commands on each. Without the "onset on its own
+    # blob" condition (any template fit over the baseline): 633 of 690 with
+    # merged_carry as with it, more emissions; kept.
     look_carry: bool = True
     # ... and through at most this many merged frames in a row measured by the moving
     # pixels (no distinct template fit), when their centre continues it (0: off); off,
-    # such a frame was ambiguous and the stroke was lost before the debouncer confirmed
+    # such a frame was ambiguous and the stroke was lost before the debouncer confirmed.
+    # Measured with look_carry (--jobs 1, against main c69f8ff, clip-by-clip tools
+    # cmp.py/sum.py): moving 630 -> 633 of 690 (mov2321 98 -> 99, mov3732 108 -> 110);
+    # both rules against main on the 21 shared sets: all600 201 -> 202 of 213, all4000
+    # 204 = 204 of 220, all4001 199 -> 200 of 218, c151000 211 = 211 of 218, c157000
+    # 209 = 209 of 219, the 11 mixed sets 532 -> 538 of 1136 (m2101 +2, mix2310 +2,
+    # mix3731 +1, mix4010 +1, none lower), no new wrong command (the 4 of m2100 clip 4
+    # and the 3 of mix3731 clip 2 are main's, the same clips).
     merged_carry: int = 3
     # A track whose blob grew past the known hand by itself (into pixels that were no
     # blob: not a merge) was dropped as a person or car entering; the glove may be in
