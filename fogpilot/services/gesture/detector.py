@@ -110,6 +110,13 @@ with its centre, is reported past the border guards (a cut never moves a centre 
 faster than its object), when it is the proven hand's size, not suspect, alone and its
 image moved.
 
+A stroke under way when the glove merges with a passer beside it goes on (:mod:`.carry`):
+through the template's first fit when that continues the stroke (``look_carry``; it was
+ended and the track disarmed there), and through up to ``merged_carry`` frames measured by
+the merged blob's moving pixels (no distinct fit) whose centre continues it, for a proven
+track of the remembered hand's size not on a suspect object (those frames were
+ambiguous, and the debouncer lost the stroke begun a frame or two before).
+
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
 background and still for ``bg_ghost`` frames outside the tracked glove, where the
@@ -145,6 +152,7 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.blur import blurred_stroke
+from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
@@ -378,6 +386,27 @@ class RobustConfig:
     # unshifted).
     look_rigid: float = 0.6
     look_jump: float = 0.5  # hand sizes the first unmerged measurement may jump by
+    # A stroke under way goes on when the glove merges with a passer and its template's
+    # first fit continues it (:mod:`.carry`); off, the merge ended and disarmed it (a
+    # hand in mid stroke never slows to re-arm: 8 misses of 4 moving sets in a census).
+    # Measured (--jobs 1, session 12, against main c69f8ff, merged_carry off): moving
+    # sets mov1240 100 -> 103 of 114, mov2311 108 -> 109 of 118, mov2320 102 -> 104 of
+    # 115, mov2321 95 -> 98 of 111, mov3732 106 -> 108 of 113, mov4020 107 -> 108 of
+    # 119 (618 -> 630 of 690), 0 wrong commands on each. Without the "onset on its own
+    # blob" condition (any template fit over the baseline): 633 of 690 with
+    # merged_carry as with it, more emissions; kept.
+    look_carry: bool = True
+    # ... and through at most this many merged frames in a row measured by the moving
+    # pixels (no distinct template fit), when their centre continues it (0: off); off,
+    # such a frame was ambiguous and the stroke was lost before the debouncer confirmed.
+    # Measured with look_carry (--jobs 1, against main c69f8ff, clip-by-clip tools
+    # cmp.py/sum.py): moving 630 -> 633 of 690 (mov2321 98 -> 99, mov3732 108 -> 110);
+    # both rules against main on the 21 shared sets: all600 201 -> 202 of 213, all4000
+    # 204 = 204 of 220, all4001 199 -> 200 of 218, c151000 211 = 211 of 218, c157000
+    # 209 = 209 of 219, the 11 mixed sets 532 -> 538 of 1136 (m2101 +2, mix2310 +2,
+    # mix3731 +1, mix4010 +1, none lower), no new wrong command (the 4 of m2100 clip 4
+    # and the 3 of mix3731 clip 2 are main's, the same clips).
+    merged_carry: int = 3
     # A track whose blob grew past the known hand by itself (into pixels that were no
     # blob: not a merge) was dropped as a person or car entering; the glove may be in
     # it, joined by a still blue object uncovered behind it and not learned yet (a
@@ -1423,9 +1452,32 @@ class RobustDetector:
         if win.area < self.cfg.merged_min * t.area:
             t.hold()
             return None, True
+        last = t.history[-1] if t.history else None
         t.update(win.x, win.y, t.area, size_ok=False)
         t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
-        return win, not self._merged_is_still(moving, comps, win)
+        if self._merged_is_still(moving, comps, win):
+            t.carried = 0
+            return win, False
+        if last is not None and self._carries_merged(t, last, win):
+            t.carried += 1  # a stroke under way, carried on (.carry)
+            return win, False
+        t.carried = self.cfg.merged_carry  # (no carry once the stroke was interrupted)
+        return win, True
+
+    def _carries_merged(self, t: Track, last: tuple[float, float], win: _Window) -> bool:
+        """Whether the stroke under way goes on through a merged frame measured by the
+        moving pixels (:mod:`.carry`, ``merged_carry``): at most that many such frames in
+        a row, a proven track of the remembered hand's size not on a suspect object, the
+        window's centre continuing the stroke."""
+        cfg = self.cfg
+        if cfg.merged_carry <= 0 or t.carried >= cfg.merged_carry or t.direction == "none":
+            return False
+        if not t.proven or t.suspect or t.alien or self.hand_area is None:
+            return False
+        if not in_band(t.area, self.hand_area, cfg.teach_band):
+            return False
+        least = cfg.track.off * t.size
+        return continues(t.direction, last, (win.x, win.y), least, cfg.track.dominance)
 
     def _merged_is_still(self, moving: Image, comps: _Components, win: _Window) -> bool:
         """True when the merged components outside the hand's window hardly move now and
@@ -1506,7 +1558,7 @@ class RobustDetector:
         if grown and not t.merged:
             t.merged = self._absorbed(comps, ids, prev_ids, t) and not self._entering(t, area)
         elif not grown:
-            t.merged = False
+            t.merged, t.carried = False, 0
         if t.merged:
             looked = self._follow_look(t)
             if looked is not None:
@@ -1612,9 +1664,10 @@ class RobustDetector:
         )
         if m is None:
             return None
+        carried = not self.was_looked and t.direction != "none" and self._carries(t, m.x, m.y)
         t.update(m.x, m.y, t.area, size_ok=False)
         t.boxes.clear()  # its blob's box is the merged mass's, not the glove's
-        if not self.was_looked and t.direction != "none":
+        if not self.was_looked and t.direction != "none" and not carried:
             t.direction, t.armed = "none", False
         self.looked = True
         hh, ww = self.bgr.shape[:2]
@@ -1625,6 +1678,17 @@ class RobustDetector:
         t.border_dirs = _window_inward((x0, y0, x1, y1), ww, hh)
         t.at_border = bool(t.border_dirs)
         return _Window(m.x, m.y, t.area, x0, y0, x1, y1)
+
+    def _carries(self, t: Track, x: float, y: float) -> bool:
+        """Whether the stroke under way goes on through the glove's first template fit
+        at (x, y) (:mod:`.carry`, ``look_carry``): a proven track not on a suspect
+        object, its onset measured on its own blob, the fit continuing the stroke."""
+        if not self.cfg.look_carry or not t.proven or t.suspect or t.alien or not t.history:
+            return False
+        if any(t.looks):
+            return False  # the stroke was measured by the template already
+        least = self.cfg.track.off * t.size
+        return continues(t.direction, t.history[-1], (x, y), least, self.cfg.track.dominance)
 
     def _entering(self, t: Track, area: float) -> bool:
         """Whether a track's blob that took in other blobs is the hand coming into view:
