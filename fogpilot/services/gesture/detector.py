@@ -145,6 +145,7 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.blur import blurred_stroke
+from fogpilot.services.gesture.bulky import challenge_floor, still_so_far
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
@@ -157,6 +158,7 @@ from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, 
 from fogpilot.services.gesture.returning import ReturnConfig, returning, still_the_hand
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.speck import outgrown
+from fogpilot.services.gesture.stale_evidence import before_return
 from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image, in_band
@@ -338,6 +340,13 @@ class RobustConfig:
     # a wrong command.
     challenge_same: bool = True
     challenge_keep: bool = True
+    # A track that never made a stroke, with no proven hand remembered, may be challenged
+    # by a moving blob down to this fraction of its area (not 0.3; 0: off): the glove
+    # beside the book it rested on, the walker or the flag the track sits on (.bulky).
+    challenge_bulky: float = 0.0
+    # ... and a track still since it was acquired, for at least this many frames, is
+    # "still" for the challenge before its full second of centres (0: off; .bulky).
+    challenge_young: int = 0
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -425,6 +434,9 @@ class RobustConfig:
     # size, and no track is started on anything else while there is one; its size
     # becomes the seen hand's (a proven hand's size is kept: it is the identity).
     evidence: bool = True
+    # ... but a track on the returning hand gives way to no stroke made before its own
+    # object appeared (the hand's own, from before it left; .stale_evidence).
+    evidence_fresh: bool = False
     evidence_min_frac: float = 0.001  # ... of a blob this image fraction at least (~77 px^2)
     # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
     # many frames (0: off): the speckled pieces of a passing car that the background
@@ -883,6 +895,7 @@ class RobustDetector:
         """
         unsized = self.cfg.challenge_unsized and not self._hand_sized(t)
         plain = t.is_still() or t.alien or unsized or (self.cfg.challenge_suspect and t.suspect)
+        plain = plain or still_so_far(t.recent, t.size, self.cfg.challenge_young)
         # a track on a speck (.speck): only with no proven hand remembered
         speck = self.cfg.speck_ratio > 0 and not t.proven and self.hand_area is None
         if not (plain or speck) or motion is None:
@@ -891,6 +904,9 @@ class RobustDetector:
         best = 0.0
         best_of: Thing | None = None  # the followed object of the best challenger
         by_speck = False
+        floor = challenge_floor(
+            0.3, self.cfg.challenge_bulky, t.proven or unsized, self.hand_area is not None
+        )
         # of a similar size to the hand, when one is remembered: a still fragment (of a
         # walker, of noise) would otherwise keep the one track from a hand 20x its size
         ref = t.area
@@ -910,7 +926,7 @@ class RobustDetector:
                     if score > best:
                         best, best_of = score, other
                 continue
-            if not plain or not 0.3 < b.area / ref < 3.0:
+            if not plain or not floor < b.area / ref < 3.0:
                 continue
             walker = t.suspect and not t.is_still() and other is not None and other.suspect
             if walker and not (self.cfg.challenge_speck_suspect and unsized):
@@ -1795,6 +1811,7 @@ class RobustDetector:
         if not self.cfg.evidence:
             return None
         own: set[int] = set()
+        arrived: int | None = None  # the returned track's object appeared then
         if t is not None:
             if t.direction != "none" or t.merged or t.missed or not t.ids:
                 return None
@@ -1804,6 +1821,8 @@ class RobustDetector:
             mine = self.things.get(max(own, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA])))
             if mine is not None and mine.ev.strokes > 0:
                 return None  # the track's own object strokes: it may be the hand
+            if self.cfg.evidence_fresh and t.returned and mine is not None:
+                arrived = self.objects.frame - mine.age  # (.stale_evidence)
         limit = self.cfg.max_area_frac * shape[0] * shape[1]
         least = self.cfg.evidence_min_frac * shape[0] * shape[1]
         frame, ecfg = self.objects.frame, self.objects.cfg.evidence
@@ -1822,6 +1841,8 @@ class RobustDetector:
                 continue  # it appeared off a moving object: a piece of it (objects.py)
             if self.cfg.background and th.ev.start < self.cfg.bg_static:
                 continue  # it "rested" before the background was known (any blue was fg)
+            if arrived is not None and before_return(th.ev.last, arrived):
+                continue  # made before the returning hand came back (.stale_evidence)
             if th.ev.last > latest:
                 best, latest = b, th.ev.last
         return best
