@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fogpilot.services.gesture.bulky import challenge_floor, still_so_far
+from fogpilot.services.gesture.bulky import challenge_floor
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _Blob
 from fogpilot.services.gesture.objects import BlobView, Thing
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -57,41 +57,3 @@ def test_without_the_rule_it_cannot() -> None:
 def test_a_proven_track_keeps_the_band() -> None:
     assert not _book_challenged(RobustConfig(challenge_bulky=0.1), proven=True)
 
-
-def test_still_so_far_needs_enough_still_centres() -> None:
-    still = [(60.0, 60.0 + 0.5 * (k % 2)) for k in range(12)]
-    assert still_so_far(still, 40.0, 10)
-    assert not still_so_far(still[:9], 40.0, 10)  # too young to tell
-    assert not still_so_far(still, 40.0, 0)  # off
-    moved = still + [(75.0, 60.0)]  # 15 px of a 40 px track: it moved
-    assert not still_so_far(moved, 40.0, 10)
-
-
-def _young_track_challenged(cfg: RobustConfig) -> bool:
-    """A track on a book acquired 15 frames ago and still since, seen size its own, no
-    hand; a glove half its area moves elsewhere for three frames."""
-    det = RobustDetector(cfg=cfg)
-    det.hand_area = None
-    det.seen_area = BOOK
-    t = Track(60.0, 60.0, BOOK, TrackConfig())
-    t.recent.extend([(60.0, 60.0)] * 15)
-    assert not t.is_still()  # not a full second of centres yet
-    motion = np.zeros((240, 320), np.uint8)
-    glove = Thing(BlobView(1, 230.0, 160.0, 2500.0, False, (205, 135, 255, 185), False))
-    gone = False
-    for k in range(3):
-        x0 = 205 + 4 * k
-        motion[:] = 0
-        motion[135:185, x0 : x0 + 50] = 255
-        det.things = {1: glove}
-        blob = _Blob(1, x0 + 25.0, 160.0, 0.75 * 50 * 50, x0, 135, 50, 50)
-        gone = det._challenged([blob], t, (240, 320), motion)
-    return gone
-
-
-def test_a_young_still_track_is_challenged() -> None:
-    assert _young_track_challenged(RobustConfig(challenge_young=10))
-
-
-def test_without_young_it_is_not() -> None:
-    assert not _young_track_challenged(RobustConfig(challenge_young=0))

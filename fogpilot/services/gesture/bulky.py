@@ -10,23 +10,17 @@ takes the track from it (session-11 census: 54 missed strokes of 457 on mixed se
 
 ``challenge_bulky`` lowers that band's floor for such a track only: not proven (it never
 made a stroke), of the seen size it taught (not a speck off it: a speck's challengers
-are judged by the seen size already) and no proven hand remembered. The smaller
-challenger must still move for several frames in a row, be one followed object and be
-acquirable (not a passer, not more than ``size_gate`` times the seen size); the usual
-guards judge its strokes.
-
-A track younger than a second is never "still" (``Track.is_still`` asks for a full
-second of centres), so an object acquired at the start, or just before the glove
-strokes off it, is challenged by nobody while the glove makes its first stroke beside
-it. ``challenge_young`` (frames): a track that has stood still since it was acquired,
-for at least that many frames, counts as still for the challenge.
+are judged by the seen size already) and no proven hand remembered. Everything else
+of the challenge stays: the track must be one the challenge may take (still for a
+second, suspect, alien or off the seen size), the smaller challenger must lie outside
+it, have most of its pixels moving on three frames in a row and be acquirable (not a
+passer, not more than ``size_gate`` times the seen size); the new track teaches the
+seen size afresh and the usual onset guards judge its strokes. (Seen in tuning seed
+1200 clip 7: the glove rested on a blue book at the start, the track took the merged
+blob and stayed on the book as the glove, a quarter of it, stroked away.)
 """
 
 from __future__ import annotations
-
-from collections.abc import Sequence
-
-import numpy as np
 
 
 def challenge_floor(base: float, bulky: float, judged: bool, hand_known: bool) -> float:
@@ -37,12 +31,3 @@ def challenge_floor(base: float, bulky: float, judged: bool, hand_known: bool) -
         return base
     return min(base, bulky)
 
-
-def still_so_far(recent: Sequence[tuple[float, float]], size: float, least: int) -> bool:
-    """Whether a track younger than its second of centres (``is_still`` asks for a full
-    one) has stood still since it was acquired: at least ``least`` centres (0: never),
-    all within a quarter of its size of their mean, as ``is_still`` measures."""
-    if least <= 0 or len(recent) < least:
-        return False
-    pts = np.asarray(recent, dtype=np.float64)
-    return float(np.max(np.abs(pts - pts.mean(axis=0)))) < 0.25 * size

@@ -145,7 +145,7 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.blur import blurred_stroke
-from fogpilot.services.gesture.bulky import challenge_floor, still_so_far
+from fogpilot.services.gesture.bulky import challenge_floor
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
@@ -344,9 +344,6 @@ class RobustConfig:
     # by a moving blob down to this fraction of its area (not 0.3; 0: off): the glove
     # beside the book it rested on, the walker or the flag the track sits on (.bulky).
     challenge_bulky: float = 0.0
-    # ... and a track still since it was acquired, for at least this many frames, is
-    # "still" for the challenge before its full second of centres (0: off; .bulky).
-    challenge_young: int = 0
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -895,7 +892,6 @@ class RobustDetector:
         """
         unsized = self.cfg.challenge_unsized and not self._hand_sized(t)
         plain = t.is_still() or t.alien or unsized or (self.cfg.challenge_suspect and t.suspect)
-        plain = plain or still_so_far(t.recent, t.size, self.cfg.challenge_young)
         # a track on a speck (.speck): only with no proven hand remembered
         speck = self.cfg.speck_ratio > 0 and not t.proven and self.hand_area is None
         if not (plain or speck) or motion is None:
