@@ -9,8 +9,9 @@ and a glove is a fifth or a quarter of a book's or a walker's blob, so nothing e
 takes the track from it (session-11 census: 54 missed strokes of 457 on mixed sets).
 
 ``challenge_bulky`` lowers that band's floor for such a track only: not proven (it never
-made a stroke), of the seen size it taught (not a speck off it: a speck's challengers
-are judged by the seen size already) and no proven hand remembered. Everything else
+made a stroke), not off the seen size (a speck a fraction of it: its challengers are
+judged by the seen size already; with no seen size yet, none is off it) and no proven
+hand remembered. Everything else
 of the challenge stays: the track must be one the challenge may take (still for a
 second, suspect, alien or off the seen size), the smaller challenger must lie outside
 it, have most of its pixels moving on three frames in a row and be acquirable (not a

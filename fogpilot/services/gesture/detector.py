@@ -92,6 +92,14 @@ strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a trac
 own object made none gives way at once to one that did lately (whatever its suspect
 flag, and its size unless a proven hand is remembered).
 
+With no proven hand remembered, a track that never made a stroke may also be challenged
+by a moving blob down to ``challenge_bulky`` of its area (:mod:`.bulky`): the glove is a
+fifth or a quarter of the book, flag or walker such a track sits on, and the plain
+challenge band (0.3-3x the track) never let it take the track. A track on the proven
+hand raised back into view gives way to no evidence of a stroke made before its own
+object appeared (:mod:`.stale_evidence`, ``evidence_fresh``): that was the hand's, before
+it left, and the object still there is what it left behind.
+
 A blob several times the hand's area is searched for a passing object's one flat colour
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
 its pixels leave the mask, so a glove in front of a walker or car stays a blob of its own
@@ -343,7 +351,13 @@ class RobustConfig:
     # A track that never made a stroke, with no proven hand remembered, may be challenged
     # by a moving blob down to this fraction of its area (not 0.3; 0: off): the glove
     # beside the book it rested on, the walker or the flag the track sits on (.bulky).
-    challenge_bulky: float = 0.0
+    # Measured (--jobs 1, session 12, with ``evidence_fresh``): ten mixed tuning sets
+    # (mix1200/1201, m2100-m2103, mix2310, mix3731, mix4010/4011; 140 clips) 532 -> 542
+    # of 1142 strokes (this flag alone 541), wrong commands unchanged clip by clip (4 on
+    # m2100 clip 4, 3 on mix3731 clip 2); all600 201 -> 200, all4000 204 -> 203,
+    # all4001, c151000, c157000 unchanged, six moving-distractor sets 611 -> 612 (mov2321
+    # +1), no wrong command anywhere. Fresh mixed seed 5300 (14 clips): see README.
+    challenge_bulky: float = 0.1
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -432,8 +446,12 @@ class RobustConfig:
     # becomes the seen hand's (a proven hand's size is kept: it is the identity).
     evidence: bool = True
     # ... but a track on the returning hand gives way to no stroke made before its own
-    # object appeared (the hand's own, from before it left; .stale_evidence).
-    evidence_fresh: bool = False
+    # object appeared (the hand's own, from before it left; .stale_evidence). Measured
+    # with ``challenge_bulky`` 0.1 (--jobs 1): mix4010 55 -> 56 of 112 (clip 13: the track
+    # flipped between the returning glove and the ghost it left for 12 frames); the nine
+    # other mixed sets recall as with ``challenge_bulky`` alone; the figures of both
+    # together on the other sets are under ``challenge_bulky``; 0 new wrong commands.
+    evidence_fresh: bool = True
     evidence_min_frac: float = 0.001  # ... of a blob this image fraction at least (~77 px^2)
     # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
     # many frames (0: off): the speckled pieces of a passing car that the background
