@@ -355,8 +355,10 @@ class RobustConfig:
     # (mix1200/1201, m2100-m2103, mix2310, mix3731, mix4010/4011; 140 clips) 532 -> 542
     # of 1142 strokes (this flag alone 541), wrong commands unchanged clip by clip (4 on
     # m2100 clip 4, 3 on mix3731 clip 2); all600 201 -> 200, all4000 204 -> 203,
-    # all4001, c151000, c157000 unchanged, six moving-distractor sets 611 -> 612 (mov2321
-    # +1), no wrong command anywhere. Fresh mixed seed 5300 (14 clips): see README.
+    # all4001, c151000, c157000 unchanged, six moving-distractor sets 618 -> 619 (mov2321
+    # +1), no new wrong command anywhere. Fresh mixed tuning seeds 5300 and 5301 (28
+    # clips, made after the rule): 84 -> 84 of 225 (5300 identical clip by clip, 5301 one
+    # clip +1, one -1), their 3 wrong commands (5300 clip 4, 5301 clip 10) unchanged.
     challenge_bulky: float = 0.1
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
