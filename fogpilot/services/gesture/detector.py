@@ -352,13 +352,14 @@ class RobustConfig:
     # by a moving blob down to this fraction of its area (not 0.3; 0: off): the glove
     # beside the book it rested on, the walker or the flag the track sits on (.bulky).
     # Measured (--jobs 1, session 12, with ``evidence_fresh``): ten mixed tuning sets
-    # (mix1200/1201, m2100-m2103, mix2310, mix3731, mix4010/4011; 140 clips) 532 -> 542
-    # of 1142 strokes (this flag alone 541), wrong commands unchanged clip by clip (4 on
+    # (mix1200/1201, m2100-m2103, mix2310, mix3731, mix4010/4011; 140 clips) 532 -> 541
+    # of 1136 strokes (this flag alone 540), wrong commands unchanged clip by clip (4 on
     # m2100 clip 4, 3 on mix3731 clip 2); all600 201 -> 200, all4000 204 -> 203,
     # all4001, c151000, c157000 unchanged, six moving-distractor sets 618 -> 619 (mov2321
     # +1), no new wrong command anywhere. Fresh mixed tuning seeds 5300 and 5301 (28
-    # clips, made after the rule): 84 -> 84 of 225 (5300 identical clip by clip, 5301 one
-    # clip +1, one -1), their 3 wrong commands (5300 clip 4, 5301 clip 10) unchanged.
+    # clips, made after the rule): 85 -> 84 of 225 (5300 38 -> 37, 5301 47 -> 47: one
+    # clip +1, one -1), wrong commands 5 -> 3 (5300 clips 10 and 11 lost theirs; 5300
+    # clip 4 and 5301 clip 10's two remain).
     challenge_bulky: float = 0.1
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
