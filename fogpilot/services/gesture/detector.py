@@ -92,6 +92,14 @@ strokes (rest, a run carrying its whole box over 1.2 of its sizes, rest); a trac
 own object made none gives way at once to one that did lately (whatever its suspect
 flag, and its size unless a proven hand is remembered).
 
+With no proven hand remembered, a track that never made a stroke may also be challenged
+by a moving blob down to ``challenge_bulky`` of its area (:mod:`.bulky`): the glove is a
+fifth or a quarter of the book, flag or walker such a track sits on, and the plain
+challenge band (0.3-3x the track) never let it take the track. A track on the proven
+hand raised back into view gives way to no evidence of a stroke made before its own
+object appeared (:mod:`.stale_evidence`, ``evidence_fresh``): that was the hand's, before
+it left, and the object still there is what it left behind.
+
 A blob several times the hand's area is searched for a passing object's one flat colour
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
 its pixels leave the mask, so a glove in front of a walker or car stays a blob of its own
@@ -152,6 +160,7 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.blur import blurred_stroke
+from fogpilot.services.gesture.bulky import challenge_floor
 from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
@@ -165,6 +174,7 @@ from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, 
 from fogpilot.services.gesture.returning import ReturnConfig, returning, still_the_hand
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.speck import outgrown
+from fogpilot.services.gesture.stale_evidence import before_return
 from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
 from fogpilot.services.gesture.types import FrameResult, Image, in_band
@@ -346,6 +356,19 @@ class RobustConfig:
     # a wrong command.
     challenge_same: bool = True
     challenge_keep: bool = True
+    # A track that never made a stroke, with no proven hand remembered, may be challenged
+    # by a moving blob down to this fraction of its area (not 0.3; 0: off): the glove
+    # beside the book it rested on, the walker or the flag the track sits on (.bulky).
+    # Measured (--jobs 1, session 12, with ``evidence_fresh``): ten mixed tuning sets
+    # (mix1200/1201, m2100-m2103, mix2310, mix3731, mix4010/4011; 140 clips) 532 -> 541
+    # of 1136 strokes (this flag alone 540), wrong commands unchanged clip by clip (4 on
+    # m2100 clip 4, 3 on mix3731 clip 2); all600 201 -> 200, all4000 204 -> 203,
+    # all4001, c151000, c157000 unchanged, six moving-distractor sets 618 -> 619 (mov2321
+    # +1), no new wrong command anywhere. Fresh mixed tuning seeds 5300 and 5301 (28
+    # clips, made after the rule): 85 -> 84 of 225 (5300 38 -> 37, 5301 47 -> 47: one
+    # clip +1, one -1), wrong commands 5 -> 3 (5300 clips 10 and 11 lost theirs; 5300
+    # clip 4 and 5301 clip 10's two remain).
+    challenge_bulky: float = 0.1
     # With no proven hand in memory, directions need a track of the last settled size
     # (``seen_area``): a car's edge fragment a twentieth of it is no hand.
     size_seen: bool = True
@@ -454,6 +477,13 @@ class RobustConfig:
     # size, and no track is started on anything else while there is one; its size
     # becomes the seen hand's (a proven hand's size is kept: it is the identity).
     evidence: bool = True
+    # ... but a track on the returning hand gives way to no stroke made before its own
+    # object appeared (the hand's own, from before it left; .stale_evidence). Measured
+    # with ``challenge_bulky`` 0.1 (--jobs 1): mix4010 55 -> 56 of 112 (clip 13: the track
+    # flipped between the returning glove and the ghost it left for 12 frames); the nine
+    # other mixed sets recall as with ``challenge_bulky`` alone; the figures of both
+    # together on the other sets are under ``challenge_bulky``; 0 new wrong commands.
+    evidence_fresh: bool = True
     evidence_min_frac: float = 0.001  # ... of a blob this image fraction at least (~77 px^2)
     # An onset needs the track's blob to have been one object (:mod:`.objects`) for this
     # many frames (0: off): the speckled pieces of a passing car that the background
@@ -920,6 +950,9 @@ class RobustDetector:
         best = 0.0
         best_of: Thing | None = None  # the followed object of the best challenger
         by_speck = False
+        floor = challenge_floor(
+            0.3, self.cfg.challenge_bulky, t.proven or unsized, self.hand_area is not None
+        )
         # of a similar size to the hand, when one is remembered: a still fragment (of a
         # walker, of noise) would otherwise keep the one track from a hand 20x its size
         ref = t.area
@@ -939,7 +972,7 @@ class RobustDetector:
                     if score > best:
                         best, best_of = score, other
                 continue
-            if not plain or not 0.3 < b.area / ref < 3.0:
+            if not plain or not floor < b.area / ref < 3.0:
                 continue
             walker = t.suspect and not t.is_still() and other is not None and other.suspect
             if walker and not (self.cfg.challenge_speck_suspect and unsized):
@@ -1859,6 +1892,7 @@ class RobustDetector:
         if not self.cfg.evidence:
             return None
         own: set[int] = set()
+        arrived: int | None = None  # the returned track's object appeared then
         if t is not None:
             if t.direction != "none" or t.merged or t.missed or not t.ids:
                 return None
@@ -1868,6 +1902,8 @@ class RobustDetector:
             mine = self.things.get(max(own, key=lambda i: int(comps.stats[i, cv2.CC_STAT_AREA])))
             if mine is not None and mine.ev.strokes > 0:
                 return None  # the track's own object strokes: it may be the hand
+            if self.cfg.evidence_fresh and t.returned and mine is not None:
+                arrived = self.objects.frame - mine.age  # (.stale_evidence)
         limit = self.cfg.max_area_frac * shape[0] * shape[1]
         least = self.cfg.evidence_min_frac * shape[0] * shape[1]
         frame, ecfg = self.objects.frame, self.objects.cfg.evidence
@@ -1886,6 +1922,8 @@ class RobustDetector:
                 continue  # it appeared off a moving object: a piece of it (objects.py)
             if self.cfg.background and th.ev.start < self.cfg.bg_static:
                 continue  # it "rested" before the background was known (any blue was fg)
+            if arrived is not None and before_return(th.ev.last, arrived):
+                continue  # made before the returning hand came back (.stale_evidence)
             if th.ev.last > latest:
                 best, latest = b, th.ev.last
         return best
