@@ -148,6 +148,7 @@ from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
+from fogpilot.services.gesture.first_proof import may_prove, saw_still
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
@@ -483,6 +484,10 @@ class RobustConfig:
     fast_known: bool = True
     # ... and then a re-entry is reported only against a proven hand's remembered size
     reentry_proven: bool = True
+    # With no proven hand remembered, an onset needs the track to have seen its blob
+    # stand still since it was acquired (:mod:`.first_proof`): the stroke that proves a
+    # hand starts from rest; a passing car's piece acquired on the move does not.
+    prove_from_rest: bool = True
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still
     # measures it (0: off). A fast stroke smears the glove, its colour mask shrank to a
@@ -1304,6 +1309,7 @@ class RobustDetector:
             return False
         self.track_thing = thing
         self.thing_age = thing.age
+        t.saw_still = saw_still(t.saw_still, thing.still, self.objects.cfg.rest_frames)
         t.suspect = thing.suspect
         self.came_in = thing.suspect and (thing.entered or thing.passer)
         t.via_border = thing.via_border and not thing.passer
@@ -1343,6 +1349,8 @@ class RobustDetector:
             return False  # crept along and never stood still since (.left_view)
         if borders and self.cfg.onset_border_steady and not same_borders(t.borders):
             return False  # it came off (or onto) a border in the baseline (.left_view)
+        if self.cfg.prove_from_rest and not may_prove(self.hand_area is not None, t.saw_still):
+            return False  # no hand proven: the proving stroke starts from rest (.first_proof)
         return not (self.cfg.onset_suspect and t.suspect)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:

@@ -77,6 +77,7 @@ class Track:
         self.deferred: tuple[Gesture, int] | None = None  # (inward stroke held back, frame)
         self.replay = 0  # frames the deferred stroke is still reported
         self.returned = False  # acquired as the proven hand coming back into view (.returning)
+        self.saw_still = False  # its blob stood still since acquired (.first_proof)
         self.crept = 0  # frames the drift block still holds after a run (.left_view)
         # per measured frame over the baseline: found by the glove's template (.left_view)
         self.looks: deque[bool] = deque(maxlen=cfg.baseline + 1)
