@@ -1,11 +1,11 @@
-"""The stroke that first proves a hand starts from rest (:mod:`.first_proof`,
-``prove_from_rest``): with no proven hand remembered, a blob acquired already moving
+"""The stroke that proves the first hand starts from rest (:mod:`.first_proof`,
+``prove_from_rest``): with nothing known of the hand, a blob acquired already moving
 (a passing car's piece) makes no stroke; a glove that rested first does."""
 
 from __future__ import annotations
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
-from fogpilot.services.gesture.first_proof import may_prove, saw_still
+from fogpilot.services.gesture.first_proof import Known, may_prove, saw_still
 from fogpilot.services.gesture.track import Track
 from fogtest.disc_scene import disc_frame
 
@@ -16,20 +16,28 @@ def test_saw_still_latches_once_the_blob_stood_still() -> None:
     assert saw_still(True, 0, 3)  # seen at rest before: kept
 
 
-def test_may_prove_only_from_rest_without_a_remembered_hand() -> None:
-    assert may_prove(True, False)  # a proven hand remembered judges the track
-    assert may_prove(False, True)
-    assert not may_prove(False, False)
+def test_may_prove_only_from_rest_when_nothing_is_known_of_the_hand() -> None:
+    nothing = Known(False, False, False)
+    assert not may_prove(nothing, False, None, 12)
+    assert not may_prove(nothing, False, 13, 12)  # its object stood still too long ago
+    assert may_prove(nothing, False, 12, 12)
+    assert may_prove(nothing, True, None, 12)  # the track saw its blob at rest
+    for known in (Known(True, True, True), Known(False, True, False), Known(False, False, True)):
+        assert may_prove(known, False, None, 12)  # a size judges the track
 
 
-def test_may_start_refuses_an_unproven_track_never_seen_still() -> None:
+def test_may_start_refuses_a_track_never_seen_still_with_nothing_known() -> None:
     det = RobustDetector()
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
     assert not det._may_start(t, "left")
     t.saw_still = True
     assert det._may_start(t, "left")
     t.saw_still = False
-    det.hand_area = 400.0
+    det.seen_before = 400.0  # a settled size seen when it was acquired
+    assert det._may_start(t, "left")
+    det.seen_before, det.last_hand = None, 400.0  # a hand proven once
+    assert det._may_start(t, "left")
+    det.last_hand, det.hand_area = None, 400.0
     assert det._may_start(t, "left")
     off = RobustDetector(cfg=RobustConfig(prove_from_rest=False))
     assert off._may_start(Track(100.0, 100.0, 400.0, off.cfg.track), "left")

@@ -148,7 +148,7 @@ from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
-from fogpilot.services.gesture.first_proof import may_prove, saw_still
+from fogpilot.services.gesture.first_proof import Known, may_prove, saw_still
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
@@ -484,10 +484,20 @@ class RobustConfig:
     fast_known: bool = True
     # ... and then a re-entry is reported only against a proven hand's remembered size
     reentry_proven: bool = True
-    # With no proven hand remembered, an onset needs the track to have seen its blob
-    # stand still since it was acquired (:mod:`.first_proof`): the stroke that proves a
-    # hand starts from rest; a passing car's piece acquired on the move does not.
+    # With nothing known of the hand (no proven hand remembered nor ever, no settled size
+    # seen when the track was acquired), an onset needs the track to have seen its blob
+    # stand still since it was acquired, or its object to have stood still at most
+    # ``prove_rest_within`` frames ago (:mod:`.first_proof`): the stroke that proves the
+    # first hand starts from rest; a passing car's piece acquired on the move does not
+    # (tuning seed 2100 clip 4: 4 wrong "left", its object last still 16 frames before
+    # the onset; the first strokes of glove clips 4 and 11 frames). Measured (--jobs 1,
+    # against main c69f8ff): m2100 47 -> 47 of 112 strokes, wrong 4 -> 0; m2101, m2102,
+    # m2103, mix1200, mix1201, mov1240 identical clip by clip.
+    # Needing the rest since acquired with only no hand remembered (the first version):
+    # m2100-m2103, mix1200, mix1201, mov1240 408 -> 394 of 796 strokes (a glove at rest
+    # is acquired only once it moves: the motion cue finds it).
     prove_from_rest: bool = True
+    prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still
     # measures it (0: off). A fast stroke smears the glove, its colour mask shrank to a
@@ -1349,9 +1359,19 @@ class RobustDetector:
             return False  # crept along and never stood still since (.left_view)
         if borders and self.cfg.onset_border_steady and not same_borders(t.borders):
             return False  # it came off (or onto) a border in the baseline (.left_view)
-        if self.cfg.prove_from_rest and not may_prove(self.hand_area is not None, t.saw_still):
-            return False  # no hand proven: the proving stroke starts from rest (.first_proof)
+        if self.cfg.prove_from_rest and not self._may_prove(t, age):
+            return False  # nothing known of the hand: a stroke from rest (.first_proof)
         return not (self.cfg.onset_suspect and t.suspect)
+
+    def _may_prove(self, t: Track, age: int | None) -> bool:
+        """:func:`.first_proof.may_prove` for the track: what is known of the hand, and
+        when the track's blob (or its object, judged this frame) last stood still."""
+        known = Known(
+            self.hand_area is not None, self.last_hand is not None, self.seen_before is not None
+        )
+        thing = self.track_thing if age is not None else None
+        since = None if thing is None else self.objects.frame - thing.last_rest
+        return may_prove(known, t.saw_still, since, self.cfg.prove_rest_within)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:
         """Whether a border the track's blob touches lies across the axis of ``raw``

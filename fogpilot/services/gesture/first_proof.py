@@ -1,20 +1,35 @@
-"""The stroke that first proves a hand starts from rest (``prove_from_rest``).
+"""The stroke that proves the first hand starts from rest (``prove_from_rest``).
 
-With no proven hand remembered there is no size or image to tell the glove from any
-other blue thing, and the first stroke a track makes is what proves it a hand (and
-teaches the hand's size, the identity every later rule leans on). A hand rests between
-its strokes, and a glove in view is still for a moment before its first one; a piece of
-a passing car (the speckled rear of a car the background half learned) is acquired on
-the move and "strokes" along with the car three frames later. Its object may have stood
-still long before (a speck of the car that flickered in place), so the object's own
-history does not tell: only what the track saw since it was acquired does. So, while no
-proven hand is remembered, an onset needs the track to have seen its blob stand still
-(:mod:`.objects` ``rest_frames`` frames below its moving speed) since it was acquired.
-Tuning seed 2100 clip 4: four wrong "left" of a car piece acquired moving, 5 frames
-after the glove left the view, no hand ever proven.
+With no hand ever proven and no settled size seen when the track was acquired, nothing
+tells the glove from any other blue thing: no size (``size_seen`` passes any track), no
+image, and the first stroke a track makes is what proves it a hand and teaches the size
+every later rule leans on. A hand starts its strokes from rest; a piece of a passing car
+(the speckled rear of a car the background half learned) is acquired on the move and
+"strokes" along with the car a few frames later, in runs of motion that turn as its
+speckle changes shape but never stop. So then an onset needs the track to have seen its
+blob stand still since it was acquired (:mod:`.objects` ``rest_frames`` frames below its
+moving speed), or its object to have stood still at most ``prove_rest_within`` frames
+ago (a glove at rest is acquired only once it moves: the motion cue finds it, and its
+blob may jump as it starts, so the rest lies a few frames before the onset).
+
+Measured: tuning seed 2100 clip 4, four wrong "left" of a car piece acquired moving 5
+frames after the glove left the view, no hand ever proven, its object last still 16
+frames before the onset; the first strokes of clips whose glove rested (seeds 2100 clip
+13, 2101 clip 0) last stood still 4 and 11 frames before theirs.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
+
+
+class Known(NamedTuple):
+    """What is known of the hand: a proven hand's size remembered now, one ever, and a
+    settled track's size seen when this track was acquired."""
+
+    hand: bool
+    ever: bool
+    seen: bool
 
 
 def saw_still(before: bool, still_frames: int, rest_frames: int) -> bool:
@@ -24,7 +39,11 @@ def saw_still(before: bool, still_frames: int, rest_frames: int) -> bool:
     return before or still_frames >= rest_frames
 
 
-def may_prove(hand_known: bool, seen_still: bool) -> bool:
-    """Whether an onset may come: always with a proven hand remembered (its size and
-    image judge the track), otherwise only from a track that has seen its blob at rest."""
-    return hand_known or seen_still
+def may_prove(known: Known, seen_still: bool, since_rest: int | None, within: int) -> bool:
+    """Whether an onset may come: always when anything of the hand is known (its size
+    judges the track), otherwise only from a track that has seen its blob at rest
+    (``seen_still``) or whose object stood still ``since_rest`` <= ``within`` frames ago
+    (None: not judged this frame)."""
+    if known.hand or known.ever or known.seen:
+        return True
+    return seen_still or (since_rest is not None and since_rest <= within)

@@ -89,6 +89,7 @@ class Thing:
         self.moving = 0  # frames in a row above ``move_speed``
         self.still = 0  # frames in a row below it
         self.rested = False  # has stood still since it appeared
+        self.last_rest = -(10**9)  # the last update at which it had stood still (.first_proof)
         self.entered = b.at_border or spawned  # appeared at the border or on a moving object
         self.via_border = b.at_border and not spawned  # appeared at the border (not off a mover)
         self.entry_box = b.box if self.via_border else None  # its box as it appeared there
@@ -157,6 +158,8 @@ class Objects:
         else:
             th.moving, th.still = 0, th.still + 1
         th.rested = th.rested or th.still >= cfg.rest_frames
+        if th.still >= cfg.rest_frames:
+            th.last_rest = self.frame
         th.passer = th.passer or th.moving > cfg.stroke_max
         th.restless = th.restless or th.moving >= cfg.restless
         th.ev.step(th.x, th.y, b.area, b.box, th.still, self.frame, cfg.evidence)
