@@ -5,9 +5,9 @@
 from __future__ import annotations
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
-from fogpilot.services.gesture.first_proof import Known, may_prove, saw_still
+from fogpilot.services.gesture.first_proof import Known, may_prove, may_start_out, rested, saw_still
 from fogpilot.services.gesture.track import Track
-from fogtest.disc_scene import disc_frame
+from fogtest.disc_scene import disc_frame, proven_at
 
 
 def test_saw_still_latches_once_the_blob_stood_still() -> None:
@@ -16,14 +16,26 @@ def test_saw_still_latches_once_the_blob_stood_still() -> None:
     assert saw_still(True, 0, 3)  # seen at rest before: kept
 
 
+def test_rested_since_acquired_or_lately() -> None:
+    assert rested(True, None, 12)  # the track saw its blob at rest
+    assert rested(False, 12, 12)
+    assert not rested(False, 13, 12)  # its object stood still too long ago
+    assert not rested(False, None, 12)
+
+
 def test_may_prove_only_from_rest_when_nothing_is_known_of_the_hand() -> None:
     nothing = Known(False, False, False)
-    assert not may_prove(nothing, False, None, 12)
-    assert not may_prove(nothing, False, 13, 12)  # its object stood still too long ago
-    assert may_prove(nothing, False, 12, 12)
-    assert may_prove(nothing, True, None, 12)  # the track saw its blob at rest
+    assert not may_prove(nothing, False)
+    assert may_prove(nothing, True)
     for known in (Known(True, True, True), Known(False, True, False), Known(False, False, True)):
-        assert may_prove(known, False, None, 12)  # a size judges the track
+        assert may_prove(known, False)  # a size judges the track
+
+
+def test_may_start_out_only_through_the_border_or_from_rest() -> None:
+    assert may_start_out(False, False, False)  # the hand is not out of view
+    assert not may_start_out(True, False, False)  # born inside on the move
+    assert may_start_out(True, True, False)  # came in through the border
+    assert may_start_out(True, False, True)
 
 
 def test_may_start_refuses_a_track_never_seen_still_with_nothing_known() -> None:
@@ -60,3 +72,14 @@ def test_a_glove_that_rested_first_strokes() -> None:
     path: list[tuple[float | None, float]] = [(None, 0.0)] * 10 + [(400.0, 240.0)] * 20
     path += [(400.0 - 6.0 * i, 240.0) for i in range(1, 15)] + [(316.0, 240.0)] * 10
     assert "left" in _raws(RobustConfig(), path)
+
+
+def test_a_blob_born_inside_while_the_proven_hand_is_out_makes_no_stroke() -> None:
+    path, x = proven_at(200.0, 300.0)
+    path += [(x, 300.0 + 12.0 * k) for k in range(1, 21)]  # down, out through the bottom
+    path += [(None, 0.0)] * 10
+    path += [(420.0 - 6.0 * i, 200.0) for i in range(20)] + [(306.0, 200.0)] * 10
+    on = _raws(RobustConfig(out_born=True), path)
+    assert "right" in on and "down" in on  # the hand's own strokes
+    assert "left" not in on
+    assert "left" in _raws(RobustConfig(out_born=False), path)  # the rule's doing

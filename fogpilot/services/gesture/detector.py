@@ -148,7 +148,13 @@ from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
-from fogpilot.services.gesture.first_proof import Known, may_prove, saw_still
+from fogpilot.services.gesture.first_proof import (
+    Known,
+    may_prove,
+    may_start_out,
+    rested,
+    saw_still,
+)
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
@@ -497,6 +503,12 @@ class RobustConfig:
     # m2100-m2103, mix1200, mix1201, mov1240 408 -> 394 of 796 strokes (a glove at rest
     # is acquired only once it moves: the motion cue finds it).
     prove_from_rest: bool = True
+    # ... and while the proven hand is out of view (its track lost at the border, none
+    # proven since), an onset needs the track's object to have come in through the border
+    # or to start from rest (:mod:`.first_proof`): fresh tuning seed 5021 clip 26, a
+    # walker's trousers born inside the view as a hand-sized blob, 1 wrong "left".
+    # OFF: measured only in part (see the session-12 report).
+    out_born: bool = False
     prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still
@@ -834,6 +846,7 @@ class RobustDetector:
         self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
         self.track_thing: Thing | None = None  # the object the track last stood on alone
         self.dropped: Track | None = None  # the track given up this frame (.returning)
+        self.hand_out = False  # a proven track was lost at the border, none proven since
 
     @property
     def colour(self) -> ColourModel:
@@ -1359,19 +1372,23 @@ class RobustDetector:
             return False  # crept along and never stood still since (.left_view)
         if borders and self.cfg.onset_border_steady and not same_borders(t.borders):
             return False  # it came off (or onto) a border in the baseline (.left_view)
-        if self.cfg.prove_from_rest and not self._may_prove(t, age):
-            return False  # nothing known of the hand: a stroke from rest (.first_proof)
+        if self.cfg.prove_from_rest or self.cfg.out_born:
+            from_rest = self._from_rest(t, age)
+            known = Known(
+                self.hand_area is not None, self.last_hand is not None, self.seen_before is not None
+            )
+            if self.cfg.prove_from_rest and not may_prove(known, from_rest):
+                return False  # nothing known of the hand: a stroke from rest (.first_proof)
+            if self.cfg.out_born and not may_start_out(self.hand_out, t.via_border, from_rest):
+                return False  # the hand is out of view: this was born inside (.first_proof)
         return not (self.cfg.onset_suspect and t.suspect)
 
-    def _may_prove(self, t: Track, age: int | None) -> bool:
-        """:func:`.first_proof.may_prove` for the track: what is known of the hand, and
-        when the track's blob (or its object, judged this frame) last stood still."""
-        known = Known(
-            self.hand_area is not None, self.last_hand is not None, self.seen_before is not None
-        )
+    def _from_rest(self, t: Track, age: int | None) -> bool:
+        """:func:`.first_proof.rested`: the track saw its blob stand still since acquired,
+        or its object (judged this frame) stood still ``prove_rest_within`` frames ago."""
         thing = self.track_thing if age is not None else None
         since = None if thing is None else self.objects.frame - thing.last_rest
-        return may_prove(known, t.saw_still, since, self.cfg.prove_rest_within)
+        return rested(t.saw_still, since, self.cfg.prove_rest_within)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:
         """Whether a border the track's blob touches lies across the axis of ``raw``
@@ -1726,6 +1743,7 @@ class RobustDetector:
             if not (lost or challenged):
                 return win, ambiguous
             self.track, self.dropped = None, t
+            self.hand_out = self.hand_out or (lost and t.proven and t.at_border)
             keep = self._resting_hand(t) or (self.cfg.hand_return_keep and t.returned)
             kept = t if challenged and self.cfg.challenge_keep and keep else None
             self.challenger_of = None
@@ -1991,6 +2009,7 @@ class RobustDetector:
             t.alien, raw = True, "none"
         # proven: a stroke the debouncer would confirm, not one frame of jitter
         t.proven = t.proven or t.run >= self.cfg.prove_frames
+        self.hand_out = self.hand_out and not t.proven
         if t.proven and t.proof_area is None:
             t.proof_area = t.area
         if t.proof_area is not None and t.area > self.cfg.alien_size * t.proof_area:

@@ -12,6 +12,13 @@ moving speed), or its object to have stood still at most ``prove_rest_within`` f
 ago (a glove at rest is acquired only once it moves: the motion cue finds it, and its
 blob may jump as it starts, so the rest lies a few frames before the onset).
 
+The same holds while the proven hand is out of view (``out_born``): its track was lost
+at the border and nothing was proven since. The hand comes back through the border;
+what is born inside the view meanwhile, on the move, is a piece of something else (a
+dim scene's walker whose trousers came into the mask as a cloud of specks that joined
+into one hand-sized blob, walking on: fresh tuning seed 5021 clip 26, a wrong "left" 28
+frames after the proven hand went out through the bottom border).
+
 Measured: tuning seed 2100 clip 4, four wrong "left" of a car piece acquired moving 5
 frames after the glove left the view, no hand ever proven, its object last still 16
 frames before the onset; the first strokes of clips whose glove rested (seeds 2100 clip
@@ -39,11 +46,21 @@ def saw_still(before: bool, still_frames: int, rest_frames: int) -> bool:
     return before or still_frames >= rest_frames
 
 
-def may_prove(known: Known, seen_still: bool, since_rest: int | None, within: int) -> bool:
-    """Whether an onset may come: always when anything of the hand is known (its size
-    judges the track), otherwise only from a track that has seen its blob at rest
-    (``seen_still``) or whose object stood still ``since_rest`` <= ``within`` frames ago
-    (None: not judged this frame)."""
-    if known.hand or known.ever or known.seen:
-        return True
+def rested(seen_still: bool, since_rest: int | None, within: int) -> bool:
+    """Whether the track has seen its blob at rest (``seen_still``) or its object stood
+    still ``since_rest`` <= ``within`` frames ago (None: not judged this frame)."""
     return seen_still or (since_rest is not None and since_rest <= within)
+
+
+def may_prove(known: Known, from_rest: bool) -> bool:
+    """Whether an onset may come: always when anything of the hand is known (its size
+    judges the track), otherwise only from rest (:func:`rested`)."""
+    return known.hand or known.ever or known.seen or from_rest
+
+
+def may_start_out(hand_out: bool, via_border: bool, from_rest: bool) -> bool:
+    """``out_born``: while the proven hand is out of view (its track was lost at the
+    border and no track was proven since), an onset needs the track's object to have come
+    in through the border (the hand coming back) or to start from rest (:func:`rested`):
+    a blob born inside the view on the move is not the hand that left."""
+    return not hand_out or via_border or from_rest
