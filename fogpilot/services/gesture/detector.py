@@ -508,7 +508,7 @@ class RobustConfig:
     # or to start from rest (:mod:`.first_proof`): fresh tuning seed 5021 clip 26, a
     # walker's trousers born inside the view as a hand-sized blob, 1 wrong "left".
     # OFF: measured only in part (see the session-12 report).
-    out_born: bool = False
+    out_born: bool = True
     prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still
@@ -1372,22 +1372,26 @@ class RobustDetector:
             return False  # crept along and never stood still since (.left_view)
         if borders and self.cfg.onset_border_steady and not same_borders(t.borders):
             return False  # it came off (or onto) a border in the baseline (.left_view)
-        if self.cfg.prove_from_rest or self.cfg.out_born:
-            from_rest = self._from_rest(t, age)
+        if self.cfg.prove_from_rest:
             known = Known(
                 self.hand_area is not None, self.last_hand is not None, self.seen_before is not None
             )
-            if self.cfg.prove_from_rest and not may_prove(known, from_rest):
+            if not may_prove(known, self._from_rest(t, age, born=True)):
                 return False  # nothing known of the hand: a stroke from rest (.first_proof)
-            if self.cfg.out_born and not may_start_out(self.hand_out, t.via_border, from_rest):
-                return False  # the hand is out of view: this was born inside (.first_proof)
+        if self.cfg.out_born and not may_start_out(
+            self.hand_out, t.via_border, self._from_rest(t, age, born=False)
+        ):
+            return False  # the hand is out of view: this was born inside (.first_proof)
         return not (self.cfg.onset_suspect and t.suspect)
 
-    def _from_rest(self, t: Track, age: int | None) -> bool:
+    def _from_rest(self, t: Track, age: int | None, born: bool) -> bool:
         """:func:`.first_proof.rested`: the track saw its blob stand still since acquired,
-        or its object (judged this frame) stood still ``prove_rest_within`` frames ago."""
+        or its object (judged this frame) stood still ``prove_rest_within`` frames ago;
+        with ``born``, its appearing counts as such a rest (it moved no longer unseen)."""
         thing = self.track_thing if age is not None else None
         since = None if thing is None else self.objects.frame - thing.last_rest
+        if since is not None and born and thing is not None:
+            since = min(since, thing.age + 1)
         return rested(t.saw_still, since, self.cfg.prove_rest_within)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:

@@ -8,9 +8,11 @@ every later rule leans on. A hand starts its strokes from rest; a piece of a pas
 "strokes" along with the car a few frames later, in runs of motion that turn as its
 speckle changes shape but never stop. So then an onset needs the track to have seen its
 blob stand still since it was acquired (:mod:`.objects` ``rest_frames`` frames below its
-moving speed), or its object to have stood still at most ``prove_rest_within`` frames
-ago (a glove at rest is acquired only once it moves: the motion cue finds it, and its
-blob may jump as it starts, so the rest lies a few frames before the onset).
+moving speed), or its object to have moved for at most ``prove_rest_within`` frames
+since it last stood still or appeared (a glove at rest is acquired only once it moves:
+the motion cue finds it, its blob may jump as it starts, and a glove that rested
+untracked at the start is background where it rested, so its blob appears as it moves
+off: the rest, or the blob's birth, lies a few frames before the onset).
 
 The same holds while the proven hand is out of view (``out_born``): its track was lost
 at the border and nothing was proven since. The hand comes back through the border;
@@ -22,7 +24,10 @@ frames after the proven hand went out through the bottom border).
 Measured: tuning seed 2100 clip 4, four wrong "left" of a car piece acquired moving 5
 frames after the glove left the view, no hand ever proven, its object last still 16
 frames before the onset; the first strokes of clips whose glove rested (seeds 2100 clip
-13, 2101 clip 0) last stood still 4 and 11 frames before theirs.
+13, 2101 clip 0) last stood still 4 and 11 frames before theirs, and those of clips whose
+resting glove had become background (4000 clips 9 and 14, 4001 clips 1 and 15; counting
+a rest but not the blob's appearing cost 19 strokes on 29 sets) appeared 4 to 6 frames
+before theirs.
 """
 
 from __future__ import annotations
