@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
 from fogpilot.services.gesture.first_proof import Known, may_prove, may_start_out, rested, saw_still
+from fogpilot.services.gesture.objects import BlobView, Thing
 from fogpilot.services.gesture.track import Track
 from fogtest.disc_scene import disc_frame, proven_at
 
@@ -60,12 +61,29 @@ def _raws(cfg: RobustConfig, path: list[tuple[float | None, float]]) -> list[str
     return [det.process(disc_frame(x, y)).raw for x, y in path]
 
 
-def test_a_blob_born_moving_makes_no_stroke() -> None:
-    # appears mid-view already moving left 6 px a frame (a car's piece), then stops
-    path: list[tuple[float | None, float]] = [(None, 0.0)] * 10
-    path += [(400.0 - 6.0 * i, 240.0) for i in range(20)] + [(286.0, 240.0)] * 10
-    assert "left" not in _raws(RobustConfig(), path)
-    assert "left" in _raws(RobustConfig(prove_from_rest=False), path)  # the rule's doing
+def _thing(age: int, last_rest: int) -> Thing:
+    th = Thing(BlobView(1, 100.0, 100.0, 400.0, False, (90, 90, 110, 110)))
+    th.age, th.last_rest = age, last_rest
+    return th
+
+
+def test_may_start_refuses_an_object_moving_long_since_its_rest_or_birth() -> None:
+    # a car's piece: around for 38 frames, last still 16 frames ago, acquired moving
+    det = RobustDetector(cfg=RobustConfig(out_born=False))
+    det.objects.frame = 200
+    t = Track(100.0, 100.0, 400.0, det.cfg.track)
+    det.track_thing, det.thing_age = _thing(38, 184), 38
+    assert not det._may_start(t, "left")
+    det.track_thing = _thing(38, 190)  # still 10 frames ago: a stroke from rest
+    assert det._may_start(t, "left")
+    det.track_thing, det.thing_age = _thing(4, -(10**9)), 4  # appeared 5 frames ago
+    assert det._may_start(t, "left")
+    det.track_thing, det.thing_age = _thing(38, 184), 38
+    det.thing_age = None  # its object not judged this frame: no evidence of a rest
+    assert not det._may_start(t, "left")
+    off = RobustDetector(cfg=RobustConfig(prove_from_rest=False, out_born=False))
+    off.objects.frame, off.track_thing, off.thing_age = 200, _thing(38, 184), 38
+    assert off._may_start(Track(100.0, 100.0, 400.0, off.cfg.track), "left")
 
 
 def test_a_glove_that_rested_first_strokes() -> None:
