@@ -35,11 +35,11 @@ def test_crept_holds_after_a_turn_until_a_rest() -> None:
 
 
 def test_may_start_refuses_a_track_that_crept() -> None:
-    det = RobustDetector(cfg=RobustConfig(onset_crept=True))  # (off by default)
+    det = RobustDetector(cfg=RobustConfig(onset_crept=True, prove_from_rest=False))
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
     t.crept = 3
     assert not det._may_start(t, "left")
-    off = RobustDetector(cfg=RobustConfig(onset_crept=False))
+    off = RobustDetector(cfg=RobustConfig(onset_crept=False, prove_from_rest=False))
     assert off._may_start(t, "left")
 
 
@@ -52,12 +52,12 @@ def test_same_borders_over_the_baseline() -> None:
 
 
 def test_may_start_refuses_a_blob_that_came_off_the_border() -> None:
-    det = RobustDetector()
+    det = RobustDetector(cfg=RobustConfig(prove_from_rest=False))  # (first_proof.py's own)
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
     t.borders.extend([frozenset({"up"}), frozenset({"up"}), frozenset()])
     assert not det._may_start(t, "left")
     t.borders.extend([frozenset(), frozenset(), frozenset()])
     assert det._may_start(t, "left")
-    off = RobustDetector(cfg=RobustConfig(onset_border_steady=False))
+    off = RobustDetector(cfg=RobustConfig(onset_border_steady=False, prove_from_rest=False))
     t.borders.extend([frozenset({"up"}), frozenset()])
     assert off._may_start(t, "left")

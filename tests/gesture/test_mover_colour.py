@@ -139,7 +139,7 @@ def test_strokes_in_front_of_a_passing_car_of_another_shade_are_seen() -> None:
 def test_no_onset_from_a_blob_that_is_a_new_object_every_frame() -> None:
     from fogpilot.services.gesture.track import Track
 
-    det = RobustDetector(cfg=RobustConfig(onset_identity=3))
+    det = RobustDetector(cfg=RobustConfig(onset_identity=3, prove_from_rest=False))
     t = Track(100.0, 100.0, 400.0, det.cfg.track)
     det.thing_age = 1  # the blob under the track became another object a frame ago
     assert not det._may_start(t, "right")
@@ -147,6 +147,6 @@ def test_no_onset_from_a_blob_that_is_a_new_object_every_frame() -> None:
     assert det._may_start(t, "right")
     det.thing_age = None  # not judged (merged, or no blob of its own)
     assert det._may_start(t, "right")
-    off = RobustDetector(cfg=RobustConfig(onset_identity=0))
+    off = RobustDetector(cfg=RobustConfig(onset_identity=0, prove_from_rest=False))
     off.thing_age = 1
     assert off._may_start(t, "right")
