@@ -492,23 +492,38 @@ class RobustConfig:
     reentry_proven: bool = True
     # With nothing known of the hand (no proven hand remembered nor ever, no settled size
     # seen when the track was acquired), an onset needs the track to have seen its blob
-    # stand still since it was acquired, or its object to have stood still at most
-    # ``prove_rest_within`` frames ago (:mod:`.first_proof`): the stroke that proves the
-    # first hand starts from rest; a passing car's piece acquired on the move does not
-    # (tuning seed 2100 clip 4: 4 wrong "left", its object last still 16 frames before
-    # the onset; the first strokes of glove clips 4 and 11 frames). Measured (--jobs 1,
-    # against main c69f8ff): m2100 47 -> 47 of 112 strokes, wrong 4 -> 0; m2101, m2102,
-    # m2103, mix1200, mix1201, mov1240 identical clip by clip.
-    # Needing the rest since acquired with only no hand remembered (the first version):
-    # m2100-m2103, mix1200, mix1201, mov1240 408 -> 394 of 796 strokes (a glove at rest
-    # is acquired only once it moves: the motion cue finds it).
+    # stand still since it was acquired, or its object to have moved for at most
+    # ``prove_rest_within`` frames since it last stood still or appeared
+    # (:mod:`.first_proof`): the stroke that proves the first hand starts from rest; a
+    # passing car's piece acquired on the move does not (tuning seed 2100 clip 4: 4 wrong
+    # "left", its object last still 16 frames before the onset). Measured (--jobs 1,
+    # against main c69f8ff, clip by clip): the 21 shared tuning sets of session 12
+    # (m2100-m2103, mix1200/1201/2310/3731/4010/4011, mov1240/2311/2320/2321/3732/4020,
+    # all600/4000/4001, c151000/157000) identical but m2100 clip 4 (wrong 4 -> 0) and
+    # c151000 clip 13 (sky, 8 -> 7 of 9): 2248 -> 2247 of 2998 strokes, wrong 7 -> 3
+    # (mix3731 clip 2's remain: see ``out_born``); 16 fresh sets (seeds 5000-5034, 2103
+    # strokes, ~150 still-distractor clips) 1983 -> 1978, wrong 1 -> 1 (5021 clip 26):
+    # the first stroke of three still-distractor clips (5001/5002/5030 clip 4) whose blob
+    # appeared moving 13-15 frames before its onset. That is no clean separation from the
+    # car piece's 16: the rule trades those first strokes for the wrong commands.
+    # Counting only a rest since acquired (first version): 408 -> 394 of 796 strokes on
+    # seven mixed/moving sets; counting a rest but not the blob's appearing: 19 strokes
+    # lost on 29 sets (a glove that rested untracked is background and appears as it
+    # moves off).
     prove_from_rest: bool = True
     # ... and while the proven hand is out of view (its track lost at the border, none
     # proven since), an onset needs the track's object to have come in through the border
     # or to start from rest (:mod:`.first_proof`): fresh tuning seed 5021 clip 26, a
-    # walker's trousers born inside the view as a hand-sized blob, 1 wrong "left".
-    # OFF: measured only in part (see the session-12 report).
-    out_born: bool = True
+    # walker's trousers born inside the view as a hand-sized blob, 1 wrong "left"; mix3731
+    # clip 2, 3 wrong "left" of a blob born inside while the glove was back in view but
+    # not proven again. OFF: measured (--jobs 1, with prove_from_rest, against main
+    # c69f8ff) on 16 mixed/moving sets wrong 7 -> 0 (m2100 4 -> 0 is prove_from_rest's,
+    # mix3731 3 -> 0) but recall 1150 -> 1141 of 1826: m2103 49 -> 46, mix1200 61 -> 58,
+    # mix4010 55 -> 53, m2102, mix2310, mov2320 -1 each, m2101 +2; mov1240, mov2311,
+    # mov2321, mov3732, mov4020, mix1201, mix4011 identical. The returning hand's blob
+    # often breaks into a new object inside the view before its stroke: it needs telling
+    # apart first.
+    out_born: bool = False
     prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still
