@@ -165,6 +165,13 @@ from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
+from fogpilot.services.gesture.first_proof import (
+    Known,
+    may_prove,
+    may_start_out,
+    rested,
+    saw_still,
+)
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
@@ -542,6 +549,41 @@ class RobustConfig:
     fast_known: bool = True
     # ... and then a re-entry is reported only against a proven hand's remembered size
     reentry_proven: bool = True
+    # With nothing known of the hand (no proven hand remembered nor ever, no settled size
+    # seen when the track was acquired), an onset needs the track to have seen its blob
+    # stand still since it was acquired, or its object to have moved for at most
+    # ``prove_rest_within`` frames since it last stood still or appeared
+    # (:mod:`.first_proof`): the stroke that proves the first hand starts from rest; a
+    # passing car's piece acquired on the move does not (tuning seed 2100 clip 4: 4 wrong
+    # "left", its object last still 16 frames before the onset). Measured (--jobs 1,
+    # against main c69f8ff, clip by clip): the 21 shared tuning sets of session 12
+    # (m2100-m2103, mix1200/1201/2310/3731/4010/4011, mov1240/2311/2320/2321/3732/4020,
+    # all600/4000/4001, c151000/157000) identical but m2100 clip 4 (wrong 4 -> 0) and
+    # c151000 clip 13 (sky, 8 -> 7 of 9): 2248 -> 2247 of 2998 strokes, wrong 7 -> 3
+    # (mix3731 clip 2's remain: see ``out_born``); 16 fresh sets (seeds 5000-5034, 2103
+    # strokes, ~150 still-distractor clips) 1983 -> 1978, wrong 1 -> 1 (5021 clip 26):
+    # the first stroke of three still-distractor clips (5001/5002/5030 clip 4) whose blob
+    # appeared moving 13-15 frames before its onset. That is no clean separation from the
+    # car piece's 16: the rule trades those first strokes for the wrong commands.
+    # Counting only a rest since acquired (first version): 408 -> 394 of 796 strokes on
+    # seven mixed/moving sets; counting a rest but not the blob's appearing: 19 strokes
+    # lost on 29 sets (a glove that rested untracked is background and appears as it
+    # moves off).
+    prove_from_rest: bool = True
+    # ... and while the proven hand is out of view (its track lost at the border, none
+    # proven since), an onset needs the track's object to have come in through the border
+    # or to start from rest (:mod:`.first_proof`): fresh tuning seed 5021 clip 26, a
+    # walker's trousers born inside the view as a hand-sized blob, 1 wrong "left"; mix3731
+    # clip 2, 3 wrong "left" of a blob born inside while the glove was back in view but
+    # not proven again. OFF: measured (--jobs 1, with prove_from_rest, against main
+    # c69f8ff) on 16 mixed/moving sets wrong 7 -> 0 (m2100 4 -> 0 is prove_from_rest's,
+    # mix3731 3 -> 0) but recall 1150 -> 1141 of 1826: m2103 49 -> 46, mix1200 61 -> 58,
+    # mix4010 55 -> 53, m2102, mix2310, mov2320 -1 each, m2101 +2; mov1240, mov2311,
+    # mov2321, mov3732, mov4020, mix1201, mix4011 identical. The returning hand's blob
+    # often breaks into a new object inside the view before its stroke: it needs telling
+    # apart first.
+    out_born: bool = False
+    prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still
     # measures it (0: off). A fast stroke smears the glove, its colour mask shrank to a
@@ -878,6 +920,7 @@ class RobustDetector:
         self.challenger_of: Thing | None = None  # the object challenging the track (.challenge)
         self.track_thing: Thing | None = None  # the object the track last stood on alone
         self.dropped: Track | None = None  # the track given up this frame (.returning)
+        self.hand_out = False  # a proven track was lost at the border, none proven since
 
     @property
     def colour(self) -> ColourModel:
@@ -1366,6 +1409,7 @@ class RobustDetector:
             return False
         self.track_thing = thing
         self.thing_age = thing.age
+        t.saw_still = saw_still(t.saw_still, thing.still, self.objects.cfg.rest_frames)
         t.suspect = thing.suspect
         self.came_in = thing.suspect and (thing.entered or thing.passer)
         t.via_border = thing.via_border and not thing.passer
@@ -1405,7 +1449,27 @@ class RobustDetector:
             return False  # crept along and never stood still since (.left_view)
         if borders and self.cfg.onset_border_steady and not same_borders(t.borders):
             return False  # it came off (or onto) a border in the baseline (.left_view)
+        if self.cfg.prove_from_rest:
+            known = Known(
+                self.hand_area is not None, self.last_hand is not None, self.seen_before is not None
+            )
+            if not may_prove(known, self._from_rest(t, age, born=True)):
+                return False  # nothing known of the hand: a stroke from rest (.first_proof)
+        if self.cfg.out_born and not may_start_out(
+            self.hand_out, t.via_border, self._from_rest(t, age, born=False)
+        ):
+            return False  # the hand is out of view: this was born inside (.first_proof)
         return not (self.cfg.onset_suspect and t.suspect)
+
+    def _from_rest(self, t: Track, age: int | None, born: bool) -> bool:
+        """:func:`.first_proof.rested`: the track saw its blob stand still since acquired,
+        or its object (judged this frame) stood still ``prove_rest_within`` frames ago;
+        with ``born``, its appearing counts as such a rest (it moved no longer unseen)."""
+        thing = self.track_thing if age is not None else None
+        since = None if thing is None else self.objects.frame - thing.last_rest
+        if since is not None and born and thing is not None:
+            since = min(since, thing.age + 1)
+        return rested(t.saw_still, since, self.cfg.prove_rest_within)
 
     def _border_across(self, t: Track, raw: Gesture | None) -> bool:
         """Whether a border the track's blob touches lies across the axis of ``raw``
@@ -1795,6 +1859,7 @@ class RobustDetector:
             if not (lost or challenged):
                 return win, ambiguous
             self.track, self.dropped = None, t
+            self.hand_out = self.hand_out or (lost and t.proven and t.at_border)
             keep = self._resting_hand(t) or (self.cfg.hand_return_keep and t.returned)
             kept = t if challenged and self.cfg.challenge_keep and keep else None
             self.challenger_of = None
@@ -2065,6 +2130,7 @@ class RobustDetector:
             t.alien, raw = True, "none"
         # proven: a stroke the debouncer would confirm, not one frame of jitter
         t.proven = t.proven or t.run >= self.cfg.prove_frames
+        self.hand_out = self.hand_out and not t.proven
         if t.proven and t.proof_area is None:
             t.proof_area = t.area
         if t.proof_area is not None and t.area > self.cfg.alien_size * t.proof_area:
