@@ -56,4 +56,3 @@ def test_without_the_rule_it_cannot() -> None:
 
 def test_a_proven_track_keeps_the_band() -> None:
     assert not _book_challenged(RobustConfig(challenge_bulky=0.1), proven=True)
-

@@ -31,4 +31,3 @@ def challenge_floor(base: float, bulky: float, judged: bool, hand_known: bool) -
     if bulky <= 0 or judged or hand_known:
         return base
     return min(base, bulky)
-
