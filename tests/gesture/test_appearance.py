@@ -8,24 +8,7 @@ import numpy as np
 
 from fogpilot.services.gesture.appearance import GloveAppearance, moved_alone
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
-
-GLOVE = (150, 40, 10)  # BGR, a dark saturated blue
-WALKER = (190, 90, 70)  # a lighter, greyer blue shirt
-
-
-def _background(h: int = 240, w: int = 320) -> np.ndarray:
-    rng = np.random.default_rng(1)
-    return np.clip(rng.normal(120, 4, (h, w, 3)), 0, 255).astype(np.uint8)
-
-
-def _hand(img: np.ndarray, x: float, y: float, colour: tuple[int, int, int] = GLOVE) -> None:
-    """A palm and four fingers (~24 px across at this scale), shaded."""
-    cx, cy = int(x), int(y)
-    cv2.ellipse(img, (cx, cy), (10, 12), 0, 0, 360, colour, -1)
-    for k, dx in enumerate((-8, -3, 2, 7)):
-        cv2.rectangle(img, (cx + dx, cy - 22 + 2 * abs(k - 1)), (cx + dx + 3, cy - 8), colour, -1)
-    dark = tuple(int(0.7 * c) for c in colour)
-    cv2.line(img, (cx - 6, cy + 3), (cx + 6, cy + 3), dark, 2)
+from fogtest.glove_scene import GLOVE, WALKER, background, draw_hand, walker_frame
 
 
 def _glove_mask(img: np.ndarray) -> np.ndarray:
@@ -34,8 +17,8 @@ def _glove_mask(img: np.ndarray) -> np.ndarray:
 
 
 def _remembered(x: float, y: float) -> GloveAppearance:
-    img = _background()
-    _hand(img, x, y)
+    img = background()
+    draw_hand(img, x, y)
     mask = _glove_mask(img)
     ys, xs = np.nonzero(mask)
     look = GloveAppearance()
@@ -47,9 +30,9 @@ def _remembered(x: float, y: float) -> GloveAppearance:
 
 def test_the_glove_is_found_in_front_of_an_object_of_another_shade() -> None:
     look = _remembered(150.0, 120.0)
-    img = _background()
+    img = background()
     cv2.ellipse(img, (160, 115), (40, 60), 0, 0, 360, WALKER, -1)  # the walker behind
-    _hand(img, 156.0, 117.0)  # the glove moved by (6, -3) in front of it
+    draw_hand(img, 156.0, 117.0)  # the glove moved by (6, -3) in front of it
     m = look.locate(img, 150.0, 120.0, size=24.0, speed=0.0, frame=1)
     assert m is not None
     assert abs(m.x - 156.0) <= 1.0 and abs(m.y - 117.0) <= 1.0
@@ -57,14 +40,14 @@ def test_the_glove_is_found_in_front_of_an_object_of_another_shade() -> None:
 
 
 def test_on_an_object_of_the_glove_s_own_colour_nothing_is_distinct() -> None:
-    img = _background()
+    img = background()
     cv2.circle(img, (150, 120), 14, GLOVE, -1)  # a uniform glove, no fingers
     mask = _glove_mask(img)
     ys, xs = np.nonzero(mask)
     look = GloveAppearance()
     box = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
     look.remember(img, mask[box[1] : box[3], box[0] : box[2]], box, (150.0, 120.0), frame=0)
-    merged = _background()
+    merged = background()
     cv2.ellipse(merged, (150, 120), (60, 80), 0, 0, 360, GLOVE, -1)  # a shirt of its colour
     cv2.circle(merged, (150, 120), 14, GLOVE, -1)
     assert look.locate(merged, 150.0, 120.0, size=25.0, speed=0.0, frame=1) is None
@@ -73,22 +56,10 @@ def test_on_an_object_of_the_glove_s_own_colour_nothing_is_distinct() -> None:
 
 def test_an_old_template_is_not_used() -> None:
     look = _remembered(150.0, 120.0)
-    img = _background()
-    _hand(img, 150.0, 120.0)
+    img = background()
+    draw_hand(img, 150.0, 120.0)
     assert look.locate(img, 150.0, 120.0, 24.0, 0.0, frame=look.cfg.max_age + 1) is None
     assert look.locate(img, 150.0, 120.0, 24.0, 0.0, frame=look.cfg.max_age) is not None
-
-
-def _frame(walker_x: float, glove: tuple[float, float]) -> np.ndarray:
-    """640x480 scene: a blue walker passing behind the glove (drawn first)."""
-    img = cv2.resize(_background(), (640, 480), interpolation=cv2.INTER_NEAREST)
-    cv2.ellipse(img, (int(walker_x), 240), (70, 130), 0, 0, 360, WALKER, -1)
-    big = np.zeros((240, 320, 3), np.uint8)
-    _hand(big, glove[0] / 2, glove[1] / 2)
-    up = cv2.resize(big, (640, 480), interpolation=cv2.INTER_NEAREST)
-    on = up.max(axis=2) > 0
-    img[on] = up[on]
-    return img
 
 
 def _script() -> list[tuple[float, tuple[float, float], str]]:
@@ -115,7 +86,7 @@ def _run(cfg: RobustConfig) -> list[tuple[str, str, bool]]:
     det = RobustDetector(cfg=cfg)
     rows = []
     for wx, glove, what in _script():
-        r = det.process(_frame(wx, glove))
+        r = det.process(walker_frame(wx, glove))
         rows.append((what, r.raw, det.looked))
     return rows
 
@@ -142,7 +113,7 @@ def test_a_stroke_in_front_of_a_walker_is_seen_by_the_glove_s_image() -> None:
 
 def _striped(shift: int) -> np.ndarray:
     """A blue car with darker stripes every 6 px, moved right by ``shift`` px."""
-    img = _background()
+    img = background()
     cv2.rectangle(img, (60 + shift, 60), (260 + shift, 180), WALKER, -1)
     for x in range(60, 260, 6):
         cv2.line(img, (x + shift, 60), (x + shift, 180), (120, 50, 30), 2)
@@ -159,6 +130,6 @@ def test_a_piece_moving_with_the_object_around_it_did_not_move_alone() -> None:
     # a glove moved 8 px up in front of it: the car's stripes did not go up with it
     assert moved_alone(then, mask, now, (150.0, 120.0), (150.0, 112.0), ring, 50.0, 0.6)
     # a uniform object gives no evidence
-    plain = _background()
+    plain = background()
     cv2.rectangle(plain, (60, 60), (260, 180), WALKER, -1)
     assert moved_alone(plain, mask, plain, (150.0, 120.0), (158.0, 120.0), ring, 50.0, 0.6)

@@ -3,30 +3,10 @@
 
 from __future__ import annotations
 
-import cv2
-import numpy as np
-
 from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _Window
 from fogpilot.services.gesture.track import Track
-
-GLOVE = (150, 40, 10)  # BGR, a dark saturated blue (as test_appearance.py's)
-WALKER = (190, 90, 70)  # a lighter, greyer blue shirt
-
-
-def _background(h: int = 240, w: int = 320) -> np.ndarray:
-    rng = np.random.default_rng(1)
-    return np.clip(rng.normal(120, 4, (h, w, 3)), 0, 255).astype(np.uint8)
-
-
-def _hand(img: np.ndarray, x: float, y: float) -> None:
-    """A palm and four fingers (~24 px across at this scale), shaded."""
-    cx, cy = int(x), int(y)
-    cv2.ellipse(img, (cx, cy), (10, 12), 0, 0, 360, GLOVE, -1)
-    for k, dx in enumerate((-8, -3, 2, 7)):
-        cv2.rectangle(img, (cx + dx, cy - 22 + 2 * abs(k - 1)), (cx + dx + 3, cy - 8), GLOVE, -1)
-    dark = tuple(int(0.7 * c) for c in GLOVE)
-    cv2.line(img, (cx - 6, cy + 3), (cx + 6, cy + 3), dark, 2)
+from fogtest.glove_scene import WALKER, walker_frame
 
 
 def test_a_fit_continues_a_stroke_only_along_it_at_speed() -> None:
@@ -38,20 +18,6 @@ def test_a_fit_continues_a_stroke_only_along_it_at_speed() -> None:
     assert continues("up", last, (99.0, 90.0), 2.0, 1.4)
     assert not continues("down", last, (99.0, 90.0), 2.0, 1.4)
     assert not continues("none", last, (110.0, 100.0), 2.0, 1.4)
-
-
-def _frame(
-    walker_x: float, glove: tuple[float, float], walker: tuple[int, int, int] = WALKER
-) -> np.ndarray:
-    """640x480: a blue walker (drawn first, behind) and the glove."""
-    img = cv2.resize(_background(), (640, 480), interpolation=cv2.INTER_NEAREST)
-    cv2.ellipse(img, (int(walker_x), 300), (40, 70), 0, 0, 360, walker, -1)
-    big = np.zeros((240, 320, 3), np.uint8)
-    _hand(big, glove[0] / 2, glove[1] / 2)
-    up = cv2.resize(big, (640, 480), interpolation=cv2.INTER_NEAREST)
-    on = up.max(axis=2) > 0
-    img[on] = up[on]
-    return img
 
 
 def _run(
@@ -74,7 +40,8 @@ def _run(
         elif 100 <= i < 112:
             gx, what = gx + step, "second"
         wx -= 4.0
-        rows.append((what, det.process(_frame(wx, (gx, gy), walker)).raw))
+        frame = walker_frame(wx, (gx, gy), walker_y=300, axes=(40, 70), walker=walker)
+        rows.append((what, det.process(frame).raw))
     return rows
 
 

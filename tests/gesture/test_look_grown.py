@@ -8,24 +8,9 @@ import cv2
 import numpy as np
 
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector
+from fogtest.glove_scene import background, draw_hand
 
-GLOVE = (150, 40, 10)  # BGR, a dark saturated blue
 BRIGHT = (250, 67, 17)  # the same hue and saturation, brighter: one blob with the glove
-
-
-def _background() -> np.ndarray:
-    rng = np.random.default_rng(1)
-    return np.clip(rng.normal(120, 4, (240, 320, 3)), 0, 255).astype(np.uint8)
-
-
-def _hand(img: np.ndarray, x: float, y: float) -> None:
-    """A palm and four fingers (~24 px across at 320x240), shaded."""
-    cx, cy = int(x), int(y)
-    cv2.ellipse(img, (cx, cy), (10, 12), 0, 0, 360, GLOVE, -1)
-    for k, dx in enumerate((-8, -3, 2, 7)):
-        cv2.rectangle(img, (cx + dx, cy - 22 + 2 * abs(k - 1)), (cx + dx + 3, cy - 8), GLOVE, -1)
-    dark = tuple(int(0.7 * c) for c in GLOVE)
-    cv2.line(img, (cx - 6, cy + 3), (cx + 6, cy + 3), dark, 2)
 
 
 def _script() -> list[tuple[tuple[float, float], bool, str]]:
@@ -48,10 +33,10 @@ def _script() -> list[tuple[tuple[float, float], bool, str]]:
 
 
 def _frame(glove: tuple[float, float], shown: bool) -> np.ndarray:
-    img = _background()
+    img = background()
     if shown:  # right of where the glove rests (x 180), about 1.4 hands' area
         cv2.rectangle(img, (190, 132), (212, 168), BRIGHT, -1)
-    _hand(img, *glove)
+    draw_hand(img, *glove)
     return cv2.resize(img, (640, 480), interpolation=cv2.INTER_NEAREST)
 
 
