@@ -2,9 +2,10 @@
 
 cflib's UDP driver has no timeouts and never reports a dead peer, and its radio driver
 reports loss only after many failed packets. So this adapter owns its deadlines: connect
-either reaches cflib's ``connected`` callback in time or is abandoned (the attempt's
-threads are left to die on their own), and :meth:`CflibLink.silent_for` lets the caller
-declare a link lost when the drone goes quiet.
+either reaches cflib's ``connected`` callback in time or is abandoned
+(``CflibLink.abandon`` on a throw-away thread closes the attempt once cflib's
+``open_link`` has returned), and ``CflibLink.silent_for`` lets the caller declare a link
+lost when the drone goes quiet.
 """
 
 from __future__ import annotations
@@ -59,6 +60,7 @@ class CflibLink:
         self.quality: float | None = None  # %, radio links only
         self.last_rx = time.monotonic()
         self._blocks: list[Any] = []
+        self._opener: threading.Thread | None = None
         cf = self._cf
         cf.connected.add_callback(lambda _uri: self._connected.set())
         cf.link_established.add_callback(lambda _uri: self._answered.set())
@@ -87,6 +89,7 @@ class CflibLink:
         opener = threading.Thread(
             target=self._open, name="cflib-connect", daemon=True
         )  # the radio driver's open can block in USB calls
+        self._opener = opener
         opener.start()
         started = time.monotonic()
         deadline = started + timeout_s
@@ -189,6 +192,20 @@ class CflibLink:
         finally:
             param.remove_update_callback(group=group, name=short, cb=on_update)
         return float(echoed[-1])
+
+    def abandon(self, open_wait_s: float = 10.0) -> None:
+        """Close a failed or lost link for good; blocking, so callers run it on a
+        throw-away thread.
+
+        Waits first for cflib's ``open_link`` to return: a close that comes while it is
+        still setting the link up finds no link to close, and the attempt then comes up
+        behind our back with its own socket, pinging the drone beside the next attempt's
+        (a slow machine gave a drone two clients resetting each other every 100 ms, and
+        no telemetry). An ``open_link`` stuck past ``open_wait_s`` (a USB call) is closed
+        anyway."""
+        if self._opener is not None:
+            self._opener.join(open_wait_s)
+        self.close()
 
     def close(self) -> None:
         """Close the link (cflib sends a last zero-thrust setpoint); safe to call twice."""

@@ -163,7 +163,7 @@ class Radio:
         except (LinkError, TelemetryPlanError, KeyError, AttributeError) as exc:
             self._reason = f"connect: {exc}"
             self.service.log.warning("%s: %s", cfg.uri, self._reason)
-            threading.Thread(target=link.close, name="abandon-link", daemon=True).start()
+            threading.Thread(target=link.abandon, name="abandon-link", daemon=True).start()
             return False
         self._link = link
         self.sender.attach(link)
@@ -179,7 +179,7 @@ class Radio:
             # refuses packets (sim restarted, ICMP unreachable), cflib can deadlock inside
             # close_link (a send error on one thread joins the ping thread, which waits for
             # the send lock), and the supervisor would never reconnect nor obey SIGTERM.
-            threading.Thread(target=link.close, name="abandon-link", daemon=True).start()
+            threading.Thread(target=link.abandon, name="abandon-link", daemon=True).start()
         return True
 
     def _start_telemetry(self, link: CflibLink) -> None:
