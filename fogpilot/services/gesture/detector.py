@@ -579,9 +579,12 @@ class RobustConfig:
     # c69f8ff) on 16 mixed/moving sets wrong 7 -> 0 (m2100 4 -> 0 is prove_from_rest's,
     # mix3731 3 -> 0) but recall 1150 -> 1141 of 1826: m2103 49 -> 46, mix1200 61 -> 58,
     # mix4010 55 -> 53, m2102, mix2310, mov2320 -1 each, m2101 +2; mov1240, mov2311,
-    # mov2321, mov3732, mov4020, mix1201, mix4011 identical. The returning hand's blob
-    # often breaks into a new object inside the view before its stroke: it needs telling
-    # apart first.
+    # mov2321, mov3732, mov4020, mix1201, mix4011 identical. Again with every other
+    # session-12 default on (lead, 19 sets: 10 mixed, mix5300/5301, 4 moving, all4000,
+    # c151000, c157000): wrong 6 -> 3 (mix3731 3 -> 0; mix5300's 3 stay) for 13 strokes
+    # (m2103 -3, mix1200, mix4010, mix5301 -2, m2102, mix2310, mov2320, c157000 -1). The
+    # returning hand's blob often breaks into a new object inside the view before its
+    # stroke: it needs telling apart first.
     out_born: bool = False
     prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
