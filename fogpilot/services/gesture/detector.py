@@ -1572,12 +1572,17 @@ class RobustDetector:
         cfg = self.cfg
         if cfg.merged_carry <= 0 or t.carried >= cfg.merged_carry or t.direction == "none":
             return False
-        if not t.proven or t.suspect or t.alien or self.hand_area is None:
+        if self.hand_area is None or not in_band(t.area, self.hand_area, cfg.teach_band):
             return False
-        if not in_band(t.area, self.hand_area, cfg.teach_band):
+        return self._stroke_goes_on(t, last, (win.x, win.y))
+
+    def _stroke_goes_on(self, t: Track, last: tuple[float, float], at: tuple[float, float]) -> bool:
+        """What both carries (:mod:`.carry`) ask: a proven track not on a suspect or alien
+        object, whose glove at ``at`` continues the stroke from ``last``."""
+        if not t.proven or t.suspect or t.alien:
             return False
-        least = cfg.track.off * t.size
-        return continues(t.direction, last, (win.x, win.y), least, cfg.track.dominance)
+        least = self.cfg.track.off * t.size
+        return continues(t.direction, last, at, least, self.cfg.track.dominance)
 
     def _merged_is_still(self, moving: Image, comps: _Components, win: _Window) -> bool:
         """True when the merged components outside the hand's window hardly move now and
@@ -1783,12 +1788,11 @@ class RobustDetector:
         """Whether the stroke under way goes on through the glove's first template fit
         at (x, y) (:mod:`.carry`, ``look_carry``): a proven track not on a suspect
         object, its onset measured on its own blob, the fit continuing the stroke."""
-        if not self.cfg.look_carry or not t.proven or t.suspect or t.alien or not t.history:
+        if not self.cfg.look_carry or not t.history:
             return False
         if any(t.looks):
             return False  # the stroke was measured by the template already
-        least = self.cfg.track.off * t.size
-        return continues(t.direction, t.history[-1], (x, y), least, self.cfg.track.dominance)
+        return self._stroke_goes_on(t, t.history[-1], (x, y))
 
     def _entering(self, t: Track, area: float) -> bool:
         """Whether a track's blob that took in other blobs is the hand coming into view:
