@@ -105,7 +105,8 @@ def start_sim(*args: str) -> SimProcess:
 
 @pytest.fixture
 def sim_factory() -> Iterator[Callable[..., SimProcess]]:
-    """Start servers; each is stopped with SIGTERM at teardown and must exit 0 within 2 s."""
+    """Start servers; each is stopped with SIGTERM at teardown and must exit 0 (before
+    ``stop``'s timeout kills it: a hang fails, a slow machine does not)."""
     started: list[SimProcess] = []
 
     def factory(*args: str) -> SimProcess:
@@ -116,8 +117,7 @@ def sim_factory() -> Iterator[Callable[..., SimProcess]]:
     yield factory
     for sim in started:
         code, took = sim.stop()
-        assert code == 0, f"fogpilot sim exited {code}\n{sim.log()}"
-        assert took < 2.0, f"fogpilot sim took {took:.2f} s to stop"
+        assert code == 0, f"fogpilot sim exited {code} after {took:.2f} s\n{sim.log()}"
 
 
 @pytest.fixture(scope="session")

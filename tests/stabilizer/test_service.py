@@ -210,10 +210,10 @@ def _pump(
     raise AssertionError(f"state not reached; last {last}")
 
 
-def _beat(seq: int) -> bytes:
+def _beat(seq: int, gesture: str = "none") -> bytes:
     return encode(
         GestureCommand(
-            uav="cf1", cam="cam0", seq=seq, stamp_ns=time.time_ns(), gesture="none",
+            uav="cf1", cam="cam0", seq=seq, stamp_ns=time.time_ns(), gesture=gesture,
             heartbeat=True,
         )
     )  # fmt: skip
@@ -252,13 +252,18 @@ def test_gesture_service_gone_holds_then_lands(harness) -> None:  # type: ignore
         seq[0] += 1
         telemetry.put(_hover_telemetry(seq[0]))  # type: ignore[attr-defined]
         if beat and seq[0] % 10 == 0:
-            gestures.put(_beat(seq[0]))  # type: ignore[attr-defined]
+            # the stream reports "up" (one altitude step, then heartbeats): the state
+            # shows the gesture while it is live and "none" from the moment it is held
+            gestures.put(_beat(seq[0], "up"))  # type: ignore[attr-defined]
 
-    _pump(states, lambda s: s.gesture != "none" or s.gesture_age_ms is not None, 2.0, feed)
+    _pump(states, lambda s: s.gesture == "up", 5.0, feed)
     token.undeclare()
     gone = time.monotonic()
-    held = _pump(states, lambda s: s.gesture == "none", 1.0, lambda: feed(beat=False))
-    assert held.flight == "flying" and time.monotonic() - gone < 1.0
+    held = _pump(states, lambda s: s.gesture != "up", 5.0, lambda: feed(beat=False))
+    # held at once, judged on the service's own clock: the hold came from the token,
+    # before the stream itself could go stale (gesture_stale_s = 1 s after the last beat)
+    assert held.flight == "flying" and held.gesture == "none", held
+    assert held.gesture_age_ms is not None and held.gesture_age_ms < 1000.0, held
     landing = _pump(states, lambda s: s.flight == "landing", 6.0, lambda: feed(beat=False))
     took = time.monotonic() - gone
     assert took > 1.8 and "gesture" in landing.reason, took  # never early
