@@ -150,7 +150,9 @@ class SimServer:
             if not packets:
                 return
             for packet in packets:
-                self._send(packet, self._client, now)
+                # on the air at its own time: a sample taken inside an outage is lost
+                # even when the late wake-up that sends it falls after the outage
+                self._send(packet, self._client, due)
 
     def next_wake(self) -> float:
         """Clock time (``clock()``) of the next deadline of this vehicle."""

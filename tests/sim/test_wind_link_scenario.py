@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import random
+import socket
 import statistics
 from pathlib import Path
 
@@ -14,6 +16,8 @@ import pytest
 from fogpilot.sim import cli
 from fogpilot.sim.link import Direction, LinkFaults, LinkModel, Outage
 from fogpilot.sim.scenario import load_scenario, scenario_from_dict
+from fogpilot.sim.server import SimServer
+from fogpilot.sim.vehicle import VirtualCrazyflie
 from fogpilot.sim.wind import Gust, WindConfig, WindModel, dryden_scales
 
 
@@ -61,6 +65,35 @@ def test_link_outage_loss_and_latency() -> None:
     streamed = [link.delivery_time(Direction.UP, 3.0, True) for _ in range(400)]
     lost = sum(s is None for s in streamed)
     assert 150 < lost < 250
+
+
+def test_a_late_wake_up_sends_no_sample_taken_inside_an_outage() -> None:
+    """One wake-up 1.2 s late spans a whole outage (2.0-3.0 s): the samples it catches up
+    on carry their own times, and those taken inside the outage never reach the client."""
+    clock = [0.0]
+    faults = LinkFaults(outages=(Outage(2.0, 1.0),))
+    server = SimServer(VirtualCrazyflie(), ("127.0.0.1", 0), faults, clock=lambda: clock[0])
+    client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    client.bind(("127.0.0.1", 0))
+    client.setblocking(False)  # loopback sendto has delivered by the time process() returns
+    stamps: list[int] = []
+    try:
+        server._client = client.getsockname()[:2]
+        blocks = server.protocol.log_blocks
+        assert blocks.handle(bytes((6, 0, 7, 0, 0)), 0.0)[-1] == 0  # create block 0
+        assert blocks.handle(bytes((3, 0, 1)), 0.0)[-1] == 0  # start it at 10 ms
+        for t in (1.0, 1.9, 3.1):  # the last wake-up comes 1.2 s late
+            clock[0] = t
+            server.process(readable=False)
+            with contextlib.suppress(BlockingIOError):
+                while True:  # CRTP header, then block id and a 24-bit stamp (ms)
+                    stamps.append(int.from_bytes(client.recv(64)[2:5], "little"))
+    finally:
+        client.close()
+        server.close()
+    assert server.link.counters.outage_dropped == 100
+    assert stamps and max(t for t in stamps if t < 2000) >= 1900 and max(stamps) >= 3090
+    assert not [t for t in stamps if 2000 <= t < 3000], stamps
 
 
 def test_scenario_file_round_trip(tmp_path: Path) -> None:
