@@ -107,7 +107,7 @@ def assert_gestures_steer(p: Pipeline, after: float, timeout: float = 20.0) -> s
 def assert_holds_then_lands(p: Pipeline, killed: float) -> str:
     """Level within 0.5 s, targets frozen while holding, then landed within 5 s."""
     probe = p.require_probe()
-    at_landing, _ = probe.state.wait_for(
+    at_landing, landing = probe.state.wait_for(
         lambda s: s.flight == "landing", LANDED_S, after=killed, what="landing",
         context=p.logs,
     )  # fmt: skip
@@ -116,7 +116,10 @@ def assert_holds_then_lands(p: Pipeline, killed: float) -> str:
         context=p.logs,
     )  # fmt: skip
     report = assert_level_after(p, killed, at_landed)
-    assert at_landing - killed >= GESTURE_STALE_S, "landed without holding first"
+    assert at_landing - killed >= GESTURE_STALE_S, (
+        f"landed without holding first ({landing.reason!r}, gesture age "
+        f"{landing.gesture_age_ms} ms)\n{p.logs()}"
+    )
     frozen = probe.state.since(killed + GESTURE_STALE_S + 0.4, at_landing - 0.05)
     assert frozen, "no stabilizer state while holding\n" + p.logs()
     assert all(s.flight == "flying" for _, s in frozen), f"{frozen[-1]}\n{p.logs()}"
@@ -339,6 +342,11 @@ def test_input_service_killed_drone_holds_lands_then_flies_and_steers_again(
     p = pipeline
     ensure_running(p, "camera", "gesture", "stabilizer", "radio")
     p.fly(HEIGHT_M)
+    # Kill while the gesture stream is live: on a starved machine it can lapse before the
+    # kill, and the hold would then start before the kill (seen once: landing 0.54 s after).
+    p.require_probe().gesture.wait_for(
+        lambda g: True, 10.0, after=time.monotonic(), what="gesture stream", context=p.logs
+    )
     killed = p.kill(service)
     report = assert_holds_then_lands(p, killed)
     p.start_service(service)

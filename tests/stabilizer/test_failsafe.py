@@ -177,3 +177,14 @@ def test_closed_loop_gesture_death_lands_well_within_5_s() -> None:
 def test_closed_loop_gesture_back_within_the_hold_keeps_flying() -> None:
     run = _fly(10.0, gesture_dies_s=5.0, gesture_returns_s=6.5)
     assert all(s.flight == "flying" for s in run.samples if s.t > 5.0)
+
+
+def test_closed_loop_a_radio_fade_while_holding_does_not_forget_the_lost_gestures() -> None:
+    """Gestures die, then the radio fades for 1 s while the drone holds: the resumed flight
+    still lands (it used to hold for ever: the fade's descent counted as a new flight)."""
+    run = _fly(14.0, gesture_dies_s=5.0, telemetry_gaps=((5.5, 1.0),))
+    resumed = [s for s in run.samples if 6.5 < s.t < 7.0]
+    assert resumed and all(s.flight == "flying" for s in resumed)  # the fade resumed
+    down = next((s.t for s in run.samples if s.t > 7.0 and s.flight in ("armed", "stopped")), None)
+    assert down is not None and down - 5.0 < 6.0, run.samples[-1]
+    assert run.samples[-1].z < 0.03 and not run.lock_reason

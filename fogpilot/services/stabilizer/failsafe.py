@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fogpilot.services.stabilizer.config import EnvelopeConfig
-from fogpilot.services.stabilizer.flight import FlightState
+from fogpilot.services.stabilizer.flight import AIRBORNE, FlightState
 
 GRAVITY_MS2 = 9.81
 _KEEP_DEFICIT = 0.3  # of the deficit, after the sink rate is reached
@@ -77,13 +77,20 @@ class GestureWatch:
     seen: bool = False  # fresh gesture input at some point since take-off
     lost_since: float | None = None
 
-    def update(self, airborne: bool, stale: bool, t: float) -> None:
-        if not airborne:
+    def update(self, state: FlightState, stale: bool, t: float) -> None:
+        if state not in AIRBORNE:  # on the floor: the next flight starts afresh
             self.seen, self.lost_since = False, None
+        elif state == "landing":
+            # A landing can still turn back into the flight (a radio fade's blind descent
+            # resumes): keep what we know, or a fade while holding would forget that the
+            # gestures were lost and the resumed flight would hold for ever.
+            return
         elif not stale:
             self.seen, self.lost_since = True, None
         elif self.seen and self.lost_since is None:
             self.lost_since = t
 
-    def land_due(self, config: EnvelopeConfig, t: float) -> bool:
-        return self.lost_since is not None and t - self.lost_since > config.gesture_land_after_s
+    def land_due(self, config: EnvelopeConfig, state: FlightState, t: float) -> bool:
+        """Time to land: input lost long enough while taking off or flying."""
+        lost = self.lost_since is not None and t - self.lost_since > config.gesture_land_after_s
+        return lost and state in ("takeoff", "flying")

@@ -150,8 +150,8 @@ class Stabilizer:
         if holding and not self._holding:
             flight.hold()
         self._holding = holding
-        self._gestures.update(flight.state in ("takeoff", "flying"), holding, t)
-        if self._gestures.land_due(self.config.envelope, t):
+        self._gestures.update(flight.state, holding, t)
+        if self._gestures.land_due(self.config.envelope, flight.state, t):
             flight.land("gesture input lost: landing", self.config.envelope.failsafe_land_rate_ms)
 
     def _supervise_radio(self, est: Estimate | None) -> None:
