@@ -371,6 +371,12 @@ class TrimConfig:
     # Measured with the lean while climbing at 6 deg: seed 7 run 97 flight peak 15.5 ->
     # 11.1 deg (step 1.93 -> 1.95 s); the other four target runs unchanged.
     air_sum_clamp: bool = True
+    # The setpoint carries the onboard estimate's error while the drone accelerates
+    # (``onboarddrift``: the stock complementary filter reads a horizontal acceleration as
+    # tilt), so the true tilt is the one the fog asks for; the trim compares the command
+    # with the true attitude. ``onboard_kp_per_s``: the stock sensfusion6 Kp (0.4).
+    onboard_drift_comp: bool = True
+    onboard_kp_per_s: float = 0.4
 
 
 @dataclass(frozen=True)

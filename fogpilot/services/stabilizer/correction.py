@@ -71,6 +71,7 @@ from fogpilot.services.stabilizer.config import (
 )
 from fogpilot.services.stabilizer.estimate import Estimate
 from fogpilot.services.stabilizer.gains import GainAdapter, ParamRequest
+from fogpilot.services.stabilizer.onboarddrift import OnboardDrift
 from fogpilot.services.stabilizer.priority import ThrustPriority, motor_yaw
 from fogpilot.services.stabilizer.relief import relief_tilt
 from fogpilot.services.stabilizer.takeoff import SpoolOutput, SpoolUp
@@ -242,6 +243,7 @@ class TrimCorrection(Correction):
         self._load_caught = False
         self.yaw_lead = YawDragLead(config.trim.yaw_drag_lead_max_deg)
         self._floor_unload = LowPass()
+        self.drift = OnboardDrift(config.trim.onboard_kp_per_s)
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -264,18 +266,23 @@ class TrimCorrection(Correction):
         dt = 0.0 if self._last_t is None else max(0.0, min(0.1, t - self._last_t))
         self._last_t = t
         roll, pitch = self.axes["roll"], self.axes["pitch"]
+        drift_roll, drift_pitch = self._drift(est, t)
         # Not during the take-off's climb: a heavy drone clips there too, and the lean the
         # relax costs is what the take-off tilt target judges (measured, seed 1: heavy-end
         # flight peak tilt reduction 0.51 -> 0.24 with the relax on in the climb).
         relaxing = airborne and self._collective_clipped(t, taking_off)
         self.gains.lowering = relaxing
         if airborne and dt > 0.0:
+            # The trim compares the command with the true attitude (``drift``): the
+            # estimate's acceleration error is sent on top (below), not a load to trim.
+            true_roll, true_pitch = est.roll - drift_roll, est.pitch - drift_pitch
             self._step_axis(
-                roll, command.roll, est.roll, est.rate_roll_outi, est.att_roll_outi, est, t, dt
+                roll, command.roll, true_roll, est.rate_roll_outi, est.att_roll_outi, est, t, dt
             )
             self._step_axis(
-                pitch, command.pitch, est.pitch, est.rate_pitch_outi, est.att_pitch_outi, est, t, dt
-            )
+                pitch, command.pitch, true_pitch, est.rate_pitch_outi, est.att_pitch_outi, est,
+                t, dt,
+            )  # fmt: skip
         if relaxing:
             for axis in self.axes.values():
                 self.gains.relax(axis.name, t)
@@ -295,11 +302,22 @@ class TrimCorrection(Correction):
         if airborne and self.spool.active and cancel:
             hold_roll, hold_pitch = floor_attitude(est)
             return Attitude(hold_roll, hold_pitch, command.yaw_target)
+        if not airborne:
+            drift_roll = drift_pitch = 0.0
         return Attitude(
-            share * command.roll + (1.0 - share) * air_roll + roll.total_deg,
-            share * command.pitch + (1.0 - share) * air_pitch + pitch.total_deg,
+            share * command.roll + (1.0 - share) * air_roll + roll.total_deg + drift_roll,
+            share * command.pitch + (1.0 - share) * air_pitch + pitch.total_deg + drift_pitch,
             command.yaw_target,
         )
+
+    def _drift(self, est: Estimate, t: float) -> tuple[float, float]:
+        """The onboard estimate's roll and pitch error while the drone accelerates (deg,
+        estimate - truth; ``onboarddrift``), or none (``onboard_drift_comp`` off, or no
+        horizontal velocity in the telemetry). The firmware holds its estimate at the
+        setpoint, so the setpoint carries this error on top of the tilt the fog wants."""
+        if not self.config.trim.onboard_drift_comp or est.vx is None or est.vy is None:
+            return 0.0, 0.0
+        return self.drift.update(t, est.vx, est.vy, est.yaw)
 
     def _air_sum(self, roll: float, pitch: float) -> tuple[float, float]:
         """The air damping plus the relief lean (deg), their sum's magnitude clamped to
