@@ -274,7 +274,10 @@ def test_a_heavy_take_off_pinned_at_the_cap_leaves_the_floor_and_turns() -> None
     once pinned, the drone leaves the floor, flies before the heading step and meets it."""
     d = draw(97, 26)
     assert d.feasible and d.firmware_holdable and d.busiest_motor_fraction > 0.99
-    held = fly_with(26, 97, floor_att_cancel_pinned=False)
+    # The defect as it was (session 12's ``onboard_drift_comp`` off too: the drone slides
+    # on the floor at 0.1-0.2 m/s here, and the setpoint's 0.2-0.4 deg drift share alone
+    # then frees it, which would hide what this test pins).
+    held = fly_with(26, 97, floor_att_cancel_pinned=False, onboard_drift_comp=False)
     assert max(s.z for s in held.samples) < 0.05  # the defect: never off the floor
     run = fly_with(26, 97)
     m = metrics(run)

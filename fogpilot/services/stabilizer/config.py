@@ -333,7 +333,14 @@ class TrimConfig:
     # 11 63/68 -> 67/68, 14 60/62 -> 62/62; every heading step before and after; no flip;
     # heavy-end flight peak tilt reduction 0.42/0.46/0.49/0.46/0.51 -> 0.49/0.52/0.54/
     # 0.52/0.56. The cost: drift in the attach conditions 1.3-3.8 -> 3.1-7.7 m.
-    relief_speed_ms: float = 1.25
+    # Session 12: 1.25 -> 1.5 m/s with ``onboard_drift_comp``. The lean accelerates the
+    # drone, the stock estimator then under-reads it, and the 1.25 m/s asked used to be
+    # overshot (seed 97 run 35, 10 g attached: 1.48 m/s of air at 7 s, true tilt 1 deg over
+    # the asked); with the setpoint carrying that error the drone got the 1.25 asked
+    # (1.21 m/s), and the attach climbs slowed (seed 97 10 g attach steps 1.47/1.89/1.46/
+    # 1.62 -> 1.13/2.16/1.55/1.80 s). 1.5 restores the air speed they were measured with:
+    # 1.64/1.96/1.50/1.66 s.
+    relief_speed_ms: float = 1.5
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
     # False: in any flight (heavy take-offs too, in wind). Measured on the heavy carried
@@ -376,6 +383,8 @@ class TrimConfig:
     # tilt), so the true tilt is the one the fog asks for; the trim compares the command
     # with the true attitude. ``onboard_kp_per_s``: the stock sensfusion6 Kp (0.4).
     onboard_drift_comp: bool = True
+    onboard_drift_trim: bool = True  # the trim axes see the true attitude
+    onboard_drift_cap: bool = False  # only keep the true tilt within the fog's tilt limit
     onboard_kp_per_s: float = 0.4
 
 
