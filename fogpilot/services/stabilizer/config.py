@@ -383,8 +383,6 @@ class TrimConfig:
     # tilt), so the true tilt is the one the fog asks for; the trim compares the command
     # with the true attitude. ``onboard_kp_per_s``: the stock sensfusion6 Kp (0.4).
     onboard_drift_comp: bool = True
-    onboard_drift_trim: bool = True  # the trim axes see the true attitude
-    onboard_drift_cap: bool = False  # only keep the true tilt within the fog's tilt limit
     onboard_kp_per_s: float = 0.4
 
 

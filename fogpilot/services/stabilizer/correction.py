@@ -275,9 +275,7 @@ class TrimCorrection(Correction):
         if airborne and dt > 0.0:
             # The trim compares the command with the true attitude (``drift``): the
             # estimate's acceleration error is sent on top (below), not a load to trim.
-            true_roll, true_pitch = est.roll, est.pitch
-            if self.config.trim.onboard_drift_comp and self.config.trim.onboard_drift_trim:
-                true_roll, true_pitch = est.roll - drift_roll, est.pitch - drift_pitch
+            true_roll, true_pitch = est.roll - drift_roll, est.pitch - drift_pitch
             self._step_axis(
                 roll, command.roll, true_roll, est.rate_roll_outi, est.att_roll_outi, est, t, dt
             )
@@ -307,35 +305,15 @@ class TrimCorrection(Correction):
         out_roll = share * command.roll + (1.0 - share) * air_roll + roll.total_deg
         out_pitch = share * command.pitch + (1.0 - share) * air_pitch + pitch.total_deg
         if airborne:
-            out_roll, out_pitch = self._with_drift(out_roll, out_pitch, drift_roll, drift_pitch)
+            out_roll, out_pitch = out_roll + drift_roll, out_pitch + drift_pitch
         return Attitude(out_roll, out_pitch, command.yaw_target)
-
-    def _with_drift(
-        self, roll: float, pitch: float, drift_roll: float, drift_pitch: float
-    ) -> tuple[float, float]:
-        """The setpoint that gives the true tilt (roll, pitch) (deg) while the estimate
-        is off by the drift: all of it (``onboard_drift_comp``), or (``onboard_drift_cap``)
-        only as far as the true tilt (setpoint - drift) would pass the fog's own tilt
-        limit, the larger of ``air_tilt_max_deg`` and ``relief_max_deg``."""
-        cfg = self.config.trim
-        if not cfg.onboard_drift_cap:
-            return roll + drift_roll, pitch + drift_pitch
-        limit = max(cfg.air_tilt_max_deg, cfg.relief_max_deg)
-        true_roll, true_pitch = roll - drift_roll, pitch - drift_pitch
-        size = math.hypot(true_roll, true_pitch)
-        if size <= limit:
-            return roll, pitch
-        scale = limit / size
-        return drift_roll + true_roll * scale, drift_pitch + true_pitch * scale
 
     def _drift(self, est: Estimate, t: float) -> tuple[float, float]:
         """The onboard estimate's roll and pitch error while the drone accelerates (deg,
         estimate - truth; ``onboarddrift``), or none (``onboard_drift_comp`` off, or no
         horizontal velocity in the telemetry). The firmware holds its estimate at the
         setpoint, so the setpoint carries this error on top of the tilt the fog wants."""
-        cfg = self.config.trim
-        on = cfg.onboard_drift_comp or cfg.onboard_drift_cap
-        if not on or est.vx is None or est.vy is None:
+        if not self.config.trim.onboard_drift_comp or est.vx is None or est.vy is None:
             return 0.0, 0.0
         return self.drift.update(t, est.vx, est.vy, est.yaw)
 
