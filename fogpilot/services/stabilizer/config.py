@@ -56,6 +56,10 @@ class FlightConfig:
     # at rest is damped toward a climb that brakes at ``z_approach_brake_ms2`` over the
     # rest, not toward zero speed (0 m: off)
     z_approach_lag_m: float = 0.05
+    # An up stroke that comes while the take-off still climbs (a heavy drone late off the
+    # floor) makes that climb the step's: ``climbing_to_goal`` holds there too, so the
+    # drag-relief lean of a step's climb (``TrimConfig.relief_when_climbing``) applies.
+    late_takeoff_climb: bool = True
     z_approach_brake_ms2: float = 0.75
     # ... also while the target brakes into a goal above (``flight._lagging_climb``; its
     # brake not fed forward either). False: only once the target is at rest. Measured:
@@ -333,14 +337,9 @@ class TrimConfig:
     # 11 63/68 -> 67/68, 14 60/62 -> 62/62; every heading step before and after; no flip;
     # heavy-end flight peak tilt reduction 0.42/0.46/0.49/0.46/0.51 -> 0.49/0.52/0.54/
     # 0.52/0.56. The cost: drift in the attach conditions 1.3-3.8 -> 3.1-7.7 m.
-    # Session 12: 1.25 -> 1.5 m/s with ``onboard_drift_comp``. The lean accelerates the
-    # drone, the stock estimator then under-reads it, and the 1.25 m/s asked used to be
-    # overshot (seed 97 run 35, 10 g attached: 1.48 m/s of air at 7 s, true tilt 1 deg over
-    # the asked); with the setpoint carrying that error the drone got the 1.25 asked
-    # (1.21 m/s), and the attach climbs slowed (seed 97 10 g attach steps 1.47/1.89/1.46/
-    # 1.62 -> 1.13/2.16/1.55/1.80 s). 1.5 restores the air speed they were measured with:
-    # 1.64/1.96/1.50/1.66 s.
-    relief_speed_ms: float = 1.5
+    # With ``onboard_drift_comp`` on, 1.5 restores the air speed the biased lean used to
+    # reach (see there); measured only with it.
+    relief_speed_ms: float = 1.25
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
     # False: in any flight (heavy take-offs too, in wind). Measured on the heavy carried
@@ -381,8 +380,20 @@ class TrimConfig:
     # The setpoint carries the onboard estimate's error while the drone accelerates
     # (``onboarddrift``: the stock complementary filter reads a horizontal acceleration as
     # tilt), so the true tilt is the one the fog asks for; the trim compares the command
-    # with the true attitude. ``onboard_kp_per_s``: the stock sensfusion6 Kp (0.4).
-    onboard_drift_comp: bool = True
+    # with the true attitude. ``onboard_kp_per_s``: the stock sensfusion6 Kp (0.4). The
+    # model matches the sim firmware's estimate to 0.08-0.11 deg RMS (2.9/1.0 deg without,
+    # seed 7 run 97 / 107 run 48). Off by default: it raises the heavy-end tilt margin but
+    # costs steps. Measured over 100 runs (session 12, with relief_speed_ms 1.5, which
+    # keeps the attach climbs: with 1.25 seed 97 run 35 went 1.89 -> 2.16 s): altitude
+    # steps met seed 7 66/67 -> 66/67, 97 61/62 -> 62/63, 107 68/70 -> 69/70 (run 6 2.02 ->
+    # 1.76 s), 93 66/66 -> 64/66 (runs 48 1.49 -> 2.18 s, 58 1.98 -> 2.34 s: a 0.5 deg
+    # lean the estimate's error gave by accident relieved the busiest motor), 1 63/63 ->
+    # 63/63, 99 67/67 -> 67/67; heavy-end in-air peak tilt reduction 0.344 -> 0.377, 0.370
+    # -> 0.387, 0.324 -> 0.333, 0.31 -> 0.322, 0.33 -> 0.363, 0.33 -> 0.336 (seed 7 run 97's
+    # peak 10.7 -> 7.9 deg). Only the part of the true tilt past the fog's 8 deg limit
+    # (7:97: 8.2 deg, step 2.07 -> 2.14 s) or relief_kp_deg 8 instead (97:35 2.01 s, 97:22
+    # 1.47 -> 1.68 s) did not do better.
+    onboard_drift_comp: bool = False
     onboard_kp_per_s: float = 0.4
 
 

@@ -372,7 +372,8 @@ class TrimCorrection(Correction):
         it: leaning in every climb > 5 cm below its goal cost 0.07 of the in-air tilt
         reduction on seeds 7/43)."""
         cfg = self.config.trim
-        if not airborne or taking_off or self._lifting or self.spool.active:
+        # ``climbing`` in a take-off: an up stroke's climb there (``late_takeoff_climb``).
+        if not airborne or (taking_off and not climbing) or self._lifting or self.spool.active:
             return 0.0, 0.0
         limit = cfg.relief_max_deg
         if cfg.relief_needs_catch and not self._load_caught:

@@ -704,6 +704,11 @@ class FlightLogic:
         its goal. Not the take-off's climb, nor a height held (see
         ``TrimCorrection._relief_tilt``)."""
         lag = self.config.z_approach_lag_m
+        late = self.config.late_takeoff_climb and self.state == "takeoff"
+        if late and self._asked_up and self.z_goal is not None and est.z is not None:
+            # The stroke came while the take-off still climbs (a heavy drone late off the
+            # floor): its climb is now the step's too (``late_takeoff_climb``).
+            return self.z_goal - est.z > lag
         if self.state != "flying" or self.z_goal is None or est.z is None:
             self._asked_up = self._asked_up and self.state == "takeoff"
             return False
