@@ -26,13 +26,13 @@ def _taking_off(config: FlightConfig) -> FlightLogic:
 def test_an_up_stroke_in_the_take_off_is_a_climb_to_its_goal() -> None:
     """In the take-off: no climb before the stroke; after it, a climb until within the
     approach lag of the raised goal. Off: not in the take-off (only once flying)."""
-    logic = _taking_off(FlightConfig())
+    logic = _taking_off(dataclasses.replace(FlightConfig(), late_takeoff_climb=True))
     low = dataclasses.replace(loaded_estimate(CLIPPED), z=0.1)
     assert not logic.climbing_to_goal(low)
     assert logic.gesture("up") and logic.z_goal == pytest.approx(0.7)
     assert logic.climbing_to_goal(low)
     assert not logic.climbing_to_goal(dataclasses.replace(low, z=0.67))
-    off = _taking_off(dataclasses.replace(FlightConfig(), late_takeoff_climb=False))
+    off = _taking_off(FlightConfig())  # the default: off
     assert off.gesture("up")
     assert not off.climbing_to_goal(low)
 
@@ -63,11 +63,11 @@ def test_seed_97_run_71_meets_its_step_with_the_late_take_off_lean() -> None:
     lean, 1.92 s with it (the true-air bound 0.83-0.85 s)."""
     d = draw(71, 97)
     sc = scenario(d, "trim")
-    flight = dataclasses.replace(sc.config.flight, late_takeoff_climb=False)
-    without = simulate(
+    flight = dataclasses.replace(sc.config.flight, late_takeoff_climb=True)
+    without = simulate(sc)  # the default: off
+    with_lean = simulate(
         dataclasses.replace(sc, config=dataclasses.replace(sc.config, flight=flight))
     )
-    with_lean = simulate(sc)
     before, after = metrics(without)["alt_step_s"], metrics(with_lean)["alt_step_s"]
     assert before is not None and before >= 2.0
     assert after is not None and after < 2.0

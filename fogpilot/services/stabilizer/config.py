@@ -59,7 +59,15 @@ class FlightConfig:
     # An up stroke that comes while the take-off still climbs (a heavy drone late off the
     # floor) makes that climb the step's: ``climbing_to_goal`` holds there too, so the
     # drag-relief lean of a step's climb (``TrimConfig.relief_when_climbing``) applies.
-    late_takeoff_climb: bool = True
+    # Off by default: it meets steps but costs the heavy-end tilt margin. Measured over 100
+    # runs (session 12, ``eval stabilization --modes off trim``): altitude steps met seed
+    # 97 61/62 -> 63/64 (run 71 2.11 -> 1.92 s, run 31 now judged and met 1.98 s, run 96
+    # now climbing, judged, 2.70 s), seeds 7, 107 identical (66/67, 68/70), 93 66/66, 1
+    # 63/63, 99 67/67; heavy-end in-air peak tilt reduction 97 0.370 -> 0.322, 1 0.329 ->
+    # 0.312, 93 ~0.31 -> 0.316, 99 0.326 -> 0.326 (the lean asked 4 deg; the estimator's
+    # acceleration error made it 5.5 deg true; with ``TrimConfig.onboard_drift_comp`` 4.1-
+    # 4.3 deg, but then 97:71 2.05 s and 93:58 2.04 s miss).
+    late_takeoff_climb: bool = False
     z_approach_brake_ms2: float = 0.75
     # ... also while the target brakes into a goal above (``flight._lagging_climb``; its
     # brake not fed forward either). False: only once the target is at rest. Measured:
