@@ -286,3 +286,39 @@ def test_loading_only_damps_the_air_velocity_that_loads_the_busiest_motor() -> N
         pitch = out.pitch - correction.trim[1]
         # Loading: tilt against it (6 deg per m/s); relieving: left alone.
         assert math.hypot(roll, pitch) == (pytest.approx(6.0, rel=0.05) if tilted else 0.0)
+
+
+def test_static_band_keeps_one_direction_when_two_motors_trade_places() -> None:
+    """A load straight ahead (no roll torque held) leaves the two front motors (M1, M4)
+    equally busy in the static hover. By command, whichever the firmware's torque left
+    higher picks the direction, so it mirrors each time they trade places (seed 89 run
+    74: the relief lean's roll flipped +-5 deg every 60 ms). With ``static_band`` both
+    share it: one direction, straight along the body x axis, either way."""
+    from fogpilot.services.stabilizer.airspeed import drag_load_direction
+
+    held = (0.0, -25000.0)  # roll, pitch units: load straight ahead (as run 74 held)
+    m1_high = (65535.0, 40000.0, 35000.0, 62000.0)  # the firmware rolling one way ...
+    m4_high = (62000.0, 35000.0, 40000.0, 65535.0)  # ... and the other
+    a = drag_load_direction(m1_high, *held)
+    b = drag_load_direction(m4_high, *held)
+    assert a is not None and b is not None
+    assert a[1] == pytest.approx(-b[1]) and abs(a[1]) > 0.3  # by command: mirrored
+    c = drag_load_direction(m1_high, *held, static_band=0.05)
+    d = drag_load_direction(m4_high, *held, static_band=0.05)
+    assert c is not None and d is not None
+    assert c == pytest.approx(d, abs=1e-9)
+    assert abs(c[1]) < 1e-6 and abs(c[0]) == pytest.approx(1.0)
+    assert c[0] * a[0] > 0.0  # the same half-plane as either motor's own direction
+
+
+def test_static_band_leaves_a_clearly_busiest_motor_alone() -> None:
+    """Off the axes one motor is the busiest in the static hover by far more than the
+    band: the direction is that motor's, as by command."""
+    from fogpilot.services.stabilizer.airspeed import drag_load_direction
+
+    full = (65535.0, 52000.0, 48000.0, 62000.0)  # M1 (front right) busiest
+    held = (-3600.0, -11000.0)  # load front right
+    by_command = drag_load_direction(full, *held)
+    static = drag_load_direction(full, *held, static_band=0.05)
+    assert by_command is not None and static is not None
+    assert static == pytest.approx(by_command, abs=1e-9)

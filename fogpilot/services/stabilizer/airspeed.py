@@ -190,7 +190,10 @@ ROTOR_PLANE_M = 0.017  # rotor plane above the centre of mass (1.5-2 cm)
 
 
 def drag_load_direction(
-    motors: tuple[float, float, float, float], roll_units: float, pitch_units: float
+    motors: tuple[float, float, float, float],
+    roll_units: float,
+    pitch_units: float,
+    static_band: float = 0.0,
 ) -> tuple[float, float] | None:
     """Unit direction (body x, y) of the air velocity whose rotor drag loads the busiest
     motor most (its opposite relieves it), from statics: the four thrusts that hold the
@@ -198,7 +201,10 @@ def drag_load_direction(
     torque the onboard holds (``roll_units`` / ``pitch_units``, mixer units, command
     frame), with the drag's force at the rotor plane. None without thrust. A load on an
     arm axis makes two motors equally busy: the direction is then the one of whichever
-    the mixer left higher (the other's differs)."""
+    the mixer left higher (the other's differs), unless ``static_band`` > 0: then the
+    busiest motor is the one of the static hover (``static_share_weights``), not of the
+    commands, and motors whose static thrust is within that fraction of it share the
+    direction (see ``TrimConfig.relief_static_band``)."""
     n = MAX_THRUST_N / MOTOR_FULL
     forces = [max(0.0, m) * n for m in motors]
     weight = sum(forces)
@@ -217,8 +223,35 @@ def drag_load_direction(
             [k, -k, k, -k],
         ]
     )
-    inv_row = np.linalg.inv(mix)[max(range(4), key=lambda i: motors[i])]
-    gx = float(inv_row @ np.array([0.0, 0.0, hz * c, c * cy]))
-    gy = float(inv_row @ np.array([0.0, -hz * c, 0.0, -c * cx]))
+    inv = np.linalg.inv(mix)
+    if static_band <= 0.0:
+        busiest = max(range(4), key=lambda i: motors[i])
+        weights = [1.0 if i == busiest else 0.0 for i in range(4)]
+    else:
+        weights = static_share_weights(inv, weight, static_band)
+    gx = gy = 0.0
+    for i, w in enumerate(weights):
+        if w > 0.0:
+            gx += w * float(inv[i] @ np.array([0.0, 0.0, hz * c, c * cy]))
+            gy += w * float(inv[i] @ np.array([0.0, -hz * c, 0.0, -c * cx]))
     norm = math.hypot(gx, gy)
     return None if norm <= 0.0 else (gx / norm, gy / norm)
+
+
+def static_share_weights(inv: np.ndarray, weight_n: float, band: float) -> list[float]:
+    """Weights (0-1) of the motors whose thrust in the static hover (weight held, zero
+    torque about the offset centre of mass: ``inv @ (W, 0, 0, 0)``) is within ``band``
+    (fraction of the largest) of the largest: ``1 - gap / (band * largest)``.
+
+    Why static: the commands also carry the torque the firmware is applying this instant,
+    and the relief lean itself is such a torque. A load near an axis between two motors
+    leaves them a few per cent apart; picking the busier by its command made the lean
+    toward one, whose roll torque made the other busier, and so on (seed 89 run 74, 10 g
+    at (30, -1) mm: the lean's roll flipped +-5 deg every 60 ms, the mean motor swung
+    0.72-0.81 with the busiest pinned). The static shares move only with the load's
+    offset (the onboard integrals), and both near-equal motors are relieved at once."""
+    static = [float(inv[i] @ np.array([weight_n, 0.0, 0.0, 0.0])) for i in range(4)]
+    top = max(static)
+    if top <= 0.0:
+        return [0.0] * 4
+    return [max(0.0, 1.0 - (top - f) / (band * top)) for f in static]

@@ -325,6 +325,7 @@ class TrimConfig:
     air_tilt_wind_from_ms: float = 0.3
     air_tilt_wind_full_ms: float = 0.8
     air_tilt_loading_only: bool = True  # damp only the part that loads the busiest motor
+    air_tilt_static: bool = False  # ... that motor picked as the relief's (relief_static_band)
     # Yaw lead (``yawdrag``): flying, the firmware's yaw setpoint leads the heading target by
     # the change of the yaw command the rotor drag on the load needs (air estimate and the
     # centre of mass the onboard's trim implies) that its rate integral has not yet taken
@@ -350,6 +351,7 @@ class TrimConfig:
     relief_speed_ms: float = 1.25
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
+    relief_static_band: float = 0.0  # 0: busiest motor by command; >0: see airspeed
     # False: in any flight (heavy take-offs too, in wind). Measured on the heavy carried
     # conditions (8 g still air, 10 g @ 20-30 mm in wind) of seeds 1/7/23: 42/43 judged
     # steps met either way (seed 7 run 97 2.29 -> 2.00 s), flight peak tilt mean 3.4 ->

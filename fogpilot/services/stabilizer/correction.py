@@ -349,7 +349,8 @@ class TrimCorrection(Correction):
         if cfg.air_tilt_loading_only and est.motors is not None:
             r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
             p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
-            g = drag_load_direction(est.motors, r, p)
+            band = cfg.relief_static_band if cfg.air_tilt_static else 0.0
+            g = drag_load_direction(est.motors, r, p, band)
             if g is not None:
                 yaw = math.radians(est.yaw)
                 gx = math.cos(yaw) * g[0] - math.sin(yaw) * g[1]
@@ -384,7 +385,9 @@ class TrimCorrection(Correction):
             return 0.0, 0.0
         r = (est.rate_roll_outi or 0.0) + RATE_KP * (est.att_roll_outi or 0.0)
         p = (est.rate_pitch_outi or 0.0) + RATE_KP * (est.att_pitch_outi or 0.0)
-        return relief_tilt(est, r, p, cfg.relief_speed_ms, cfg.relief_kp_deg, limit)
+        return relief_tilt(
+            est, r, p, cfg.relief_speed_ms, cfg.relief_kp_deg, limit, cfg.relief_static_band
+        )
 
     def yaw_drag_lead(self, est: Estimate, t: float) -> float:
         """The yaw lead against the rotor drag on the load (``yawdrag``), 0 when off."""

@@ -36,14 +36,17 @@ def relief_tilt(
     speed_ms: float,
     kp_deg: float,
     max_deg: float,
+    static_band: float = 0.0,
 ) -> tuple[float, float]:
     """(roll, pitch) deg (command frame) that drives the air velocity toward ``speed_ms``
     along the busiest motor's relieving direction; ``roll_units`` / ``pitch_units``: the
     torque the onboard holds (mixer units, command frame), which places the load. Level
-    without motor telemetry, velocity or with ``speed_ms`` <= 0."""
+    without motor telemetry, velocity or with ``speed_ms`` <= 0. ``static_band``: motors
+    this close to the busiest in the static hover share the direction
+    (``airspeed.drag_load_direction``)."""
     if speed_ms <= 0.0 or est.motors is None:
         return 0.0, 0.0
-    load = drag_load_direction(est.motors, roll_units, pitch_units)
+    load = drag_load_direction(est.motors, roll_units, pitch_units, static_band)
     scale = drag_scale(est.motors)
     if load is None or scale is None:
         return 0.0, 0.0
