@@ -322,3 +322,34 @@ def test_static_band_leaves_a_clearly_busiest_motor_alone() -> None:
     static = drag_load_direction(full, *held, static_band=0.05)
     assert by_command is not None and static is not None
     assert static == pytest.approx(by_command, abs=1e-9)
+
+
+@pytest.mark.parametrize("static", [False, True])
+def test_air_damping_with_air_tilt_static_does_not_mirror_with_the_firmwares_roll(
+    static: bool,
+) -> None:
+    """The loading-only air damping picks its direction like the relief lean: with
+    ``air_tilt_static`` from the static hover, so two near-equal front motors trading
+    places under the firmware's roll torque leave the damping's tilt alone; by command
+    its roll mirrors (it damps a different half-plane of air each time)."""
+    trim = dataclasses.replace(
+        TrimConfig(),
+        air_tilt_kp_deg=6.0,
+        air_tilt_loading_only=True,
+        air_tilt_static=static,
+        relief_static_band=0.05,
+    )
+    config = dataclasses.replace(StabilizerConfig(), trim=trim)
+    held = {"rate_roll_outi": 0.0, "rate_pitch_outi": -25000.0}  # load straight ahead
+    air = AirEstimate(air_x=-0.8, air_y=-0.6, wind_x=1.5, wind_y=0.0)  # from behind, aside
+    outs = []
+    for motors in ((65535.0, 40000.0, 35000.0, 62000.0), (62000.0, 35000.0, 40000.0, 65535.0)):
+        e = dataclasses.replace(estimate(motors, air), **held)
+        correction = TrimCorrection(config)
+        out = correction.correct(Attitude(0.0, 0.0, 0.0), e, 0.0, True)
+        outs.append((out.roll - correction.trim[0], out.pitch - correction.trim[1]))
+    if static:
+        assert outs[0] == pytest.approx(outs[1], abs=1e-9)
+        assert math.hypot(*outs[0]) > 1.0  # it does damp
+    else:
+        assert outs[0] != pytest.approx(outs[1], abs=0.5)

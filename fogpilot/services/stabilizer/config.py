@@ -325,7 +325,9 @@ class TrimConfig:
     air_tilt_wind_from_ms: float = 0.3
     air_tilt_wind_full_ms: float = 0.8
     air_tilt_loading_only: bool = True  # damp only the part that loads the busiest motor
-    air_tilt_static: bool = False  # ... that motor picked as the relief's (relief_static_band)
+    # ... that motor (its loading direction) picked in the static hover, as the relief
+    # lean's (``relief_static_band``; False: by command). Measured with it, see there.
+    air_tilt_static: bool = True
     # Yaw lead (``yawdrag``): flying, the firmware's yaw setpoint leads the heading target by
     # the change of the yaw command the rotor drag on the load needs (air estimate and the
     # centre of mass the onboard's trim implies) that its rate integral has not yet taken
@@ -351,7 +353,28 @@ class TrimConfig:
     relief_speed_ms: float = 1.25
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
-    relief_static_band: float = 0.0  # 0: busiest motor by command; >0: see airspeed
+    # The relief direction relieves the motors that are busiest in the static hover (the
+    # weight held at zero torque about the centre of mass the onboard's held torque
+    # implies), each within this fraction of the largest share weighted 1 - gap / band
+    # (``airspeed.static_share_weights``; 0: the busiest by command, as before). By
+    # command, a load near the axis between two motors flipped the direction whenever
+    # the firmware's own torque made the other one the higher: seed 89 run 74 (10 g at
+    # (30, -1) mm) leaned +-5 deg in roll every 60 ms, the mean motor swinging 0.72-0.81
+    # with the busiest pinned. 0.05: what the relief's own drag moves a motor at 1-1.5 m/s
+    # (1-5 % per m/s), so motors that close would trade places under it; 0.02-0.1 gave the
+    # same single runs, 0.2 slowed 107:48 2.02 -> 2.04 s. Measured with ``air_tilt_static``
+    # (session 13; trim re-flown on the 8 g+ holdable runs of 100, the light and
+    # unholdable runs unchanged -- 0 of 40 light runs changed on a full seed-89 re-fly):
+    # altitude steps met seeds 1/7/23/43/89/91/93/95/97/99/101/103/107 63/63, 66/67,
+    # 67/67, 68/68, 64/64, 64/64, 66/66, 66/66, 62/62 (was 61/62: run 71 2.11 -> 1.93 s),
+    # 67/67, 64/64, 65/65, 68/70 (all as before otherwise; 43 steps faster, 4 slower by
+    # <= 0.03 s; attach climbs 1.5 -> 1.0-1.1 s: 89:74 1.47 -> 1.04, 93:74 1.73 -> 1.05);
+    # every heading step; no flip; heavy-end in-air peak tilt reduction 0.329 -> 0.331,
+    # 0.344 -> 0.344, 0.347 -> 0.349, 0.350 -> 0.353, 0.386 -> 0.396, 0.374 -> 0.375,
+    # 0.310 -> 0.312, 0.381 -> 0.392, 0.370 -> 0.371, 0.326 -> 0.338, 0.366 -> 0.374,
+    # 0.366 -> 0.366, 0.324 -> 0.341 (whole flight equal or up, 0.478-0.539); seed 89
+    # attach drift median 5.31 m (8 g) / 5.71 m (10 g), unchanged.
+    relief_static_band: float = 0.05
     # False: in any flight (heavy take-offs too, in wind). Measured on the heavy carried
     # conditions (8 g still air, 10 g @ 20-30 mm in wind) of seeds 1/7/23: 42/43 judged
     # steps met either way (seed 7 run 97 2.29 -> 2.00 s), flight peak tilt mean 3.4 ->
