@@ -60,11 +60,15 @@ def test_the_lean_comes_in_a_take_off_only_with_that_climb() -> None:
 def test_seed_97_run_71_meets_its_step_with_the_late_take_off_lean() -> None:
     """10 g at 29 mm in 1.4 m/s wind, busiest motor at 98 %: pinned on the floor until
     3.9 s, still in its take-off at the up stroke (5 s). Measured: 2.11 s without the
-    lean, 1.92 s with it (the true-air bound 0.83-0.85 s)."""
+    lean, 1.92 s with it (the true-air bound 0.83-0.85 s), both with the relief and air
+    damping directions by command (session 12; the static ones meet it without the lean,
+    see ``test_static_relief``)."""
     d = draw(71, 97)
     sc = scenario(d, "trim")
+    by_command = dataclasses.replace(sc.config.trim, relief_static_band=0.0, air_tilt_static=False)
+    sc = dataclasses.replace(sc, config=dataclasses.replace(sc.config, trim=by_command))
     flight = dataclasses.replace(sc.config.flight, late_takeoff_climb=True)
-    without = simulate(sc)  # the default: off
+    without = simulate(sc)  # the lean off (its default)
     with_lean = simulate(
         dataclasses.replace(sc, config=dataclasses.replace(sc.config, flight=flight))
     )
