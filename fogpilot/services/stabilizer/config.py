@@ -349,7 +349,10 @@ class TrimConfig:
     # heavy-end flight peak tilt reduction 0.42/0.46/0.49/0.46/0.51 -> 0.49/0.52/0.54/
     # 0.52/0.56. The cost: drift in the attach conditions 1.3-3.8 -> 3.1-7.7 m.
     # With ``onboard_drift_comp`` on, 1.5 restores the air speed the biased lean used to
-    # reach (see there); measured only with it.
+    # reach (see there); measured only with it. Session 13, 1.5 with the static directions
+    # (``relief_static_band``) and no compensation: seed 107 run 48 2.02 -> 1.84 s (69/70),
+    # 97:35 1.89 -> 1.74 s, but seed 107's in-air heavy-end reduction 0.341 -> 0.292
+    # (10 g attach flight peak median 5.9 -> 6.8 deg): kept at 1.25.
     relief_speed_ms: float = 1.25
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
@@ -426,6 +429,13 @@ class TrimConfig:
     # peak 10.7 -> 7.9 deg). Only the part of the true tilt past the fog's 8 deg limit
     # (7:97: 8.2 deg, step 2.07 -> 2.14 s) or relief_kp_deg 8 instead (97:35 2.01 s, 97:22
     # 1.47 -> 1.68 s) did not do better.
+    # Session 13, with ``relief_static_band``: 89:74 1.05 s and 93:48 1.03 s, no longer
+    # lost (the attach climbs had lived on the accidental lean because the by-command
+    # relief direction flipped); still lost with relief_speed_ms 1.5: 7:97 2.17, 107:48
+    # 2.08, 93:58 2.34 (a take-off climb, no relief lean there), 97:71 2.00 s (without it
+    # 2.07, 2.02, 1.98, 1.93), 107:6 met (2.02 -> 1.76 s). Withholding it while the relief
+    # lean acts: 107:6 1.76 s, but 93:58 2.34, 97:71 2.00 s; while the thrust priority
+    # acts: 107:6 1.80, 93:58 2.01, 97:71 1.99 s (single runs). Off.
     onboard_drift_comp: bool = False
     onboard_kp_per_s: float = 0.4
 
