@@ -90,3 +90,35 @@ def test_setpoint_carries_the_drift() -> None:
     assert pitch < -1.0
     assert on.pitch - off.pitch == pytest.approx(pitch, abs=0.05)
     assert on.roll - off.roll == pytest.approx(0.0, abs=0.05)
+
+
+def _correct_phase(hold_only: bool, taking_off: bool, climbing: bool) -> Attitude:
+    trim = dataclasses.replace(
+        TrimConfig(), onboard_drift_comp=True, onboard_drift_hold_only=hold_only
+    )
+    corr = TrimCorrection(dataclasses.replace(StabilizerConfig(), trim=trim))
+    corr.spool.state = "idle"
+    out = Attitude(0.0, 0.0, 0.0)
+    for k in range(100):  # accelerating forward at 2 m/s^2 for 2 s
+        t = 0.02 * k
+        est = dataclasses.replace(loaded_estimate(ROOMY, vx=2.0 * t), t=t)
+        out = corr.correct(
+            Attitude(0.0, 0.0, 0.0), est, t, airborne=True, taking_off=taking_off,
+            climbing=climbing,
+        )  # fmt: skip
+    return out
+
+
+def test_hold_only_carries_the_drift_while_holding_and_none_in_a_climb() -> None:
+    """``onboard_drift_hold_only``: holding a height the setpoint carries the drift as
+    with the compensation alone; in a take-off or an up stroke's climb it carries none
+    (the roomy motors leave no relief lean, so only the phase decides)."""
+    full = _correct(True, 0.0)
+    off = _correct(False, 0.0)
+    assert full.pitch - off.pitch < -1.0
+    held = _correct_phase(True, taking_off=False, climbing=False)
+    assert held.pitch == pytest.approx(full.pitch, abs=1e-9)
+    for phase in ({"taking_off": True, "climbing": False}, {"taking_off": False, "climbing": True}):
+        climb = _correct_phase(True, **phase)
+        plain = _correct_phase(False, **phase)
+        assert plain.pitch < climb.pitch - 1.0  # without hold-only the drift is carried

@@ -438,6 +438,16 @@ class TrimConfig:
     # acts: 107:6 1.80, 93:58 2.01, 97:71 1.99 s (single runs). Off.
     onboard_drift_comp: bool = False
     onboard_kp_per_s: float = 0.4
+    # ... only while holding a height: none in the take-off, in an up stroke's climb
+    # (``FlightLogic.climbing_to_goal``) or while the relief lean acts. Why: holding, the
+    # error feeds itself (a lean the firmware does not see accelerates the drone, which
+    # grows the error: seed 107 run 6 drifted 17 m and sagged 5 cm before its step); in a
+    # climb at the thrust cap the tilt serves the air speed whose rotor drag relieves the
+    # busiest motor, and the error's extra lean along the acceleration builds it sooner.
+    # Single runs (with the static directions): 107:6 2.02 -> 1.87 s, 7:97 2.07 -> 2.09,
+    # 107:48/93:58/97:71/97:35/89:74/93:48 unchanged. See the report of session 13 for
+    # the seeds re-flown; off until measured on all.
+    onboard_drift_hold_only: bool = False
 
 
 @dataclass(frozen=True)

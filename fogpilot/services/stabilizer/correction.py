@@ -267,6 +267,12 @@ class TrimCorrection(Correction):
         self._last_t = t
         roll, pitch = self.axes["roll"], self.axes["pitch"]
         drift_roll, drift_pitch = self._drift(est, t)
+        if self.config.trim.onboard_drift_hold_only and (
+            taking_off or climbing or any(self._relief_tilt(est, airborne, taking_off, climbing))
+        ):
+            # A climb or the relief lean: the tilt serves the air speed there, not station
+            # (``onboard_drift_hold_only``).
+            drift_roll = drift_pitch = 0.0
         # Not during the take-off's climb: a heavy drone clips there too, and the lean the
         # relax costs is what the take-off tilt target judges (measured, seed 1: heavy-end
         # flight peak tilt reduction 0.51 -> 0.24 with the relax on in the climb).
