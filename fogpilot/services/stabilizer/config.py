@@ -445,8 +445,12 @@ class TrimConfig:
     # climb at the thrust cap the tilt serves the air speed whose rotor drag relieves the
     # busiest motor, and the error's extra lean along the acceleration builds it sooner.
     # Single runs (with the static directions): 107:6 2.02 -> 1.87 s, 7:97 2.07 -> 2.09,
-    # 107:48/93:58/97:71/97:35/89:74/93:48 unchanged. See the report of session 13 for
-    # the seeds re-flown; off until measured on all.
+    # 107:48/93:58/97:71/97:35/89:74/93:48 unchanged. Over 100 runs (trim re-flown, all
+    # runs; against the static directions alone): seed 107 68/70 -> 69/70 (run 6 1.87 s),
+    # 7 66/67 -> 66/67 (run 97 2.09 s), 97 62/62 -> 62/63 (run 19 newly judged, 2.06 s);
+    # in-air heavy-end reduction 0.341 -> 0.332, 0.344 -> 0.333, 0.371 -> 0.363 (107:97
+    # peak 6.8 -> 8.6 deg: the setpoint steps by the whole error when the phase changes;
+    # ramped over 0.5 s: 7.4 deg, but 93:58 2.01 s). Off.
     onboard_drift_hold_only: bool = False
 
 
