@@ -56,6 +56,18 @@ class FlightConfig:
     # at rest is damped toward a climb that brakes at ``z_approach_brake_ms2`` over the
     # rest, not toward zero speed (0 m: off)
     z_approach_lag_m: float = 0.05
+    # An up stroke that comes while the take-off still climbs (a heavy drone late off the
+    # floor) makes that climb the step's: ``climbing_to_goal`` holds there too, so the
+    # drag-relief lean of a step's climb (``TrimConfig.relief_when_climbing``) applies.
+    # Off by default: it meets steps but costs the heavy-end tilt margin. Measured over 100
+    # runs (session 12, ``eval stabilization --modes off trim``): altitude steps met seed
+    # 97 61/62 -> 63/64 (run 71 2.11 -> 1.92 s, run 31 now judged and met 1.98 s, run 96
+    # now climbing, judged, 2.70 s), seeds 7, 107 identical (66/67, 68/70), 93 66/66, 1
+    # 63/63, 99 67/67; heavy-end in-air peak tilt reduction 97 0.370 -> 0.322, 1 0.329 ->
+    # 0.312, 93 ~0.31 -> 0.316, 99 0.326 -> 0.326 (the lean asked 4 deg; the estimator's
+    # acceleration error made it 5.5 deg true; with ``TrimConfig.onboard_drift_comp`` 4.1-
+    # 4.3 deg, but then 97:71 2.05 s and 93:58 2.04 s miss).
+    late_takeoff_climb: bool = False
     z_approach_brake_ms2: float = 0.75
     # ... also while the target brakes into a goal above (``flight._lagging_climb``; its
     # brake not fed forward either). False: only once the target is at rest. Measured:
@@ -313,6 +325,9 @@ class TrimConfig:
     air_tilt_wind_from_ms: float = 0.3
     air_tilt_wind_full_ms: float = 0.8
     air_tilt_loading_only: bool = True  # damp only the part that loads the busiest motor
+    # ... that motor (its loading direction) picked in the static hover, as the relief
+    # lean's (``relief_static_band``; False: by command). Measured with it, see there.
+    air_tilt_static: bool = True
     # Yaw lead (``yawdrag``): flying, the firmware's yaw setpoint leads the heading target by
     # the change of the yaw command the rotor drag on the load needs (air estimate and the
     # centre of mass the onboard's trim implies) that its rate integral has not yet taken
@@ -333,9 +348,36 @@ class TrimConfig:
     # 11 63/68 -> 67/68, 14 60/62 -> 62/62; every heading step before and after; no flip;
     # heavy-end flight peak tilt reduction 0.42/0.46/0.49/0.46/0.51 -> 0.49/0.52/0.54/
     # 0.52/0.56. The cost: drift in the attach conditions 1.3-3.8 -> 3.1-7.7 m.
+    # With ``onboard_drift_comp`` on, 1.5 restores the air speed the biased lean used to
+    # reach (see there); measured only with it. Session 13, 1.5 with the static directions
+    # (``relief_static_band``) and no compensation: seed 107 run 48 2.02 -> 1.84 s (69/70),
+    # 97:35 1.89 -> 1.74 s, but seed 107's in-air heavy-end reduction 0.341 -> 0.292
+    # (10 g attach flight peak median 5.9 -> 6.8 deg): kept at 1.25.
     relief_speed_ms: float = 1.25
     relief_kp_deg: float = 4.0  # ... plus this many deg per m/s still missing
     relief_max_deg: float = 6.0  # ... at most this tilt
+    # The relief direction relieves the motors that are busiest in the static hover (the
+    # weight held at zero torque about the centre of mass the onboard's held torque
+    # implies), each within this fraction of the largest share weighted 1 - gap / band
+    # (``airspeed.static_share_weights``; 0: the busiest by command, as before). By
+    # command, a load near the axis between two motors flipped the direction whenever
+    # the firmware's own torque made the other one the higher: seed 89 run 74 (10 g at
+    # (30, -1) mm) leaned +-5 deg in roll every 60 ms, the mean motor swinging 0.72-0.81
+    # with the busiest pinned. 0.05: what the relief's own drag moves a motor at 1-1.5 m/s
+    # (1-5 % per m/s), so motors that close would trade places under it; 0.02-0.1 gave the
+    # same single runs, 0.2 slowed 107:48 2.02 -> 2.04 s. Measured with ``air_tilt_static``
+    # (session 13; trim re-flown on the 8 g+ holdable runs of 100, the light and
+    # unholdable runs unchanged -- 0 of 40 light runs changed on a full seed-89 re-fly):
+    # altitude steps met seeds 1/7/23/43/89/91/93/95/97/99/101/103/107 63/63, 66/67,
+    # 67/67, 68/68, 64/64, 64/64, 66/66, 66/66, 62/62 (was 61/62: run 71 2.11 -> 1.93 s),
+    # 67/67, 64/64, 65/65, 68/70 (all as before otherwise; 43 steps faster, 4 slower by
+    # <= 0.03 s; attach climbs 1.5 -> 1.0-1.1 s: 89:74 1.47 -> 1.04, 93:74 1.73 -> 1.05);
+    # every heading step; no flip; heavy-end in-air peak tilt reduction 0.329 -> 0.331,
+    # 0.344 -> 0.344, 0.347 -> 0.349, 0.350 -> 0.353, 0.386 -> 0.396, 0.374 -> 0.375,
+    # 0.310 -> 0.312, 0.381 -> 0.392, 0.370 -> 0.371, 0.326 -> 0.338, 0.366 -> 0.374,
+    # 0.366 -> 0.366, 0.324 -> 0.341 (whole flight equal or up, 0.478-0.539); seed 89
+    # attach drift median 5.31 m (8 g) / 5.71 m (10 g), unchanged.
+    relief_static_band: float = 0.05
     # False: in any flight (heavy take-offs too, in wind). Measured on the heavy carried
     # conditions (8 g still air, 10 g @ 20-30 mm in wind) of seeds 1/7/23: 42/43 judged
     # steps met either way (seed 7 run 97 2.29 -> 2.00 s), flight peak tilt mean 3.4 ->
@@ -371,6 +413,45 @@ class TrimConfig:
     # Measured with the lean while climbing at 6 deg: seed 7 run 97 flight peak 15.5 ->
     # 11.1 deg (step 1.93 -> 1.95 s); the other four target runs unchanged.
     air_sum_clamp: bool = True
+    # The setpoint carries the onboard estimate's error while the drone accelerates
+    # (``onboarddrift``: the stock complementary filter reads a horizontal acceleration as
+    # tilt), so the true tilt is the one the fog asks for; the trim compares the command
+    # with the true attitude. ``onboard_kp_per_s``: the stock sensfusion6 Kp (0.4). The
+    # model matches the sim firmware's estimate to 0.08-0.11 deg RMS (2.9/1.0 deg without,
+    # seed 7 run 97 / 107 run 48). Off by default: it raises the heavy-end tilt margin but
+    # costs steps. Measured over 100 runs (session 12, with relief_speed_ms 1.5, which
+    # keeps the attach climbs: with 1.25 seed 97 run 35 went 1.89 -> 2.16 s): altitude
+    # steps met seed 7 66/67 -> 66/67, 97 61/62 -> 62/63, 107 68/70 -> 69/70 (run 6 2.02 ->
+    # 1.76 s), 93 66/66 -> 64/66 (runs 48 1.49 -> 2.18 s, 58 1.98 -> 2.34 s: a 0.5 deg
+    # lean the estimate's error gave by accident relieved the busiest motor), 1 63/63 ->
+    # 63/63, 99 67/67 -> 67/67; heavy-end in-air peak tilt reduction 0.344 -> 0.377, 0.370
+    # -> 0.387, 0.324 -> 0.333, 0.31 -> 0.322, 0.33 -> 0.363, 0.33 -> 0.336 (seed 7 run 97's
+    # peak 10.7 -> 7.9 deg). Only the part of the true tilt past the fog's 8 deg limit
+    # (7:97: 8.2 deg, step 2.07 -> 2.14 s) or relief_kp_deg 8 instead (97:35 2.01 s, 97:22
+    # 1.47 -> 1.68 s) did not do better.
+    # Session 13, with ``relief_static_band``: 89:74 1.05 s and 93:48 1.03 s, no longer
+    # lost (the attach climbs had lived on the accidental lean because the by-command
+    # relief direction flipped); still lost with relief_speed_ms 1.5: 7:97 2.17, 107:48
+    # 2.08, 93:58 2.34 (a take-off climb, no relief lean there), 97:71 2.00 s (without it
+    # 2.07, 2.02, 1.98, 1.93), 107:6 met (2.02 -> 1.76 s). Withholding it while the relief
+    # lean acts: 107:6 1.76 s, but 93:58 2.34, 97:71 2.00 s; while the thrust priority
+    # acts: 107:6 1.80, 93:58 2.01, 97:71 1.99 s (single runs). Off.
+    onboard_drift_comp: bool = False
+    onboard_kp_per_s: float = 0.4
+    # ... only while holding a height: none in the take-off, in an up stroke's climb
+    # (``FlightLogic.climbing_to_goal``) or while the relief lean acts. Why: holding, the
+    # error feeds itself (a lean the firmware does not see accelerates the drone, which
+    # grows the error: seed 107 run 6 drifted 17 m and sagged 5 cm before its step); in a
+    # climb at the thrust cap the tilt serves the air speed whose rotor drag relieves the
+    # busiest motor, and the error's extra lean along the acceleration builds it sooner.
+    # Single runs (with the static directions): 107:6 2.02 -> 1.87 s, 7:97 2.07 -> 2.09,
+    # 107:48/93:58/97:71/97:35/89:74/93:48 unchanged. Over 100 runs (trim re-flown, all
+    # runs; against the static directions alone): seed 107 68/70 -> 69/70 (run 6 1.87 s),
+    # 7 66/67 -> 66/67 (run 97 2.09 s), 97 62/62 -> 62/63 (run 19 newly judged, 2.06 s);
+    # in-air heavy-end reduction 0.341 -> 0.332, 0.344 -> 0.333, 0.371 -> 0.363 (107:97
+    # peak 6.8 -> 8.6 deg: the setpoint steps by the whole error when the phase changes;
+    # ramped over 0.5 s: 7.4 deg, but 93:58 2.01 s). Off.
+    onboard_drift_hold_only: bool = False
 
 
 @dataclass(frozen=True)
