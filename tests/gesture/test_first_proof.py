@@ -101,3 +101,34 @@ def test_a_blob_born_inside_while_the_proven_hand_is_out_makes_no_stroke() -> No
     assert "right" in on and "down" in on  # the hand's own strokes
     assert "left" not in on
     assert "left" in _raws(RobustConfig(out_born=False), path)  # the rule's doing
+
+
+def test_a_blob_born_inside_stroking_in_from_the_hands_exit_border_strokes() -> None:
+    # the hand went out through the bottom; its blob comes back broken off inside the
+    # view, moving up (into the view from that border): the hand raised back in
+    path, x = proven_at(200.0, 300.0)
+    path += [(x, 300.0 + 12.0 * k) for k in range(1, 21)]  # down, out through the bottom
+    path += [(None, 0.0)] * 10
+    path += [(300.0, 380.0 - 6.0 * i) for i in range(20)] + [(300.0, 266.0)] * 10
+    assert "up" in _raws(RobustConfig(), path)
+    assert "up" not in _raws(RobustConfig(out_born_inward=False), path)
+
+
+def test_born_since_out_compares_the_objects_age_with_the_hands_absence() -> None:
+    det = RobustDetector()
+    det.frames, det.out_at = 100, 80
+    assert det._born_since_out(5)  # appeared 5 frames ago, the hand left 20 ago
+    assert not det._born_since_out(40)  # in view before the hand left
+    assert det._born_since_out(None)  # not judged this frame: as born since
+    off = RobustDetector(cfg=RobustConfig(out_born_since=False))
+    off.frames, off.out_at = 100, 80
+    assert off._born_since_out(40)
+
+
+def test_back_inward_only_into_the_view_from_the_exit_border() -> None:
+    det = RobustDetector()
+    det.out_dirs = {"up"}  # the hand went out through the bottom
+    assert det._back_inward("up")
+    assert not det._back_inward("left")
+    assert not det._back_inward(None)
+    assert not RobustDetector(cfg=RobustConfig(out_born_inward=False))._back_inward("up")

@@ -177,6 +177,7 @@ from fogpilot.services.gesture.idle import went_nowhere
 from fogpilot.services.gesture.leaving import came_onto_bottom, top_edge_moved
 from fogpilot.services.gesture.left_view import one_fit, same_borders, still_crept
 from fogpilot.services.gesture.mover_colour import MoverColourConfig, take_out
+from fogpilot.services.gesture.moving_body import body_moving, on_moving_body
 from fogpilot.services.gesture.objects import BlobView, Objects, ObjectsConfig, Thing
 from fogpilot.services.gesture.returning import ReturnConfig, returning, still_the_hand
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
@@ -585,8 +586,21 @@ class RobustConfig:
     # (m2103 -3, mix1200, mix4010, mix5301 -2, m2102, mix2310, mov2320, c157000 -1). The
     # returning hand's blob often breaks into a new object inside the view before its
     # stroke: it needs telling apart first.
-    out_born: bool = False
+    out_born: bool = True
+    # ... only for an object that appeared after the hand went out (one in view before
+    # is no piece born meanwhile) ...
+    out_born_since: bool = True
+    # ... and not for a stroke into the view from the border the hand went out by: the
+    # hand raised back in, its blob broken into a new object inside the view as it came
+    out_born_inward: bool = True
     prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
+    # An onset needs the glove-coloured components under the track's window to move
+    # little outside it: at most this many times the track's area of their pixels in
+    # this frame's difference (:mod:`.moving_body`; 0: off). A piece of a car or walker
+    # whose body the background half learned is a window into a moving body of the same
+    # blue; a glove's arm is not blue. Mixed seed 5300 clip 11: a car's crescent (6.6)
+    # and a patch of it (5.0), 2 wrong "right"; correct onsets there 0 to 1.9.
+    onset_body: float = 3.0
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still
     # measures it (0: off). A fast stroke smears the glove, its colour mask shrank to a
@@ -924,6 +938,10 @@ class RobustDetector:
         self.track_thing: Thing | None = None  # the object the track last stood on alone
         self.dropped: Track | None = None  # the track given up this frame (.returning)
         self.hand_out = False  # a proven track was lost at the border, none proven since
+        self.colour_now: Image | None = None  # this frame's colour mask (.moving_body)
+        self.out_dirs: set[Gesture] = set()  # inward from the border the hand went out by
+        self.out_at = 0  # ... at this frame
+        self.motion_now: Image | None = None  # ... and frame difference
 
     @property
     def colour(self) -> ColourModel:
@@ -1272,6 +1290,8 @@ class RobustDetector:
                 t.direction = raw = "none"
             elif not looked and self.cfg.onset_image > 0 and not self._image_moved(t):
                 t.direction = raw = "none"
+            elif not looked and self._on_moving_body(t):
+                t.direction = raw = "none"  # a piece of a moving blue body (.moving_body)
         elif raw == "none" and self._reentered(mask, t):
             raw = t.direction
             self.replaying = True
@@ -1296,6 +1316,17 @@ class RobustDetector:
         if not self._isolated(mask, t, apart=True):
             return False
         return cfg.onset_image <= 0 or self._image_moved(t)
+
+    def _on_moving_body(self, t: Track) -> bool:
+        """:mod:`.moving_body`: the glove-coloured components under the track's window
+        move outside it by more than ``onset_body`` times its area (this frame's colour
+        mask and frame difference)."""
+        if self.cfg.onset_body <= 0 or self.colour_now is None or self.motion_now is None:
+            return False
+        half = self.cfg.window * t.size
+        box = (int(t.x - half), int(t.y - half), int(t.x + half) + 1, int(t.y + half) + 1)
+        moving = body_moving(self.colour_now, self.motion_now, box)
+        return on_moving_body(moving, t.area, self.cfg.onset_body)
 
     def _image_moved(self, t: Track) -> bool:
         """Whether the frames agree with the track's shift over the baseline: the glove's
@@ -1459,10 +1490,25 @@ class RobustDetector:
             if not may_prove(known, self._from_rest(t, age, born=True)):
                 return False  # nothing known of the hand: a stroke from rest (.first_proof)
         if self.cfg.out_born and not may_start_out(
-            self.hand_out, t.via_border, self._from_rest(t, age, born=False)
+            self.hand_out,
+            t.via_border or not self._born_since_out(age),
+            self._from_rest(t, age, born=False) or self._back_inward(raw),
         ):
             return False  # the hand is out of view: this was born inside (.first_proof)
         return not (self.cfg.onset_suspect and t.suspect)
+
+    def _born_since_out(self, age: int | None) -> bool:
+        """Whether the track's object (``age`` frames old; None: not judged this frame)
+        appeared after the proven hand went out of view (always without
+        ``out_born_since``)."""
+        if not self.cfg.out_born_since or age is None:
+            return True
+        return age < self.frames - self.out_at
+
+    def _back_inward(self, raw: Gesture | None) -> bool:
+        """``out_born_inward``: the stroke points into the view from the border the proven
+        hand went out by (the hand raised back in, its blob broken off as it came)."""
+        return self.cfg.out_born_inward and raw is not None and raw in self.out_dirs
 
     def _from_rest(self, t: Track, age: int | None, born: bool) -> bool:
         """:func:`.first_proof.rested`: the track saw its blob stand still since acquired,
@@ -1866,6 +1912,8 @@ class RobustDetector:
             if not (lost or challenged):
                 return win, ambiguous
             self.track, self.dropped = None, t
+            if lost and t.proven and t.at_border and not self.hand_out:
+                self.out_dirs, self.out_at = set(t.border_dirs), self.frames  # (.first_proof)
             self.hand_out = self.hand_out or (lost and t.proven and t.at_border)
             keep = self._resting_hand(t) or (self.cfg.hand_return_keep and t.returned)
             kept = t if challenged and self.cfg.challenge_keep and keep else None
@@ -2082,6 +2130,7 @@ class RobustDetector:
             self.blue_age = cv2.bitwise_and(cv2.add(self.blue_age, 1), seg.mask)
         mask = seg.mask
         motion = self._motion(small)
+        self.colour_now, self.motion_now = seg.mask, motion  # (.moving_body)
         if self.cfg.background:
             fg = self._foreground(seg.bgr, motion, seg.mask)
             if fg is not None:
