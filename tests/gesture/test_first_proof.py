@@ -132,3 +132,23 @@ def test_back_inward_only_into_the_view_from_the_exit_border() -> None:
     assert not det._back_inward("left")
     assert not det._back_inward(None)
     assert not RobustDetector(cfg=RobustConfig(out_born_inward=False))._back_inward("up")
+
+
+def test_went_out_only_moving_out_through_a_touched_border() -> None:
+    from fogpilot.services.gesture.first_proof import went_out
+
+    assert went_out({"up"}, 0.0, 5.0, 1.0)  # down, out through the bottom
+    assert not went_out({"up"}, 0.0, 0.2, 1.0)  # resting on the bottom border
+    assert not went_out({"right"}, 0.0, 9.0, 1.0)  # stroking down along the left border
+    assert went_out({"right"}, -3.0, 0.0, 1.0)  # out through the left border
+
+
+def test_came_back_needs_the_exit_border_a_rise_and_the_hands_size() -> None:
+    from fogpilot.services.gesture.first_proof import came_back
+
+    band = (0.5, 2.0)
+    assert came_back({"up"}, {"up"}, (0.0, -3.0), 500.0, 500.0, band)  # rising in
+    assert not came_back({"up"}, {"right"}, (0.0, -3.0), 500.0, 500.0, band)  # other border
+    assert not came_back({"up"}, {"up"}, (4.0, -1.0), 500.0, 500.0, band)  # walking along
+    assert not came_back({"up"}, {"up"}, (0.0, -3.0), 2000.0, 500.0, band)  # a walker
+    assert not came_back({"up"}, {"up"}, (0.0, -3.0), 500.0, None, band)  # no hand known

@@ -167,10 +167,12 @@ from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
 from fogpilot.services.gesture.first_proof import (
     Known,
+    came_back,
     may_prove,
     may_start_out,
     rested,
     saw_still,
+    went_out,
 )
 from fogpilot.services.gesture.fragments import labels_in, moving_pieces
 from fogpilot.services.gesture.idle import went_nowhere
@@ -593,6 +595,13 @@ class RobustConfig:
     # ... and not for a stroke into the view from the border the hand went out by: the
     # hand raised back in, its blob broken into a new object inside the view as it came
     out_born_inward: bool = True
+    # ... the hand counted out only when its track, lost at the border, was moving out
+    # through it (at the release speed; one lost beside the border as it stroked along
+    # it or rested there is still in view) ...
+    out_moving: bool = True
+    # ... and back in view once a blob of its size came in through the border it went
+    # out by (though not proven again yet: its blob may break up inside the view)
+    out_back: bool = True
     prove_rest_within: int = 12  # frames (0.4 s): a stroke's onset comes that soon after rest
     # An onset needs the glove-coloured components under the track's window to move
     # little outside it: at most this many times the track's area of their pixels in
@@ -1497,6 +1506,20 @@ class RobustDetector:
             return False  # the hand is out of view: this was born inside (.first_proof)
         return not (self.cfg.onset_suspect and t.suspect)
 
+    def _hand_came_back(self, shape: tuple[int, int]) -> bool:
+        """:func:`.first_proof.came_back` for any object followed now that came in through
+        the border since the hand went out by it."""
+        hand = self.hand_area if self.hand_area is not None else self.last_hand
+        since = self.frames - self.out_at
+        for th in self.things.values():
+            if not th.via_border or th.entry_box is None or th.age >= since:
+                continue
+            entered = _window_inward(th.entry_box, shape[1], shape[0])
+            v = (th.vx, th.vy)
+            if came_back(self.out_dirs, entered, v, th.area, hand, self.cfg.reentry_band):
+                return True
+        return False
+
     def _born_since_out(self, age: int | None) -> bool:
         """Whether the track's object (``age`` frames old; None: not judged this frame)
         appeared after the proven hand went out of view (always without
@@ -1863,7 +1886,7 @@ class RobustDetector:
         blobs = self._blobs(comps, shape)
         hh, ww = shape
         self.things = self.objects.update(
-            [
+            [  # (the hand's return is judged below, on these objects)
                 BlobView(
                     b.label,
                     b.x,
@@ -1876,6 +1899,8 @@ class RobustDetector:
                 for b in blobs
             ]
         )
+        if self.hand_out and self.cfg.out_back and self._hand_came_back(shape):
+            self.hand_out = False  # the hand is back in view (.first_proof)
         try:
             return self._track_on(mask, motion, comps, blobs, shape)
         finally:
@@ -1912,9 +1937,16 @@ class RobustDetector:
             if not (lost or challenged):
                 return win, ambiguous
             self.track, self.dropped = None, t
-            if lost and t.proven and t.at_border and not self.hand_out:
+            out = lost and t.proven and t.at_border
+            if out and self.cfg.out_moving:
+                # its last measured velocity (coasting halved the filter's every frame)
+                pts = list(t.recent)[-4:] or [(t.x, t.y)]
+                n = max(len(pts) - 1, 1)
+                vx, vy = (pts[-1][0] - pts[0][0]) / n, (pts[-1][1] - pts[0][1]) / n
+                out = went_out(t.border_dirs, vx, vy, self.cfg.track.off * t.size)
+            if out and not self.hand_out:
                 self.out_dirs, self.out_at = set(t.border_dirs), self.frames  # (.first_proof)
-            self.hand_out = self.hand_out or (lost and t.proven and t.at_border)
+            self.hand_out = self.hand_out or out
             keep = self._resting_hand(t) or (self.cfg.hand_return_keep and t.returned)
             kept = t if challenged and self.cfg.challenge_keep and keep else None
             self.challenger_of = None

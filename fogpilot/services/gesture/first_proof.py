@@ -21,6 +21,14 @@ dim scene's walker whose trousers came into the mask as a cloud of specks that j
 into one hand-sized blob, walking on: fresh tuning seed 5021 clip 26, a wrong "left" 28
 frames after the proven hand went out through the bottom border).
 
+Two things tell the hand's own blob from such a piece (session 13): an object that was in
+view before the hand went out is no piece born meanwhile (``out_born_since``), and the hand
+comes back through the border it went out by, so a stroke into the view from that border
+(``out_born_inward``: "up" after it went out through the bottom) is the hand raised back
+in, its blob broken into a new object inside the view as it came (tuning seed 5020 clips
+12 and 26: "up" strokes of a blob born 3 frames before its onset, the hand out through the
+bottom; the born pieces' wrong strokes were "left": 5021 clip 26, mix3731 clip 2).
+
 Measured: tuning seed 2100 clip 4, four wrong "left" of a car piece acquired moving 5
 frames after the glove left the view, no hand ever proven, its object last still 16
 frames before the onset; the first strokes of clips whose glove rested (seeds 2100 clip
@@ -32,6 +40,7 @@ before theirs.
 
 from __future__ import annotations
 
+from collections.abc import Set
 from typing import NamedTuple
 
 
@@ -66,6 +75,54 @@ def may_prove(known: Known, from_rest: bool) -> bool:
 def may_start_out(hand_out: bool, via_border: bool, from_rest: bool) -> bool:
     """``out_born``: while the proven hand is out of view (its track was lost at the
     border and no track was proven since), an onset needs the track's object to have come
-    in through the border (the hand coming back) or to start from rest (:func:`rested`):
-    a blob born inside the view on the move is not the hand that left."""
+    in through the border (the hand coming back; the detector passes an object in view
+    since before the hand left here too) or to start from rest (:func:`rested`; the
+    detector passes a stroke into the view from the hand's exit border here too): a blob
+    born inside the view on the move is not the hand that left."""
     return not hand_out or via_border or from_rest
+
+
+_OUTWARD: dict[str, tuple[float, float]] = {
+    "up": (0.0, 1.0),  # inward "up": the bottom border; out of view is +y
+    "down": (0.0, -1.0),
+    "left": (1.0, 0.0),  # the right border; out is +x
+    "right": (-1.0, 0.0),
+}
+
+
+def went_out(inward: Set[str], vx: float, vy: float, speed: float) -> bool:
+    """``out_moving``: whether a proven track lost at a border (``inward``: the directions
+    into the view from the borders its blob touched) was moving out through one of them
+    at ``speed`` px/frame or more (its velocity ``vx``, ``vy``). A hand that goes out of
+    view moves out through the border; a glove lost beside it while it stroked along it
+    or rested there (its arm's blob touching the border) is still in view."""
+    return any(_OUTWARD[d][0] * vx + _OUTWARD[d][1] * vy >= speed for d in inward if d in _OUTWARD)
+
+
+def came_back(
+    inward: Set[str],
+    entered: Set[str],
+    velocity: tuple[float, float],
+    area: float,
+    hand: float | None,
+    band: tuple[float, float],
+) -> bool:
+    """``out_back``: whether an object that came in through the border the hand went out
+    by (``entered``: the inward directions of its entry box; ``inward``: those of the
+    hand's exit) since it left, moving into the view (``velocity`` px/frame: its inward
+    speed at least half a pixel a frame and more than its speed along the border; a
+    walker whose legs the bottom border cuts walks along it), ``area`` px^2 within
+    ``band`` of the hand's (``hand``), is the hand back in view: no longer out, though
+    not proven again yet."""
+    if hand is None or not band[0] * hand <= area <= band[1] * hand:
+        return False
+    vx, vy = velocity
+    for d in inward & entered:
+        if d not in _OUTWARD:
+            continue
+        ox, oy = _OUTWARD[d]
+        into = -(ox * vx + oy * vy)
+        along = abs(oy * vx - ox * vy)
+        if into >= 0.5 and into > along:
+            return True
+    return False
