@@ -587,7 +587,11 @@ class RobustConfig:
     # c151000, c157000): wrong 6 -> 3 (mix3731 3 -> 0; mix5300's 3 stay) for 13 strokes
     # (m2103 -3, mix1200, mix4010, mix5301 -2, m2102, mix2310, mov2320, c157000 -1). The
     # returning hand's blob often breaks into a new object inside the view before its
-    # stroke: it needs telling apart first.
+    # stroke. Session 13: ON with the four narrowings below, which tell it apart (the
+    # losses were a hand "lost at the border" while still in view, m2103 clip 9, and a
+    # hand back in view but not proven again, mix1200 clip 0, mix5301 clip 7). Measured
+    # (--jobs 1, against main c12b4bd, clip by clip): see the session-13 figures in
+    # ``onset_body``'s comment (both rules measured together).
     out_born: bool = True
     # ... only for an object that appeared after the hand went out (one in view before
     # is no piece born meanwhile) ...
@@ -608,7 +612,18 @@ class RobustConfig:
     # this frame's difference (:mod:`.moving_body`; 0: off). A piece of a car or walker
     # whose body the background half learned is a window into a moving body of the same
     # blue; a glove's arm is not blue. Mixed seed 5300 clip 11: a car's crescent (6.6)
-    # and a patch of it (5.0), 2 wrong "right"; correct onsets there 0 to 1.9.
+    # and a patch of it (5.0), 2 wrong "right"; correct onsets there 0 to 1.9, and up to
+    # 2.4 at main's emitted correct onsets on m2100, m2101, mix3731, mix5301. Measured
+    # (session 13, --jobs 1, with the session-13 ``out_born`` on, against main c12b4bd's
+    # baselines clip by clip; full sets, or for m2100, m2101, mix3731, mix5300 and
+    # mix5301 the clips where main had an onset either rule judges, the rest unchanged):
+    # wrong commands mix5300 3 -> 1 (clip 11's two; clip 4's "right", a car piece
+    # acquired moving with only a seen size known, remains), mix3731 3 -> 0, a5021
+    # 1 -> 0, 0 -> 0 on every other shared set; recall mix1201 43 -> 42 and mix4011
+    # 58 -> 57 (this rule: a glove in front of a moving blue car, 6.0-7.9, and beside a
+    # blue walker, 3.4), every other set unchanged (see the session's report). The
+    # body's colour would tell those apart (mean BGR L1 to the glove 26-163 there, 14-16
+    # for clip 11's pieces) but that margin rests on five onsets: not built.
     onset_body: float = 3.0
     # A stroke under way goes on through a motion-blurred frame (:mod:`.blur`): the
     # window's mask down to this fraction of the track's area (below ``min_fill``) still

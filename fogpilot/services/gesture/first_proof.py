@@ -28,6 +28,15 @@ comes back through the border it went out by, so a stroke into the view from tha
 in, its blob broken into a new object inside the view as it came (tuning seed 5020 clips
 12 and 26: "up" strokes of a blob born 3 frames before its onset, the hand out through the
 bottom; the born pieces' wrong strokes were "left": 5021 clip 26, mix3731 clip 2).
+"Out of view" itself needs care: a proven track lost while its blob touched a border
+is out only when it was moving out through that border (``out_moving``; m2103 clip 9,
+a fast "down" stroke along the left border broke the track, the glove never left, and
+two strokes were held back), and the hand is back once a blob of its size rises in
+through the border it went out by (``out_back``; its track is not proven again at once:
+mix1200 clip 0, a "left" 35 frames after the hand came back up, was held back; the
+walker whose legs the bottom border cut, 5021 clip 26, walks along it and is no return).
+Each of these was found on a traced clip; they were measured together, with
+``onset_body`` (:mod:`.moving_body`), see ``RobustConfig.onset_body``.
 
 Measured: tuning seed 2100 clip 4, four wrong "left" of a car piece acquired moving 5
 frames after the glove left the view, no hand ever proven, its object last still 16
