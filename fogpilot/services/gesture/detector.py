@@ -165,6 +165,7 @@ from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
+from fogpilot.services.gesture.emerged import emerging_glove, is_emerged
 from fogpilot.services.gesture.first_proof import (
     Known,
     may_prove,
@@ -477,6 +478,10 @@ class RobustConfig:
     mover_colour_cfg: MoverColourConfig = field(default_factory=MoverColourConfig)
     # ... a blob new where it was taken out is a piece of that object (suspect, objects.py)
     mover_pieces: bool = True
+    # ... nor is the proven glove followed through the merge by its template, coming out
+    # of it where the track is predicted, the hand's size (:mod:`.emerged`): within this
+    # many glove sizes of the prediction on each axis (0: off).
+    emerged_reach: float = 0.5
     mover_colour_min: float = 10.0  # ... only with a remembered hand this many smallest blobs
     # Evidence of the hand (:mod:`.evidence`): a track whose object never made a stroke
     # (rest, a hand length of travel, rest) gives way at once to a blob whose object
@@ -1816,6 +1821,13 @@ class RobustDetector:
         comps = _components(mask)
         blobs = self._blobs(comps, shape)
         hh, ww = shape
+        t = self.track
+        emerging = None
+        if self.cfg.emerged_reach > 0 and t is not None:
+            emerging = emerging_glove(
+                t.proven, t.alien, self.was_looked, self.hand_area, t.predict(), t.size
+            )
+        reach, band = self.cfg.emerged_reach, self.cfg.teach_band
         self.things = self.objects.update(
             [
                 BlobView(
@@ -1826,6 +1838,7 @@ class RobustDetector:
                     b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
                     (b.x0, b.y0, b.x0 + b.w, b.y0 + b.h),
                     self.cfg.mover_pieces and self._in_carved(b.x, b.y),
+                    is_emerged(emerging, b.x, b.y, b.area, reach, band),
                 )
                 for b in blobs
             ]

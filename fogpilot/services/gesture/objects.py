@@ -73,6 +73,8 @@ class BlobView:
     # its centre lies where a passing object's colour was taken out of the mask this
     # frame (:mod:`.mover_colour`): new there, it is a piece of that object
     carved: bool = False
+    # the tracked glove coming out of a merge (:mod:`.emerged`): no piece of the passer
+    glove: bool = False
 
 
 class Thing:
@@ -222,7 +224,9 @@ class Objects:
         # judged on last frame's objects, before any of them moves on to a new blob
         going = {id(th) for th in matched.values()} if self.cfg.leaving else None
         spawned = {
-            b.label: b.carved or self._on_mover(b, going) for b in blobs if b.label not in matched
+            b.label: not b.glove and (b.carved or self._on_mover(b, going))
+            for b in blobs
+            if b.label not in matched
         }
         if self.cfg.fast_reach > 0:
             self._match_far(blobs, matched, spawned)
