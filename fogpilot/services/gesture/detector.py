@@ -104,8 +104,10 @@ A blob several times the hand's area is searched for a passing object's one flat
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
 its pixels leave the mask, so a glove in front of a walker or car stays a blob of its own
 (followed, acquired and judged as anywhere else), and a blob new where that was done is a
-piece of the object (suspect, ``mover_pieces``). An onset also needs the track's blob to
-have been one object for ``onset_identity`` frames (the speckled pieces of a car the
+piece of the object (suspect, ``mover_pieces``), except the proven glove itself coming
+out of the merge where its template followed it (``emerged_reach``, :mod:`.emerged`).
+An onset also needs the track's blob to have been one object for ``onset_identity``
+frames (the speckled pieces of a car the
 background half learned are a new object every frame or two), the borders the blob
 touches to be the same over the baseline (``onset_border_steady``: a blob coming off the
 border changes which of its parts are seen), its centre measured one way over it, by its
@@ -159,6 +161,7 @@ from fogpilot.services.gesture.appearance import (
     shift_difference,
 )
 from fogpilot.services.gesture.background import Background, any_above
+from fogpilot.services.gesture.blind_still import merged_with_still
 from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.bulky import challenge_floor
 from fogpilot.services.gesture.carry import continues
@@ -482,6 +485,9 @@ class RobustConfig:
     # of it where the track is predicted, the hand's size (:mod:`.emerged`): within this
     # many glove sizes of the prediction on each axis (0: off).
     emerged_reach: float = 0.5
+    # A blind (ambiguous) frame inside a blob standing still does not make the track
+    # unsure (:mod:`.blind_still`): a still book has no piece to come out on.
+    blind_still: bool = True
     mover_colour_min: float = 10.0  # ... only with a remembered hand this many smallest blobs
     # Evidence of the hand (:mod:`.evidence`): a track whose object never made a stroke
     # (rest, a hand length of travel, rest) gives way at once to a blob whose object
@@ -1423,6 +1429,15 @@ class RobustDetector:
         t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
 
+    def _blind_on_still(self, t: Track) -> bool:
+        """Whether the track is blind this frame only inside a blob standing still
+        (:mod:`.blind_still`): the largest component under its window is a still object."""
+        stats = self.prev_stats  # (this frame's, set as the track was stepped)
+        if not t.merged or not t.ids or stats is None:
+            return False
+        label = max(t.ids, key=lambda i: int(stats[i, cv2.CC_STAT_AREA]))
+        return merged_with_still(self.things.get(label), self.objects.cfg.rest_frames)
+
     def _note_drift(self, t: Track) -> None:
         """Feed the track's measured velocity over the baseline (only across unbroken
         measurements: its history is cleared at every gap) to :attr:`drift`."""
@@ -2128,7 +2143,8 @@ class RobustDetector:
             t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
             t.alien = t.alien or t.oversize >= self.cfg.alien_frames
         if ambiguous:
-            self.drift.lost_sight()
+            if not (self.cfg.blind_still and self._blind_on_still(t)):
+                self.drift.lost_sight()
         else:
             self._note_drift(t)
             t.crept = still_crept(t.crept, self.drift, self.cfg.onset_drift)
