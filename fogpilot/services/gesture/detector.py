@@ -483,7 +483,13 @@ class RobustConfig:
     mover_pieces: bool = True
     # ... nor is the proven glove followed through the merge by its template, coming out
     # of it where the track is predicted, the hand's size (:mod:`.emerged`): within this
-    # many glove sizes of the prediction on each axis (0: off).
+    # many glove sizes of the prediction on each axis (0: off). Measured (session 13,
+    # --jobs 1, against c12b4bd's /tmp/shared13/base, 39 shared sets): moving 634 -> 641
+    # of 690 (mov1240 +1, mov2320 +2, mov2321 +2, mov4020 +2, none lower), 14
+    # still-distractor sets 1542 -> 1543 (sm5031 +1), 12 mixed sets 632 -> 635 (m2101 +1,
+    # mix1200 +1, mix4010 +1, mix4011 +1, m2102 -1: clip 0, a re-entry's "up" now
+    # merged), all600/all4000/all4001/c151000/c157000/a5020/a5021 identical; wrong
+    # commands 7 -> 7, the same clips (a5021, mix3731, mix5300).
     emerged_reach: float = 0.5
     # A blind (ambiguous) frame inside a blob standing still does not make the track
     # unsure (:mod:`.blind_still`): a still book has no piece to come out on.
