@@ -492,7 +492,11 @@ class RobustConfig:
     # commands 7 -> 7, the same clips (a5021, mix3731, mix5300).
     emerged_reach: float = 0.5
     # A blind (ambiguous) frame inside a blob standing still does not make the track
-    # unsure (:mod:`.blind_still`): a still book has no piece to come out on.
+    # unsure (:mod:`.blind_still`): a still book has no piece to come out on. Measured
+    # (session 13, --jobs 1, with emerged_reach, against emerged_reach alone on the 39
+    # shared sets): 4255 -> 4260 strokes (st5003 +1: clip 7's first stroke, mix2310 +3,
+    # mix4011 +1, none lower), wrong commands 7 -> 7 (the same clips); old mixed tuning
+    # seeds 903/904/602 (6 clips each, regenerated): 44 -> 46 of 145, 0 wrong either way.
     blind_still: bool = True
     mover_colour_min: float = 10.0  # ... only with a remembered hand this many smallest blobs
     # Evidence of the hand (:mod:`.evidence`): a track whose object never made a stroke
