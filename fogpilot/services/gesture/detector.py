@@ -104,8 +104,10 @@ A blob several times the hand's area is searched for a passing object's one flat
 (:mod:`.mover_colour`, ``mover_colour``): when the glove's template does not share it,
 its pixels leave the mask, so a glove in front of a walker or car stays a blob of its own
 (followed, acquired and judged as anywhere else), and a blob new where that was done is a
-piece of the object (suspect, ``mover_pieces``). An onset also needs the track's blob to
-have been one object for ``onset_identity`` frames (the speckled pieces of a car the
+piece of the object (suspect, ``mover_pieces``), except the proven glove itself coming
+out of the merge where its template followed it (``emerged_reach``, :mod:`.emerged`).
+An onset also needs the track's blob to have been one object for ``onset_identity``
+frames (the speckled pieces of a car the
 background half learned are a new object every frame or two), the borders the blob
 touches to be the same over the baseline (``onset_border_steady``: a blob coming off the
 border changes which of its parts are seen), its centre measured one way over it, by its
@@ -159,12 +161,14 @@ from fogpilot.services.gesture.appearance import (
     shift_difference,
 )
 from fogpilot.services.gesture.background import Background, any_above
+from fogpilot.services.gesture.blind_still import merged_with_still
 from fogpilot.services.gesture.blur import blurred_stroke
 from fogpilot.services.gesture.bulky import challenge_floor
 from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
 from fogpilot.services.gesture.drift import Drift, DriftConfig
+from fogpilot.services.gesture.emerged import emerging_glove, is_emerged
 from fogpilot.services.gesture.first_proof import (
     Known,
     came_back,
@@ -480,6 +484,23 @@ class RobustConfig:
     mover_colour_cfg: MoverColourConfig = field(default_factory=MoverColourConfig)
     # ... a blob new where it was taken out is a piece of that object (suspect, objects.py)
     mover_pieces: bool = True
+    # ... nor is the proven glove followed through the merge by its template, coming out
+    # of it where the track is predicted, the hand's size (:mod:`.emerged`): within this
+    # many glove sizes of the prediction on each axis (0: off). Measured (session 13,
+    # --jobs 1, against c12b4bd's /tmp/shared13/base, 39 shared sets): moving 634 -> 641
+    # of 690 (mov1240 +1, mov2320 +2, mov2321 +2, mov4020 +2, none lower), 14
+    # still-distractor sets 1542 -> 1543 (sm5031 +1), 12 mixed sets 632 -> 635 (m2101 +1,
+    # mix1200 +1, mix4010 +1, mix4011 +1, m2102 -1: clip 0, a re-entry's "up" now
+    # merged), all600/all4000/all4001/c151000/c157000/a5020/a5021 identical; wrong
+    # commands 7 -> 7, the same clips (a5021, mix3731, mix5300).
+    emerged_reach: float = 0.5
+    # A blind (ambiguous) frame inside a blob standing still does not make the track
+    # unsure (:mod:`.blind_still`): a still book has no piece to come out on. Measured
+    # (session 13, --jobs 1, with emerged_reach, against emerged_reach alone on the 39
+    # shared sets): 4255 -> 4260 strokes (st5003 +1: clip 7's first stroke, mix2310 +3,
+    # mix4011 +1, none lower), wrong commands 7 -> 7 (the same clips); old mixed tuning
+    # seeds 903/904/602 (6 clips each, regenerated): 44 -> 46 of 145, 0 wrong either way.
+    blind_still: bool = True
     mover_colour_min: float = 10.0  # ... only with a remembered hand this many smallest blobs
     # Evidence of the hand (:mod:`.evidence`): a track whose object never made a stroke
     # (rest, a hand length of travel, rest) gives way at once to a blob whose object
@@ -1473,6 +1494,15 @@ class RobustDetector:
         t.via_border = thing.via_border and not thing.passer
         return self.cfg.passers and thing.passer
 
+    def _blind_on_still(self, t: Track) -> bool:
+        """Whether the track is blind this frame only inside a blob standing still
+        (:mod:`.blind_still`): the largest component under its window is a still object."""
+        stats = self.prev_stats  # (this frame's, set as the track was stepped)
+        if not t.merged or not t.ids or stats is None:
+            return False
+        label = max(t.ids, key=lambda i: int(stats[i, cv2.CC_STAT_AREA]))
+        return merged_with_still(self.things.get(label), self.objects.cfg.rest_frames)
+
     def _note_drift(self, t: Track) -> None:
         """Feed the track's measured velocity over the baseline (only across unbroken
         measurements: its history is cleared at every gap) to :attr:`drift`."""
@@ -1900,6 +1930,13 @@ class RobustDetector:
         comps = _components(mask)
         blobs = self._blobs(comps, shape)
         hh, ww = shape
+        t = self.track
+        emerging = None
+        if self.cfg.emerged_reach > 0 and t is not None:
+            emerging = emerging_glove(
+                t.proven, t.alien, self.was_looked, self.hand_area, t.predict(), t.size
+            )
+        reach, band = self.cfg.emerged_reach, self.cfg.teach_band
         self.things = self.objects.update(
             [  # (the hand's return is judged below, on these objects)
                 BlobView(
@@ -1910,6 +1947,7 @@ class RobustDetector:
                     b.x0 <= 0 or b.y0 <= 0 or b.x0 + b.w >= ww or b.y0 + b.h >= hh,
                     (b.x0, b.y0, b.x0 + b.w, b.y0 + b.h),
                     self.cfg.mover_pieces and self._in_carved(b.x, b.y),
+                    is_emerged(emerging, b.x, b.y, b.area, reach, band),
                 )
                 for b in blobs
             ]
@@ -2211,7 +2249,8 @@ class RobustDetector:
             t.oversize = t.oversize + 1 if t.area > self.cfg.alien_size * t.ref else 0
             t.alien = t.alien or t.oversize >= self.cfg.alien_frames
         if ambiguous:
-            self.drift.lost_sight()
+            if not (self.cfg.blind_still and self._blind_on_still(t)):
+                self.drift.lost_sight()
         else:
             self._note_drift(t)
             t.crept = still_crept(t.crept, self.drift, self.cfg.onset_drift)
