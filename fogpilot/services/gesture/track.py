@@ -78,6 +78,7 @@ class Track:
         self.replay = 0  # frames the deferred stroke is still reported
         self.returned = False  # acquired as the proven hand coming back into view (.returning)
         self.carried = 0  # merged frames in a row a stroke was carried through (.carry)
+        self.rest_at: int | None = None  # last frame its object was seen at rest (.reborn)
         self.saw_still = False  # its blob stood still since acquired (.first_proof)
         self.crept = 0  # frames the drift block still holds after a run (.left_view)
         # per measured frame over the baseline: found by the glove's template (.left_view)
