@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fogpilot.services.gesture.bulky import blind_and_still, challenge_floor
+from fogpilot.services.gesture.bulky import challenge_floor
 from fogpilot.services.gesture.detector import RobustConfig, RobustDetector, _Blob
 from fogpilot.services.gesture.objects import BlobView, Thing
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -56,48 +56,3 @@ def test_without_the_rule_it_cannot() -> None:
 
 def test_a_proven_track_keeps_the_band() -> None:
     assert not _book_challenged(RobustConfig(challenge_bulky=0.1), proven=True)
-
-
-def _young_book_challenged(cfg: RobustConfig, blind: bool = True, ever: bool = False) -> bool:
-    """As above, but the track on the book is 12 frames old (no full second of centres)."""
-    det = RobustDetector(cfg=cfg)
-    det.hand_area = None
-    det.last_hand = 900.0 if ever else None
-    det.seen_area = BOOK
-    t = Track(60.0, 60.0, BOOK, TrackConfig())
-    t.recent.extend([(60.0, 60.0)] * 12)
-    t.blind = blind
-    assert not t.is_still()
-    motion = np.zeros((240, 320), np.uint8)
-    glove = Thing(BlobView(1, 217.0, 157.0, GLOVE, False, (200, 140, 234, 175), False))
-    gone = False
-    for k in range(3):
-        x0 = 200 + 4 * k
-        motion[:] = 0
-        motion[140:175, x0 : x0 + 34] = 255
-        det.things = {1: glove}
-        blob = _Blob(1, x0 + 17.0, 157.0, 0.75 * 34 * 35, x0, 140, 34, 35)
-        gone = det._challenged([blob], t, (240, 320), motion)
-    return gone
-
-
-def test_a_young_blind_track_on_a_book_gives_way() -> None:
-    assert _young_book_challenged(RobustConfig(challenge_blind=10))
-
-
-def test_a_young_track_is_not_still_without_the_rule() -> None:
-    assert not _young_book_challenged(RobustConfig(challenge_blind=0))
-
-
-def test_only_a_blind_track_with_no_hand_ever_counts_as_still_young() -> None:
-    assert not _young_book_challenged(RobustConfig(challenge_blind=10), blind=False)
-    assert not _young_book_challenged(RobustConfig(challenge_blind=10), ever=True)
-
-
-def test_blind_and_still_needs_a_still_history() -> None:
-    still = [(60.0, 60.0)] * 12
-    assert blind_and_still(True, False, False, still, 70.0, 10)
-    assert not blind_and_still(True, False, False, still[:9], 70.0, 10)  # too few centres
-    moved = [(60.0 + 4 * i, 60.0) for i in range(12)]  # 22 px off its mean: > 70 / 4
-    assert not blind_and_still(True, False, False, moved, 70.0, 10)
-    assert not blind_and_still(True, True, False, still, 70.0, 10)  # proven

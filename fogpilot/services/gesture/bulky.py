@@ -23,10 +23,6 @@ blob and stayed on the book as the glove, a quarter of it, stroked away.)
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
-import numpy as np
-
 
 def challenge_floor(base: float, bulky: float, judged: bool, hand_known: bool) -> float:
     """Smallest challenger / track area that may challenge a track: ``base``, or
@@ -35,23 +31,3 @@ def challenge_floor(base: float, bulky: float, judged: bool, hand_known: bool) -
     if bulky <= 0 or judged or hand_known:
         return base
     return min(base, bulky)
-
-
-def blind_and_still(
-    blind: bool,
-    proven: bool,
-    ever_hand: bool,
-    recent: Sequence[tuple[float, float]],
-    size: float,
-    least: int,
-) -> bool:
-    """``challenge_blind``: whether a track younger than its second of centres counts
-    as still for the challenge: acquired before the background was known (``blind``:
-    every blue pixel was foreground, so it may sit on a book or flag merged with the
-    resting glove), never proven, no proven hand ever remembered (``ever_hand``), and
-    at least ``least`` centres (0: never), all within a quarter of its size of their
-    mean, as ``Track.is_still`` measures over its full second."""
-    if least <= 0 or not blind or proven or ever_hand or len(recent) < least:
-        return False
-    pts = np.asarray(recent, dtype=np.float64)
-    return float(np.max(np.abs(pts - pts.mean(axis=0)))) < 0.25 * size

@@ -160,7 +160,7 @@ from fogpilot.services.gesture.appearance import (
 )
 from fogpilot.services.gesture.background import Background, any_above
 from fogpilot.services.gesture.blur import blurred_stroke
-from fogpilot.services.gesture.bulky import blind_and_still, challenge_floor
+from fogpilot.services.gesture.bulky import challenge_floor
 from fogpilot.services.gesture.carry import continues
 from fogpilot.services.gesture.challenge import challenged_for, keeps_track
 from fogpilot.services.gesture.colour import ColourModel, GloveConfig
@@ -182,7 +182,6 @@ from fogpilot.services.gesture.reborn import rest_vouches
 from fogpilot.services.gesture.returning import ReturnConfig, returning, still_the_hand
 from fogpilot.services.gesture.segment import SegmentConfig, Segmenter, median_u8
 from fogpilot.services.gesture.speck import outgrown
-from fogpilot.services.gesture.split_off import splits_off, union_box
 from fogpilot.services.gesture.stale_evidence import before_return
 from fogpilot.services.gesture.suspects import ends_on_suspect, moved_along
 from fogpilot.services.gesture.track import Track, TrackConfig
@@ -690,14 +689,12 @@ class RobustConfig:
     # stretches the leading edge: the top edge moves ~0.8 of the centre's shift).
     leave_report: bool = True
     leave_edge: float = 0.5
-    # The glove stroking off the blue object it rested on at the start (:mod:`.split_off`):
-    # a moving piece of ``split_band`` of a blind, unproven track's blob, ``split_share``
-    # of whose pixels were that blob last frame, takes the track (no proven hand ever).
-    split_off: bool = True
-    challenge_blind: int = 10
+    # A track's object suspect only as restless (moving steadily since it appeared, not
+    # in through the border nor off a mover) is not suspect for the track when it
+    # appeared at most this many frames after the track last saw its object at rest
+    # (0: off; :mod:`.reborn`): the resting glove's blob re-born as a new object as it
+    # moves off (its area halved, in pieces), its stroke blocked as "restless".
     reborn_rest: int = 12
-    split_band: tuple[float, float] = (0.1, 0.6)
-    split_share: float = 0.5
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)
 
@@ -998,9 +995,6 @@ class RobustDetector:
         """
         unsized = self.cfg.challenge_unsized and not self._hand_sized(t)
         plain = t.is_still() or t.alien or unsized or (self.cfg.challenge_suspect and t.suspect)
-        ever = self.hand_area is not None or self.last_hand is not None
-        young = self.cfg.challenge_blind
-        plain = plain or blind_and_still(t.blind, t.proven, ever, t.recent, t.size, young)
         # a track on a speck (.speck): only with no proven hand remembered
         speck = self.cfg.speck_ratio > 0 and not t.proven and self.hand_area is None
         if not (plain or speck) or motion is None:
@@ -1865,7 +1859,6 @@ class RobustDetector:
         t = self.track
         self.dropped = None  # a track given up this frame (.returning)
         if t is not None:
-            before = (set(t.ids), t.area)  # its blob last frame (.split_off)
             win, ambiguous = self._follow(mask, comps, t, motion)
             t.held = t.held + 1 if ambiguous else 0
             # an ambiguous track held for ever (acquired on a merged mass) never lets go
@@ -1874,13 +1867,6 @@ class RobustDetector:
             lost = lost or big or self._on_passer(comps, t)
             if self.looked:
                 t.challenger = 0  # found by its own image: no other blob is more the hand
-            piece = None
-            if not (lost or self.looked):
-                piece = self._split_piece(blobs, t, comps, motion, before)
-            if piece is not None:
-                self.challenger_of = None
-                self.seen_area = None  # the merged mass's size was no hand's (.split_off)
-                return self._acquire(piece, mask, motion, comps, shape)
             stroked = None if lost or self.looked else self._stroked_instead(blobs, t, comps, shape)
             if stroked is not None:
                 self.challenger_of = None
@@ -1921,43 +1907,6 @@ class RobustDetector:
             self.track = kept
             return win, ambiguous
         return self._acquire(best, mask, motion, comps, shape)
-
-    def _split_piece(
-        self,
-        blobs: list[_Blob],
-        t: Track,
-        comps: _Components,
-        motion: Image | None,
-        before: tuple[set[int], float],
-    ) -> _Blob | None:
-        """A moving piece that left the blind track's own blob this frame (:mod:`.split_off`):
-        the glove stroking off the object it rested on before the background was known.
-        Only for a track acquired then that never made a stroke, with no proven hand ever
-        remembered; None when there is none. Of several, the largest."""
-        if not self.cfg.split_off or motion is None or self.prev_labels is None:
-            return None
-        if not t.blind or t.proven or t.merged or t.direction != "none":
-            return None
-        if self.hand_area is not None or self.last_hand is not None:
-            return None
-        own, area = before
-        stats = self.prev_stats
-        if stats is None or not own:
-            return None
-        box = union_box([stats[i].tolist() for i in own if i < len(stats)])
-        lo, hi = self.cfg.split_band
-        best: _Blob | None = None
-        for b in blobs:
-            th = self.things.get(b.label)
-            if b.label in t.ids or th is None or th.passer or th.via_border or th.restless:
-                continue
-            roi = motion[b.y0 : b.y0 + b.h, b.x0 : b.x0 + b.w]
-            moving = cv2.countNonZero(roi) / max(b.area, 1.0)
-            if not splits_off(b.x, b.y, b.area, moving, th.age, area, box, (lo, hi), 0.3, 2):
-                continue
-            if best is None or b.area > best.area:
-                best = b
-        return best
 
     def _returning(
         self, blobs: list[_Blob], t: Track | None, shape: tuple[int, int], motion: Image | None
