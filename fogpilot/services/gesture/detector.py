@@ -125,6 +125,12 @@ the merged blob's moving pixels (no distinct fit) whose centre continues it, for
 track of the remembered hand's size not on a suspect object (those frames were
 ambiguous, and the debouncer lost the stroke begun a frame or two before).
 
+A track's object suspect only for moving steadily since it appeared is not suspect for
+the track when it appeared soon after the track last saw its object at rest
+(:mod:`.reborn`, ``reborn_rest``): the resting glove's blob re-born as a new object as
+it moves off (half learned into the spot it rested on, or in pieces), its stroke the
+rest's continuation, not a walker's steady motion.
+
 A ghost (a blue object covered by the arm or the hand while the background was learned,
 then uncovered) is background once it has been glove-coloured, different from the
 background and still for ``bg_ghost`` frames outside the tracked glove, where the
@@ -693,7 +699,14 @@ class RobustConfig:
     # in through the border nor off a mover) is not suspect for the track when it
     # appeared at most this many frames after the track last saw its object at rest
     # (0: off; :mod:`.reborn`): the resting glove's blob re-born as a new object as it
-    # moves off (its area halved, in pieces), its stroke blocked as "restless".
+    # moves off (its area halved, in pieces), its stroke blocked as "restless". 12: the
+    # 0.4 s of ``prove_rest_within`` (a stroke's onset comes that soon after rest).
+    # Measured (--jobs 1, session 13, against main c12b4bd, /tmp/shared13 baselines):
+    # twelve mixed sets (mix1200/1201, m2100-m2103, mix2310, mix3731, mix4010/4011,
+    # mix5300/5301) 632 -> 635 of 1361 strokes (m2100 clip 10 3 -> 5, mix1200 clip 12
+    # 3 -> 4, no clip lower), wrong commands 6 -> 5 (mix5300 clip 4 lost its one); all600,
+    # c151000, c157000, all4000, all4001, six moving-distractor sets and sixteen
+    # still-distractor sets (a5020 ... st5004) identical in strokes and wrong commands.
     reborn_rest: int = 12
     segment: SegmentConfig = field(default_factory=SegmentConfig)
     track: TrackConfig = field(default_factory=TrackConfig)

@@ -16,6 +16,14 @@ passer) is not suspect for the track when that object appeared within ``within``
 frames of the track's last sight of its object at rest. A walker or car piece is in
 through the border or off the mover (suspect either way); a piece born in view on the
 move with no rest seen by the track is still judged restless.
+
+Measured (--jobs 1, against main c12b4bd): twelve mixed tuning sets 632 -> 635 of 1361
+strokes, wrong commands 6 -> 5; every other shared tuning set (27) identical in strokes
+and wrong commands. The strokes gained: m2100 clip 10 frame 85 (the case above) and 261
+(the track on the glove since), mix1200 clip 12 frame 187 (onset blocked as suspect,
+one raw frame left). The other "block:ms:suspect" misses of the census (18 on mix1200,
+mix1201, m2100) seen were a glove raised back into view (in through the border: the
+re-entry rules' case), which it leaves suspect.
 """
 
 from __future__ import annotations
